@@ -1,0 +1,46 @@
+cmake_minimum_required(VERSION 3.25)
+project(circumplex VERSION 0.1.0 LANGUAGES CXX)
+
+# C++17: Debian's abseil and gRPC are built for it (see TOOLCHAIN notes).
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+option(CIRCUMPLEX_BUILD_TESTS "Build the test suite" ON)
+option(CIRCUMPLEX_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(CIRCUMPLEX_BUILD_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+set(CIRCUMPLEX_SANITIZE "" CACHE STRING "Sanitizers, e.g. address,undefined or thread")
+
+add_compile_options(-Wall -Wextra)
+if(CIRCUMPLEX_SANITIZE)
+  add_compile_options(-fsanitize=${CIRCUMPLEX_SANITIZE} -fno-omit-frame-pointer
+                      -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${CIRCUMPLEX_SANITIZE})
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Threads REQUIRED)
+find_package(Protobuf REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+
+# Where tests and tools look for ../shared/data unless CIRCUMPLEX_DATA_DIR says.
+set(CIRCUMPLEX_DEFAULT_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data")
+
+add_subdirectory(proto)
+add_subdirectory(engine)
+add_subdirectory(client)
+if(CIRCUMPLEX_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(CIRCUMPLEX_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+if(CIRCUMPLEX_BUILD_FUZZ)
+  add_subdirectory(fuzz)
+endif()

@@ -1,0 +1,112 @@
+// Humanoid map: which joint of an arbitrary skeleton plays which body part,
+// and how big the body is.
+//
+// Real files name joints differently (CMU "LeftWrist", Bandai-Namco
+// "Hand_L", Mixamo "mixamorig:LeftHand", Unreal "hand_l", SMPL "L_Wrist",
+// ...), add fingers, twist bones and a "joint_Root" above the hips, and use
+// any rest pose (Bandai-Namco's bones all point along +X at rest), any up
+// axis and any length unit. MapHumanoid combines case-insensitive name tokens
+// with the hierarchy (a hand's elbow is its nearest elbow-like ancestor, the
+// pelvis is the common ancestor of both hips, ...); an override table fixes
+// what names cannot. MeasureBody reads the up axis, length unit and body
+// height from the skeleton and its frames, so features can be unit-free.
+#ifndef CIRCUMPLEX_ENGINE_MOTION_HUMANOID_H_
+#define CIRCUMPLEX_ENGINE_MOTION_HUMANOID_H_
+
+#include <array>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include "engine/common/span.h"
+#include "engine/common/status.h"
+#include "engine/motion/clip.h"
+#include "engine/motion/skeleton.h"
+
+namespace circumplex {
+
+// "Shoulder" is the ball joint of the upper arm (not the clavicle); "hip"
+// the ball joint of the thigh; "foot" the ankle; "hand" the wrist.
+enum class BodyPart : int {
+  kPelvis = 0,
+  kChest,
+  kNeck,
+  kHead,
+  kLeftShoulder,
+  kLeftElbow,
+  kLeftHand,
+  kRightShoulder,
+  kRightElbow,
+  kRightHand,
+  kLeftHip,
+  kLeftKnee,
+  kLeftFoot,
+  kLeftToe,  // optional
+  kRightHip,
+  kRightKnee,
+  kRightFoot,
+  kRightToe,  // optional
+};
+constexpr int kNumBodyParts = 18;
+
+// "pelvis", "chest", ..., "left_hand", "right_toe": the names used in
+// override files, JSON output and messages.
+const char* BodyPartName(BodyPart part);
+// Inverse of BodyPartName; false when unknown.
+bool ParseBodyPart(std::string_view name, BodyPart* part);
+// Toes are optional (some skeletons end at the ankle).
+inline bool IsOptionalBodyPart(BodyPart p) {
+  return p == BodyPart::kLeftToe || p == BodyPart::kRightToe;
+}
+
+struct HumanoidMap {
+  // Joint index per body part; -1 only for a missing optional part.
+  std::array<int, kNumBodyParts> joint;
+  int operator[](BodyPart p) const { return joint[static_cast<int>(p)]; }
+};
+
+// Explicit assignments "body_part = JointName" that win over automatic
+// matching.
+struct HumanoidOverrides {
+  std::vector<std::pair<BodyPart, std::string>> entries;
+};
+
+// Parses override text: one "body_part = JointName" per line, '#' comments,
+// blank lines ignored. Errors name `source` and the line.
+Result<HumanoidOverrides> ParseHumanoidOverrides(std::string_view text,
+                                                 std::string_view source);
+
+// Finds every body part. The error names each required part it could not
+// find (and an override naming a joint the skeleton lacks).
+Result<HumanoidMap> MapHumanoid(const Skeleton& skeleton,
+                                const HumanoidOverrides& overrides = {});
+
+struct BodyMetrics {
+  int up_axis = 1;         // 0 = X, 1 = Y, 2 = Z in the file's frame
+  double up_sign = 1.0;    // +1 or -1
+  double metres_per_unit = 0.01;
+  std::string unit_name;   // "m", "cm", "mm", "inch", "cmu" (CMU's 0.0564 m)
+  double height_units = 0.0;  // standing body height, file units
+  double height_m = 0.0;      // the same in metres
+  double floor_height_units = 0.0;  // floor level along the up axis
+
+  // Height of a world point above the floor, file units.
+  double HeightAboveFloor(const Eigen::Vector3d& p) const {
+    return up_sign * p[up_axis] - floor_height_units;
+  }
+};
+
+// Up axis: the axis the pelvis-to-head vector points along on average over
+// the frames (rest poses lie, frames do not). Height: the standing height,
+// from bone-chain lengths (pose-invariant: ankle to hip, hip to head) plus
+// anthropometric allowances for the foot and the head above its joint.
+// Unit: the candidate that puts that height nearest 1.7 m. Floor: a low
+// percentile of foot heights. `world_positions` is ComputeWorldPositions
+// output for the clip.
+Result<BodyMetrics> MeasureBody(const Clip& clip, const HumanoidMap& map,
+                                Span<const Eigen::Vector3d> world_positions);
+
+}  // namespace circumplex
+
+#endif  // CIRCUMPLEX_ENGINE_MOTION_HUMANOID_H_

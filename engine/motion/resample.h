@@ -1,0 +1,25 @@
+// Resampling a clip to another frame rate.
+//
+// Output frame k sits at time k / rate_hz; frames are produced for every
+// such time within [0, duration]. Rotations are slerped (shortest arc) and
+// translations lerped between the two neighbouring input frames.
+#ifndef CIRCUMPLEX_ENGINE_MOTION_RESAMPLE_H_
+#define CIRCUMPLEX_ENGINE_MOTION_RESAMPLE_H_
+
+#include "engine/common/status.h"
+#include "engine/motion/clip.h"
+
+namespace circumplex {
+
+// Returns the clip sampled at `rate_hz` (same skeleton). Fails on a
+// non-positive or non-finite rate, or if the output would exceed max_frames.
+Result<Clip> ResampleClip(const Clip& clip, double rate_hz, int max_frames = 10'000'000);
+
+// Samples the clip at an arbitrary time (seconds, clamped to the clip) into
+// rotations (num_joints) and translations (num_translated_joints).
+void SampleClipAt(const Clip& clip, double time_s, Eigen::Quaterniond* rotations,
+                  Eigen::Vector3d* translations);
+
+}  // namespace circumplex
+
+#endif  // CIRCUMPLEX_ENGINE_MOTION_RESAMPLE_H_
