@@ -89,7 +89,9 @@ struct BodyMetrics {
   std::string unit_name;   // "m", "cm", "mm", "inch", "cmu" (CMU's 0.0564 m)
   double height_units = 0.0;  // standing body height, file units
   double height_m = 0.0;      // the same in metres
-  double floor_height_units = 0.0;  // floor level along the up axis
+  // Floor level as up_sign * coordinate[up_axis], file units: the level the
+  // lowest foot joint (ankle or toe) comes down to, not the sole.
+  double floor_height_units = 0.0;
 
   // Height of a world point above the floor, file units.
   double HeightAboveFloor(const Eigen::Vector3d& p) const {
@@ -100,10 +102,13 @@ struct BodyMetrics {
 // Up axis: the axis the pelvis-to-head vector points along on average over
 // the frames (rest poses lie, frames do not). Height: the standing height,
 // from bone-chain lengths (pose-invariant: ankle to hip, hip to head) plus
-// anthropometric allowances for the foot and the head above its joint.
-// Unit: the candidate that puts that height nearest 1.7 m. Floor: a low
-// percentile of foot heights. `world_positions` is ComputeWorldPositions
-// output for the clip.
+// anthropometric allowances for the foot and the head above its joint
+// (Winter: ankle 0.039 H above the sole, head top 0.130 H above the head
+// joint). Unit: the candidate (m, cm, mm, inch, cmu) that puts that height
+// nearest 1.7 m. Floor: the 2nd percentile over frames of the lowest foot
+// joint. `world_positions` is ComputeWorldPositions output for the clip.
+// Errors for a clip with no frames, positions or a map that do not fit the
+// clip, head on pelvis, or zero-length legs.
 Result<BodyMetrics> MeasureBody(const Clip& clip, const HumanoidMap& map,
                                 Span<const Eigen::Vector3d> world_positions);
 

@@ -1,0 +1,762 @@
+// Humanoid mapping: name tokens narrow the candidates, the hierarchy decides.
+//
+// Names alone are ambiguous across conventions: "LeftShoulder" is the
+// clavicle in Mixamo and Unity but the upper-arm ball joint in CMU, "L_Foot"
+// is the toe end in SMPL while "foot_l" is the ankle in Unreal, and CMU has
+// both "LeftWrist" and "lhand" on one chain. So only the end effectors
+// (hands, feet, head) are found by name; the rest follows from the chain
+// above them: the elbow is the nearest elbow-like ancestor of the hand, the
+// shoulder the joint the elbow's bone starts from, the pelvis the common
+// ancestor of both hips, the chest that of both shoulders. Twist and roll
+// bones and zero-length connectors are skipped when walking up, because they
+// share their position with a real joint.
+#include "engine/motion/humanoid.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <map>
+
+namespace circumplex {
+namespace {
+
+constexpr const char* kPartNames[kNumBodyParts] = {
+    "pelvis",         "chest",       "neck",       "head",
+    "left_shoulder",  "left_elbow",  "left_hand",  "right_shoulder",
+    "right_elbow",    "right_hand",  "left_hip",   "left_knee",
+    "left_foot",      "left_toe",    "right_hip",  "right_knee",
+    "right_foot",     "right_toe",
+};
+
+std::string ToLower(std::string_view s) {
+  std::string out(s);
+  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return out;
+}
+
+std::string_view Trim(std::string_view s) {
+  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.front()))) s.remove_prefix(1);
+  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.remove_suffix(1);
+  return s;
+}
+
+// ---------------------------------------------------------------------------
+// Name tokens.
+
+// Words a lower-case run may be glued from ("lowerarm", "lhand",
+// "rightupleg", "toebase", "headtop"). Only used to split runs that are not
+// themselves a word.
+const char* const kVocabulary[] = {
+    "left",  "right",    "upper",  "lower",  "up",     "low",    "fore",  "mid",
+    "head",  "top",      "end",    "neck",   "spine",  "chest",  "back",  "hip",
+    "hips",  "pelvis",   "root",   "arm",    "leg",    "hand",   "wrist", "elbow",
+    "shoulder", "clavicle", "collar", "thigh", "knee", "calf",   "shin",  "foot",
+    "ankle", "toe",      "toes",   "ball",   "base",   "finger", "fingers", "thumb",
+    "index", "middle",   "ring",   "pinky",  "twist",  "roll",   "joint", "site",
+    "tip",   "nub",      "heel",
+};
+
+bool InVocabulary(std::string_view w) {
+  for (const char* v : kVocabulary) {
+    if (w == v) return true;
+  }
+  return false;
+}
+
+// Splits `run` into vocabulary words, allowing a leading single-letter side
+// ("l", "r") as in CMU's "lhand"; fewest pieces wins. Returns false when no
+// complete split exists.
+bool SplitCompound(const std::string& run, std::vector<std::string>* out) {
+  const size_t n = run.size();
+  // best[i]: fewest pieces covering run[0, i); prev[i]: where the last began.
+  std::vector<int> best(n + 1, -1), prev(n + 1, -1);
+  best[0] = 0;
+  for (size_t i = 0; i < n; ++i) {
+    if (best[i] < 0) continue;
+    for (size_t k = i + 1; k <= n; ++k) {
+      const std::string_view piece(run.data() + i, k - i);
+      const bool side_letter = i == 0 && k == 1 && (piece == "l" || piece == "r");
+      if (!side_letter && !InVocabulary(piece)) continue;
+      if (best[k] < 0 || best[i] + 1 < best[k]) {
+        best[k] = best[i] + 1;
+        prev[k] = static_cast<int>(i);
+      }
+    }
+  }
+  if (best[n] < 0) return false;
+  std::vector<std::string> pieces;
+  for (int k = static_cast<int>(n); k > 0; k = prev[k]) {
+    pieces.push_back(run.substr(prev[k], k - prev[k]));
+  }
+  out->insert(out->end(), pieces.rbegin(), pieces.rend());
+  return true;
+}
+
+// Lower-case tokens of a joint name: the namespace ("mixamorig:", Maya's
+// "a|b") is dropped, then the name splits on non-alphanumerics, camelCase
+// and letter/digit boundaries ("LHipJoint" -> l hip joint), then glued runs
+// split into vocabulary words.
+std::vector<std::string> Tokenize(std::string_view name) {
+  const size_t ns = name.find_last_of(":|");
+  if (ns != std::string_view::npos) name.remove_prefix(ns + 1);
+  std::vector<std::string> runs;
+  std::string cur;
+  auto flush = [&] {
+    if (!cur.empty()) runs.push_back(ToLower(cur));
+    cur.clear();
+  };
+  for (size_t i = 0; i < name.size(); ++i) {
+    const unsigned char c = static_cast<unsigned char>(name[i]);
+    if (!std::isalnum(c)) {
+      flush();
+      continue;
+    }
+    if (!cur.empty()) {
+      const unsigned char p = static_cast<unsigned char>(cur.back());
+      const bool next_lower =
+          i + 1 < name.size() && std::islower(static_cast<unsigned char>(name[i + 1]));
+      if ((std::islower(p) && std::isupper(c)) ||             // leftHand
+          (std::isupper(p) && std::isupper(c) && next_lower) ||  // LHip
+          (std::isdigit(p) != 0) != (std::isdigit(c) != 0)) {  // Spine1
+        flush();
+      }
+    }
+    cur.push_back(static_cast<char>(c));
+  }
+  flush();
+  std::vector<std::string> tokens;
+  for (const std::string& run : runs) {
+    if (InVocabulary(run) || std::isdigit(static_cast<unsigned char>(run[0])) ||
+        !SplitCompound(run, &tokens)) {
+      tokens.push_back(run);
+    }
+  }
+  return tokens;
+}
+
+enum class Side { kNone, kLeft, kRight };
+
+// What a joint's name says, computed once per joint.
+struct NameInfo {
+  std::vector<std::string> tokens;
+  Side side = Side::kNone;
+
+  bool Has(std::string_view t) const {
+    return std::find(tokens.begin(), tokens.end(), t) != tokens.end();
+  }
+  template <size_t N>
+  bool HasAny(const char* const (&ts)[N]) const {
+    for (const char* t : ts) {
+      if (Has(t)) return true;
+    }
+    return false;
+  }
+  bool IsTwist() const { return Has("twist") || Has("roll"); }
+  // Leaf markers: "HeadTop_End", "head_end", "HandTip_L", "Bip01 HeadNub".
+  bool IsTerminal() const {
+    static const char* const kTerminal[] = {"end", "site", "tip", "nub", "top"};
+    return HasAny(kTerminal);
+  }
+  bool IsFinger() const {
+    static const char* const kFinger[] = {"finger", "fingers", "thumb", "index",
+                                          "middle", "ring",    "pinky", "little",
+                                          "palm",   "carpal",  "metacarpal"};
+    return HasAny(kFinger);
+  }
+  bool IsToe() const { return Has("toe") || Has("toes") || Has("ball"); }
+  bool IsUpper() const { return Has("up") || Has("upper") || Has("thigh"); }
+  bool IsLower() const { return Has("lower") || Has("low") || Has("fore"); }
+  bool Plain() const { return !IsTwist() && !IsTerminal(); }
+
+  bool HandLike() const { return (Has("hand") || Has("wrist")) && !IsFinger() && Plain(); }
+  bool ElbowLike() const {
+    return (Has("elbow") || (Has("arm") && IsLower())) && !IsFinger() && Plain();
+  }
+  bool FootLike() const {
+    return (Has("foot") || Has("ankle")) && !IsToe() && !Has("heel") && Plain();
+  }
+  // Mixamo/Aalto "LeftLeg" is the shin; "LeftUpLeg"/"UpperLeg_L" the thigh.
+  bool KneeLike() const {
+    return (Has("knee") || Has("calf") || Has("shin") || (Has("leg") && !IsUpper())) &&
+           Plain();
+  }
+  bool ToeLike() const { return IsToe() && !IsTerminal(); }
+  bool HeadLike() const { return Has("head") && side == Side::kNone && Plain(); }
+  bool NeckLike() const { return Has("neck") && Plain(); }
+};
+
+NameInfo Describe(std::string_view name) {
+  NameInfo info;
+  info.tokens = Tokenize(name);
+  const bool left = info.Has("left") || info.Has("l");
+  const bool right = info.Has("right") || info.Has("r");
+  if (left != right) info.side = left ? Side::kLeft : Side::kRight;
+  return info;
+}
+
+// ---------------------------------------------------------------------------
+// Hierarchy helpers.
+
+class Mapper {
+ public:
+  explicit Mapper(const Skeleton& s) : s_(s) {
+    info_.reserve(s.num_joints());
+    double longest = 0.0;
+    for (int j = 0; j < s.num_joints(); ++j) {
+      info_.push_back(Describe(s.name(j)));
+      longest = std::max(longest, s.bone_length(j));
+    }
+    zero_length_ = 1e-6 * longest;
+  }
+
+  const NameInfo& info(int j) const { return info_[j]; }
+
+  int Depth(int j) const {
+    int d = 0;
+    for (int p = s_.parent(j); p >= 0; p = s_.parent(p)) ++d;
+    return d;
+  }
+  // True when a is a strict ancestor of b.
+  bool IsAncestor(int a, int b) const {
+    for (int p = s_.parent(b); p >= 0; p = s_.parent(p)) {
+      if (p == a) return true;
+    }
+    return false;
+  }
+  int CommonAncestor(int a, int b) const {
+    for (int p = a; p >= 0; p = s_.parent(p)) {
+      if (p == b || IsAncestor(p, b)) return p;
+    }
+    return -1;
+  }
+  // A twist/roll bone, or a joint sitting exactly on its parent, shares its
+  // position with a real joint above it: walk past it.
+  int SkipConnectorsUp(int j) const {
+    while (j >= 0 && s_.parent(j) >= 0 &&
+           (info_[j].IsTwist() || s_.bone_length(j) <= zero_length_)) {
+      j = s_.parent(j);
+    }
+    return j;
+  }
+
+  // The end effector on `side` whose name matches `like`: the highest such
+  // joint on its chain (CMU LeftWrist, not lhand below it; SMPL L_Ankle, not
+  // L_Foot below it), preferring one with a limb-like ancestor (so a stray
+  // IK helper at the root loses), then the shallowest, then file order.
+  template <typename Like, typename LimbLike>
+  int FindEffector(Side side, Like like, LimbLike limb_like) const {
+    int best = -1;
+    int best_limb = 0, best_depth = 0;
+    for (int j = 0; j < s_.num_joints(); ++j) {
+      if (info_[j].side != side || !like(info_[j])) continue;
+      bool top = true, limb = false;
+      for (int p = s_.parent(j); p >= 0; p = s_.parent(p)) {
+        if (info_[p].side == side && like(info_[p])) top = false;
+        if (OnSide(info_[p], side) && limb_like(info_[p])) limb = true;
+      }
+      if (!top) continue;
+      const int depth = Depth(j);
+      if (best < 0 || limb > best_limb || (limb == best_limb && depth < best_depth)) {
+        best = j;
+        best_limb = limb;
+        best_depth = depth;
+      }
+    }
+    return best;
+  }
+
+  // Nearest ancestor of j (excluding j) matching `like` and on `side`,
+  // stopping before `stop` (-1: the root); else -1.
+  template <typename Like>
+  int NearestAncestor(int j, Side side, Like like, int stop = -1) const {
+    for (int p = s_.parent(j); p >= 0 && p != stop; p = s_.parent(p)) {
+      if (OnSide(info_[p], side) && like(info_[p])) return p;
+    }
+    return -1;
+  }
+
+  // The toe: the shallowest descendant of the foot with a toe-like name, else
+  // the foot's only child (SMPL's L_Foot below L_Ankle), else none.
+  int FindToe(int foot) const {
+    int best = -1, best_depth = 0, children = 0, only_child = -1;
+    for (int j = foot + 1; j < s_.num_joints(); ++j) {
+      if (s_.parent(j) == foot) {
+        ++children;
+        only_child = j;
+      }
+      if (!IsAncestor(foot, j) || !info_[j].ToeLike()) continue;
+      const int depth = Depth(j);
+      if (best < 0 || depth < best_depth) {
+        best = j;
+        best_depth = depth;
+      }
+    }
+    if (best >= 0) return best;
+    return children == 1 ? only_child : -1;
+  }
+
+  // A joint belongs to a limb of `side` unless its name says another side.
+  static bool OnSide(const NameInfo& info, Side side) {
+    return info.side == side || info.side == Side::kNone;
+  }
+
+ private:
+  const Skeleton& s_;
+  std::vector<NameInfo> info_;
+  double zero_length_ = 0.0;
+};
+
+int PartIndex(BodyPart p) { return static_cast<int>(p); }
+
+// Missing parts, grouped by reason so the message stays short.
+class MissingParts {
+ public:
+  void Add(BodyPart part, const std::string& reason) {
+    for (auto& group : groups_) {
+      if (group.first == reason) {
+        group.second.push_back(part);
+        return;
+      }
+    }
+    groups_.push_back({reason, {part}});
+  }
+  bool empty() const { return groups_.empty(); }
+  std::string Message() const {
+    std::string m = "cannot find ";
+    for (size_t g = 0; g < groups_.size(); ++g) {
+      if (g > 0) m += "; ";
+      for (size_t i = 0; i < groups_[g].second.size(); ++i) {
+        if (i > 0) m += ", ";
+        m += BodyPartName(groups_[g].second[i]);
+      }
+      m += " (" + groups_[g].first + ")";
+    }
+    m += "; add an override '" + std::string(BodyPartName(groups_[0].second[0])) +
+         " = <joint>'";
+    return m;
+  }
+
+ private:
+  std::vector<std::pair<std::string, std::vector<BodyPart>>> groups_;
+};
+
+struct LimbParts {
+  BodyPart end, middle, root;  // hand/elbow/shoulder or foot/knee/hip
+};
+
+}  // namespace
+
+const char* BodyPartName(BodyPart part) {
+  const int i = PartIndex(part);
+  return i >= 0 && i < kNumBodyParts ? kPartNames[i] : "?";
+}
+
+bool ParseBodyPart(std::string_view name, BodyPart* part) {
+  const std::string lower = ToLower(name);
+  for (int i = 0; i < kNumBodyParts; ++i) {
+    if (lower == kPartNames[i]) {
+      *part = static_cast<BodyPart>(i);
+      return true;
+    }
+  }
+  return false;
+}
+
+Result<HumanoidOverrides> ParseHumanoidOverrides(std::string_view text,
+                                                 std::string_view source) {
+  HumanoidOverrides out;
+  std::map<BodyPart, int> seen_on_line;
+  int line_no = 0;
+  while (!text.empty()) {
+    ++line_no;
+    const size_t nl = text.find('\n');
+    std::string_view line = text.substr(0, nl);
+    text.remove_prefix(nl == std::string_view::npos ? text.size() : nl + 1);
+    const size_t hash = line.find('#');
+    if (hash != std::string_view::npos) line = line.substr(0, hash);
+    line = Trim(line);
+    if (line.empty()) continue;
+    const std::string where = std::string(source) + ":" + std::to_string(line_no) + ": ";
+    const size_t eq = line.find('=');
+    if (eq == std::string_view::npos) {
+      return InvalidArgumentError(where + "expected 'body_part = JointName', got '" +
+                                  std::string(line) + "'");
+    }
+    const std::string_view key = Trim(line.substr(0, eq));
+    const std::string_view value = Trim(line.substr(eq + 1));
+    BodyPart part;
+    if (!ParseBodyPart(key, &part)) {
+      std::string known;
+      for (int i = 0; i < kNumBodyParts; ++i) {
+        known += (i > 0 ? ", " : "") + std::string(kPartNames[i]);
+      }
+      return InvalidArgumentError(where + "unknown body part '" + std::string(key) +
+                                  "' (known: " + known + ")");
+    }
+    if (value.empty()) {
+      return InvalidArgumentError(where + "no joint name after '=' for " +
+                                  BodyPartName(part));
+    }
+    if (value.find('=') != std::string_view::npos) {
+      return InvalidArgumentError(where + "expected one joint name for " +
+                                  BodyPartName(part) + ", got '" + std::string(value) + "'");
+    }
+    const auto [it, inserted] = seen_on_line.emplace(part, line_no);
+    if (!inserted) {
+      return InvalidArgumentError(where + BodyPartName(part) +
+                                  " is assigned twice (first on line " +
+                                  std::to_string(it->second) + ")");
+    }
+    out.entries.emplace_back(part, std::string(value));
+  }
+  return out;
+}
+
+Result<HumanoidMap> MapHumanoid(const Skeleton& skeleton, const HumanoidOverrides& overrides) {
+  HumanoidMap map;
+  map.joint.fill(-1);
+  std::array<bool, kNumBodyParts> overridden{};
+  for (const auto& [part, joint_name] : overrides.entries) {
+    int j = skeleton.FindJoint(joint_name);
+    if (j < 0) {  // forgive case, if that is unambiguous
+      const std::string want = ToLower(joint_name);
+      for (int k = 0; k < skeleton.num_joints(); ++k) {
+        if (ToLower(skeleton.name(k)) != want) continue;
+        if (j >= 0) {
+          j = -2;
+          break;
+        }
+        j = k;
+      }
+    }
+    if (j == -2) {
+      return InvalidArgumentError("override " + std::string(BodyPartName(part)) + " = " +
+                                  joint_name + ": several joints match when case is ignored");
+    }
+    if (j < 0) {
+      return NotFoundError("override " + std::string(BodyPartName(part)) + " = " +
+                           joint_name + ": the skeleton has no joint named '" +
+                           joint_name + "'");
+    }
+    map.joint[PartIndex(part)] = j;
+    overridden[PartIndex(part)] = true;
+  }
+  auto get = [&](BodyPart p) { return map.joint[PartIndex(p)]; };
+  auto set = [&](BodyPart p, int j) {
+    if (!overridden[PartIndex(p)]) map.joint[PartIndex(p)] = j;
+  };
+
+  const Mapper m(skeleton);
+  MissingParts missing;
+
+  // Limbs: effector by name, then up the chain.
+  auto map_limb = [&](Side side, const LimbParts& parts, bool arm) {
+    const char* const side_word = side == Side::kLeft ? "left" : "right";
+    if (get(parts.end) < 0) {
+      set(parts.end, arm ? m.FindEffector(
+                               side, [](const NameInfo& i) { return i.HandLike(); },
+                               [](const NameInfo& i) { return i.ElbowLike() || i.Has("arm"); })
+                         : m.FindEffector(
+                               side, [](const NameInfo& i) { return i.FootLike(); },
+                               [](const NameInfo& i) { return i.KneeLike() || i.Has("leg"); }));
+    }
+    const int end = get(parts.end);
+    if (end < 0) {
+      missing.Add(parts.end, arm ? "no joint named like hand/wrist on that side"
+                                 : "no joint named like foot/ankle on that side");
+      for (BodyPart p : {parts.middle, parts.root}) {
+        if (get(p) < 0) {
+          missing.Add(p, std::string("derived from the missing ") + (arm ? "hand" : "foot"));
+        }
+      }
+      return;
+    }
+    if (get(parts.middle) < 0) {
+      int mid = arm ? m.NearestAncestor(end, side,
+                                        [](const NameInfo& i) { return i.ElbowLike(); })
+                    : m.NearestAncestor(end, side,
+                                        [](const NameInfo& i) { return i.KneeLike(); });
+      if (mid < 0) mid = m.SkipConnectorsUp(skeleton.parent(end));
+      set(parts.middle, mid);
+    }
+    const int mid = get(parts.middle);
+    if (mid < 0) {
+      missing.Add(parts.middle, std::string("the ") + side_word + (arm ? " hand" : " foot") +
+                                    " has no parent joint");
+      if (get(parts.root) < 0) missing.Add(parts.root, std::string("derived from the missing ") +
+                                                           (arm ? "elbow" : "knee"));
+      return;
+    }
+    // The bone into the elbow (knee) starts at the shoulder (hip): never the
+    // clavicle when an upper-arm joint sits in between.
+    if (get(parts.root) < 0 && skeleton.parent(mid) >= 0) {
+      set(parts.root, m.SkipConnectorsUp(skeleton.parent(mid)));
+    }
+    if (get(parts.root) < 0) {
+      missing.Add(parts.root, std::string("the ") + side_word + (arm ? " elbow" : " knee") +
+                                  " has no parent joint");
+    }
+  };
+  map_limb(Side::kLeft, {BodyPart::kLeftHand, BodyPart::kLeftElbow, BodyPart::kLeftShoulder},
+           true);
+  map_limb(Side::kRight, {BodyPart::kRightHand, BodyPart::kRightElbow, BodyPart::kRightShoulder},
+           true);
+  map_limb(Side::kLeft, {BodyPart::kLeftFoot, BodyPart::kLeftKnee, BodyPart::kLeftHip}, false);
+  map_limb(Side::kRight, {BodyPart::kRightFoot, BodyPart::kRightKnee, BodyPart::kRightHip},
+           false);
+  for (auto [foot, toe] : {std::pair{BodyPart::kLeftFoot, BodyPart::kLeftToe},
+                           std::pair{BodyPart::kRightFoot, BodyPart::kRightToe}}) {
+    if (get(foot) >= 0 && get(toe) < 0) set(toe, m.FindToe(get(foot)));
+  }
+
+  // Trunk: common ancestors of the limb roots.
+  auto map_common = [&](BodyPart part, BodyPart a, BodyPart b, const char* why) {
+    if (get(part) >= 0) return;
+    if (get(a) >= 0 && get(b) >= 0) set(part, m.CommonAncestor(get(a), get(b)));
+    if (get(part) < 0) missing.Add(part, why);
+  };
+  map_common(BodyPart::kPelvis, BodyPart::kLeftHip, BodyPart::kRightHip,
+             "needs both hips");
+  map_common(BodyPart::kChest, BodyPart::kLeftShoulder, BodyPart::kRightShoulder,
+             "needs both shoulders");
+  // 3ds Max Biped hangs the clavicles from "Bip01 Neck": the chest is then
+  // the spine joint below that neck.
+  if (!overridden[PartIndex(BodyPart::kChest)] && get(BodyPart::kChest) > 0 &&
+      m.info(get(BodyPart::kChest)).NeckLike()) {
+    set(BodyPart::kChest, m.SkipConnectorsUp(skeleton.parent(get(BodyPart::kChest))));
+  }
+
+  // Head: the highest head-named joint, preferring one below the chest.
+  const int chest = get(BodyPart::kChest);
+  if (get(BodyPart::kHead) < 0) {
+    int best = -1, best_below = 0, best_depth = 0;
+    for (int j = 0; j < skeleton.num_joints(); ++j) {
+      if (!m.info(j).HeadLike()) continue;
+      const int below = chest >= 0 && m.IsAncestor(chest, j);
+      const int depth = m.Depth(j);
+      if (best < 0 || below > best_below || (below == best_below && depth < best_depth)) {
+        best = j;
+        best_below = below;
+        best_depth = depth;
+      }
+    }
+    set(BodyPart::kHead, best);
+  }
+  const int head = get(BodyPart::kHead);
+  if (head < 0) {
+    missing.Add(BodyPart::kHead, "no joint named like head");
+    if (get(BodyPart::kNeck) < 0) missing.Add(BodyPart::kNeck, "derived from the missing head");
+  } else if (get(BodyPart::kNeck) < 0) {
+    // The nearest neck-named joint between chest and head (CMU Neck, not
+    // lowerneck), else the head's parent.
+    int neck = m.NearestAncestor(head, Side::kNone,
+                                 [](const NameInfo& i) { return i.NeckLike(); }, chest);
+    if (neck < 0) neck = skeleton.parent(head);
+    if (neck < 0 || neck == chest) {
+      missing.Add(BodyPart::kNeck, "no joint between the chest and the head");
+    } else {
+      set(BodyPart::kNeck, neck);
+    }
+  }
+  if (!missing.empty()) return NotFoundError(missing.Message());
+
+  // Sanity, for overrides as much as for the automatic match.
+  for (int a = 0; a < kNumBodyParts; ++a) {
+    for (int b = a + 1; b < kNumBodyParts; ++b) {
+      if (map.joint[a] >= 0 && map.joint[a] == map.joint[b]) {
+        return InvalidArgumentError(std::string(kPartNames[a]) + " and " + kPartNames[b] +
+                                    " are both mapped to joint '" +
+                                    skeleton.name(map.joint[a]) + "'");
+      }
+    }
+  }
+  const std::pair<BodyPart, BodyPart> chains[] = {
+      {BodyPart::kLeftShoulder, BodyPart::kLeftElbow},
+      {BodyPart::kLeftElbow, BodyPart::kLeftHand},
+      {BodyPart::kRightShoulder, BodyPart::kRightElbow},
+      {BodyPart::kRightElbow, BodyPart::kRightHand},
+      {BodyPart::kLeftHip, BodyPart::kLeftKnee},
+      {BodyPart::kLeftKnee, BodyPart::kLeftFoot},
+      {BodyPart::kLeftFoot, BodyPart::kLeftToe},
+      {BodyPart::kRightHip, BodyPart::kRightKnee},
+      {BodyPart::kRightKnee, BodyPart::kRightFoot},
+      {BodyPart::kRightFoot, BodyPart::kRightToe},
+      {BodyPart::kPelvis, BodyPart::kLeftHip},
+      {BodyPart::kPelvis, BodyPart::kRightHip},
+      {BodyPart::kChest, BodyPart::kLeftShoulder},
+      {BodyPart::kChest, BodyPart::kRightShoulder},
+      {BodyPart::kNeck, BodyPart::kHead},
+  };
+  for (const auto& [upper, lower] : chains) {
+    if (get(upper) < 0 || get(lower) < 0) continue;  // a missing toe
+    if (!m.IsAncestor(get(upper), get(lower))) {
+      return InvalidArgumentError(std::string(BodyPartName(lower)) + " ('" +
+                                  skeleton.name(get(lower)) + "') is not below " +
+                                  BodyPartName(upper) + " ('" + skeleton.name(get(upper)) +
+                                  "') in the hierarchy");
+    }
+  }
+  return map;
+}
+
+// ---------------------------------------------------------------------------
+// Body metrics.
+
+namespace {
+
+// Anthropometric allowances, as fractions of standing height H, from Winter,
+// "Biomechanics and Motor Control of Human Movement" (4th ed., Fig. 4.1):
+// the ankle (lateral malleolus) is 0.039 H above the sole; the top of the
+// head is 1.000 H against 0.870 H at the chin, the level of the skull base
+// where mocap rigs place their head joint, so 0.130 H lies above it.
+constexpr double kAnkleHeightFraction = 0.039;
+constexpr double kHeadTopFraction = 0.130;
+
+// Median over up to this many evenly spaced frames: bone lengths are
+// constant in practice, the median only guards against a few odd frames.
+constexpr int kMaxLengthSamples = 256;
+
+// Share of frames whose feet may be below the detected floor (noise, a
+// foot slipping through): the floor is this percentile of the lowest foot.
+constexpr double kFloorPercentile = 0.02;
+
+struct UnitCandidate {
+  const char* name;
+  double metres;
+};
+constexpr UnitCandidate kUnits[] = {
+    {"m", 1.0},         {"cm", 0.01},       {"mm", 0.001},
+    {"inch", 0.0254},   {"cmu", 0.056444},  // CMU's unit: 1/0.45 inch
+};
+constexpr double kTypicalHeightM = 1.7;
+
+}  // namespace
+
+Result<BodyMetrics> MeasureBody(const Clip& clip, const HumanoidMap& map,
+                                Span<const Eigen::Vector3d> world_positions) {
+  const int frames = clip.num_frames();
+  const int joints = clip.num_joints();
+  if (frames <= 0) return InvalidArgumentError("cannot measure a body in a clip with no frames");
+  if (world_positions.size() != static_cast<size_t>(frames) * joints) {
+    return InvalidArgumentError("expected " + std::to_string(static_cast<size_t>(frames) * joints) +
+                                " world positions (frames x joints), got " +
+                                std::to_string(world_positions.size()));
+  }
+  for (int i = 0; i < kNumBodyParts; ++i) {
+    const int j = map.joint[i];
+    const bool optional = IsOptionalBodyPart(static_cast<BodyPart>(i));
+    if (j >= joints || j < -1 || (j == -1 && !optional)) {
+      return InvalidArgumentError(std::string("humanoid map: ") + kPartNames[i] +
+                                  " has joint index " + std::to_string(j) + " for a skeleton of " +
+                                  std::to_string(joints) + " joints");
+    }
+  }
+  const Skeleton& skeleton = clip.skeleton();
+  auto pos = [&](int frame, int joint) -> const Eigen::Vector3d& {
+    return world_positions[static_cast<size_t>(frame) * joints + joint];
+  };
+  auto part = [&](BodyPart p) { return map[p]; };
+
+  // Up axis from the mean pelvis-to-head vector over frames.
+  Eigen::Vector3d torso = Eigen::Vector3d::Zero();
+  for (int f = 0; f < frames; ++f) {
+    torso += pos(f, part(BodyPart::kHead)) - pos(f, part(BodyPart::kPelvis));
+  }
+  torso /= frames;
+  if (!torso.allFinite() || torso.norm() <= 0.0) {
+    return InvalidArgumentError("head and pelvis coincide on average, so no up axis");
+  }
+  BodyMetrics out;
+  torso.cwiseAbs().maxCoeff(&out.up_axis);
+  out.up_sign = torso[out.up_axis] >= 0.0 ? 1.0 : -1.0;
+
+  // Distances between two joints, median over sampled frames.
+  std::vector<int> sample_frames;
+  const int samples = std::min(frames, kMaxLengthSamples);
+  for (int k = 0; k < samples; ++k) {
+    sample_frames.push_back(static_cast<int>(static_cast<int64_t>(k) * frames / samples));
+  }
+  std::vector<double> scratch(sample_frames.size());
+  auto distance = [&](int a, int b) {
+    for (size_t k = 0; k < sample_frames.size(); ++k) {
+      scratch[k] = (pos(sample_frames[k], a) - pos(sample_frames[k], b)).norm();
+    }
+    std::nth_element(scratch.begin(), scratch.begin() + scratch.size() / 2, scratch.end());
+    return scratch[scratch.size() / 2];
+  };
+  // Along the bones from `from` up to its ancestor `to` (or via their common
+  // ancestor): the spine's length whatever its curvature in this clip.
+  auto chain_length = [&](int from, int to) {
+    double len = 0.0;
+    std::vector<bool> on_path(joints, false);
+    for (int p = to; p >= 0; p = skeleton.parent(p)) on_path[p] = true;
+    int j = from;
+    for (; j >= 0 && !on_path[j]; j = skeleton.parent(j)) {
+      if (skeleton.parent(j) >= 0) len += distance(j, skeleton.parent(j));
+    }
+    for (int k = to; k >= 0 && k != j; k = skeleton.parent(k)) {
+      if (skeleton.parent(k) >= 0) len += distance(k, skeleton.parent(k));
+    }
+    return len;
+  };
+  const double spine = chain_length(part(BodyPart::kHead), part(BodyPart::kPelvis));
+  double legs[2];
+  const BodyPart leg_parts[2][3] = {
+      {BodyPart::kLeftHip, BodyPart::kLeftKnee, BodyPart::kLeftFoot},
+      {BodyPart::kRightHip, BodyPart::kRightKnee, BodyPart::kRightFoot}};
+  for (int side = 0; side < 2; ++side) {
+    const int hip = part(leg_parts[side][0]);
+    const int knee = part(leg_parts[side][1]);
+    const int foot = part(leg_parts[side][2]);
+    legs[side] = distance(hip, knee) + distance(knee, foot);
+    if (!(legs[side] > 1e-6 * spine) || !(legs[side] > 0.0)) {
+      return InvalidArgumentError(std::string("the ") + (side == 0 ? "left" : "right") +
+                                  " leg (hip, knee, ankle) has zero length");
+    }
+  }
+  // The hip joints sit below the pelvis joint; that drop is part of the
+  // height (CMU: ~9 cm), measured along the up axis in the mean pose.
+  double hip_drop = 0.0;
+  for (int f = 0; f < frames; ++f) {
+    const Eigen::Vector3d mid_hips =
+        0.5 * (pos(f, part(BodyPart::kLeftHip)) + pos(f, part(BodyPart::kRightHip)));
+    hip_drop += out.up_sign * (pos(f, part(BodyPart::kPelvis)) - mid_hips)[out.up_axis];
+  }
+  hip_drop = std::max(0.0, hip_drop / frames);
+
+  const double measured = 0.5 * (legs[0] + legs[1]) + hip_drop + spine;
+  out.height_units = measured / (1.0 - kAnkleHeightFraction - kHeadTopFraction);
+  if (!std::isfinite(out.height_units) || out.height_units <= 0.0) {
+    return InvalidArgumentError("body height is not a positive number");
+  }
+  double best_error = 0.0;
+  for (const UnitCandidate& u : kUnits) {
+    const double error = std::abs(std::log(out.height_units * u.metres / kTypicalHeightM));
+    if (out.unit_name.empty() || error < best_error) {
+      best_error = error;
+      out.unit_name = u.name;
+      out.metres_per_unit = u.metres;
+    }
+  }
+  out.height_m = out.height_units * out.metres_per_unit;
+
+  // Floor: the level the lowest foot joint comes down to.
+  std::vector<double> lowest(frames);
+  const BodyPart feet[] = {BodyPart::kLeftFoot, BodyPart::kLeftToe, BodyPart::kRightFoot,
+                           BodyPart::kRightToe};
+  for (int f = 0; f < frames; ++f) {
+    double low = std::numeric_limits<double>::infinity();
+    for (BodyPart p : feet) {
+      if (part(p) >= 0) low = std::min(low, out.up_sign * pos(f, part(p))[out.up_axis]);
+    }
+    lowest[f] = low;
+  }
+  const size_t k = static_cast<size_t>(kFloorPercentile * (frames - 1));
+  std::nth_element(lowest.begin(), lowest.begin() + k, lowest.end());
+  out.floor_height_units = lowest[k];
+  return out;
+}
+
+}  // namespace circumplex
