@@ -8,7 +8,10 @@
 // checked against the limits and against the bytes actually present before
 // anything is reserved.
 //
-// Errors read "<source>:<line>: <what was expected>, got <what was found>".
+// Errors read "<source>:<line>: <what was expected>, got <what was found>"
+// (lines from 1, frames from 0). Malformed text is kInvalidArgument; text
+// that exceeds a BvhLimits bound is kResourceExhausted (the frame-time range
+// excepted: a frame time outside it is kInvalidArgument).
 #ifndef CIRCUMPLEX_ENGINE_MOTION_BVH_H_
 #define CIRCUMPLEX_ENGINE_MOTION_BVH_H_
 
@@ -31,7 +34,7 @@ struct BvhLimits {
   // Channel values in the MOTION section (frames x channels).
   int64_t max_values = 100'000'000;
   int max_name_length = 256;
-  int max_depth = 256;  // nesting of JOINT blocks
+  int max_depth = 256;  // nesting of joint blocks; ROOT alone is depth 1
   double min_frame_time_s = 1e-5;  // 100 kHz
   double max_frame_time_s = 10.0;
 };

@@ -90,9 +90,17 @@ void QuaternionToEuler(const Eigen::Quaterniond& q, const EulerOrder& order,
     cost_first += (first[i] - hint[i]) * (first[i] - hint[i]);
     cost_second += (second[i] - hint[i]) * (second[i] - hint[i]);
   }
-  // A partial order can only use the solution whose dropped angles vanish.
-  const bool partial = order.count < 3;
-  const double* best = (!partial && cost_second < cost_first) ? second : first;
+  // A partial order can only use the solution whose dropped angles vanish
+  // (mod 360): for two axes that is the second one whenever |beta| > 90.
+  const double* best = cost_second < cost_first ? second : first;
+  if (order.count < 3) {
+    double dropped_first = 0.0, dropped_second = 0.0;
+    for (int i = order.count; i < 3; ++i) {
+      dropped_first += std::abs(WrapNear(first[i], 0.0));
+      dropped_second += std::abs(WrapNear(second[i], 0.0));
+    }
+    best = dropped_second < dropped_first ? second : first;
+  }
   for (int i = 0; i < order.count; ++i) out_deg[i] = best[i];
 }
 
