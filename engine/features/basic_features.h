@@ -1,0 +1,89 @@
+// Internal: the per-frame series behind the basic features.
+//
+// Every basic feature that is summarised by window statistics (max, min,
+// std, mean, or the shares of hands level) is first computed here for every
+// frame; the per-window values (deceleration peaks, total distance) come from
+// per-frame indicator and step series that the window code sums. Each
+// series' definition and unit is documented next to its computation in
+// basic_features.cc.
+#ifndef CIRCUMPLEX_ENGINE_FEATURES_BASIC_FEATURES_H_
+#define CIRCUMPLEX_ENGINE_FEATURES_BASIC_FEATURES_H_
+
+#include <vector>
+
+#include "engine/features/body_track.h"
+
+namespace circumplex::features_internal {
+
+// Deceleration peaks (basic feature 15) count only decelerations of the
+// body-wide speed stronger than this, body heights / s^2 (about 1.2 m/s^2
+// for a 1.7 m body): slower changes are drift or capture noise, not an
+// Effort "time" accent. On the 174 Bandai-Namco clips every local minimum
+// of the speed's rate gives 3.7 peaks/s almost regardless of style (bows
+// included); this threshold keeps 1.9/s on average, from 0 for slow bows to
+// about 5 for waving and running.
+constexpr double kDecelerationThresholdBhPerS2 = 0.7;
+// Span of the pelvis ground path whose area feature 36 measures, seconds.
+constexpr double kAreaSpanS = 1.0;
+
+enum Series : int {
+  // Basic features 1..14, in table order.
+  kFootHipLeft,
+  kFootHipRight,
+  kHandShoulderLeft,
+  kHandShoulderRight,
+  kHandHand,
+  kHandHeadLeft,
+  kHandHeadRight,
+  kHandHipLeft,
+  kHandHipRight,
+  kHipGround,
+  kHipGroundMinusFootHip,
+  kFootFoot,
+  kHandChestLeft,
+  kHandChestRight,
+  // 16..20
+  kPelvisSpeed,
+  kHandSpeedLeft,
+  kHandSpeedRight,
+  kFootSpeedLeft,
+  kFootSpeedRight,
+  // 21..25
+  kPelvisAcceleration,
+  kHandAccelerationLeft,
+  kHandAccelerationRight,
+  kFootAccelerationLeft,
+  kFootAccelerationRight,
+  kJerk,             // 26
+  kVolume5Joints,    // 27
+  kVolumeAllJoints,  // 28
+  kTorsoHeight,      // 29
+  kHandsUp,          // 30, three shares
+  kHandsMiddle,
+  kHandsDown,
+  kVolumeUpperBody,  // 31..34
+  kVolumeLowerBody,
+  kVolumeRightSide,
+  kVolumeLeftSide,
+  kAreaPerSecond,     // 36
+  kDecelerationPeak,  // 15: 1 at a peak frame, else 0
+  kPelvisStep,        // 35: horizontal pelvis step from the previous frame
+  kNumSeries
+};
+
+struct FrameSeries {
+  int num_frames = 0;
+  std::vector<double> data;  // kNumSeries x num_frames, series-major
+
+  double* operator[](Series s) { return data.data() + static_cast<size_t>(s) * num_frames; }
+  const double* operator[](Series s) const {
+    return data.data() + static_cast<size_t>(s) * num_frames;
+  }
+};
+
+// Computes every series for a track of at least 4 frames.
+FrameSeries ComputeFrameSeries(const BodyTrack& track);
+
+}  // namespace circumplex::features_internal
+
+#endif  // CIRCUMPLEX_ENGINE_FEATURES_BASIC_FEATURES_H_

@@ -1,0 +1,152 @@
+// ComputeWindowFeatures: the basic features' per-frame series, summarised
+// over sliding windows into the 121 derived columns.
+#include "engine/features/features.h"
+
+#include <cmath>
+#include <string>
+
+#include "engine/features/basic_features.h"
+#include "engine/features/body_track.h"
+#include "engine/features/feature_layout.h"
+#include "engine/features/shape_geometry.h"
+#include "engine/features/window_stats.h"
+
+namespace circumplex {
+namespace {
+
+using features_internal::FirstColumn;
+using features_internal::FrameSeries;
+using features_internal::Series;
+using features_internal::WindowLayout;
+
+// Analysed clips must be at the analysis rate to within this fraction: the
+// window length and the derivatives assume it.
+constexpr double kRateTolerance = 0.01;
+
+// Which series feeds which basic feature's window statistics.
+struct SeriesFeature {
+  Series series;
+  int basic;
+};
+constexpr SeriesFeature kStatSeries[] = {
+    {features_internal::kFootHipLeft, 1},
+    {features_internal::kFootHipRight, 2},
+    {features_internal::kHandShoulderLeft, 3},
+    {features_internal::kHandShoulderRight, 4},
+    {features_internal::kHandHand, 5},
+    {features_internal::kHandHeadLeft, 6},
+    {features_internal::kHandHeadRight, 7},
+    {features_internal::kHandHipLeft, 8},
+    {features_internal::kHandHipRight, 9},
+    {features_internal::kHipGround, 10},
+    {features_internal::kHipGroundMinusFootHip, 11},
+    {features_internal::kFootFoot, 12},
+    {features_internal::kHandChestLeft, 13},
+    {features_internal::kHandChestRight, 14},
+    {features_internal::kPelvisSpeed, 16},
+    {features_internal::kHandSpeedLeft, 17},
+    {features_internal::kHandSpeedRight, 18},
+    {features_internal::kFootSpeedLeft, 19},
+    {features_internal::kFootSpeedRight, 20},
+    {features_internal::kPelvisAcceleration, 21},
+    {features_internal::kHandAccelerationLeft, 22},
+    {features_internal::kHandAccelerationRight, 23},
+    {features_internal::kFootAccelerationLeft, 24},
+    {features_internal::kFootAccelerationRight, 25},
+    {features_internal::kJerk, 26},
+    {features_internal::kVolume5Joints, 27},
+    {features_internal::kVolumeAllJoints, 28},
+    {features_internal::kTorsoHeight, 29},
+    {features_internal::kVolumeUpperBody, 31},
+    {features_internal::kVolumeLowerBody, 32},
+    {features_internal::kVolumeRightSide, 33},
+    {features_internal::kVolumeLeftSide, 34},
+    {features_internal::kAreaPerSecond, 36},
+};
+
+Status CheckOptions(const Clip& clip, const FeatureOptions& options) {
+  if (clip.num_frames() < kMinFeatureFrames) {
+    return InvalidArgumentError("features need at least " + std::to_string(kMinFeatureFrames) +
+                                " frames, the clip has " + std::to_string(clip.num_frames()));
+  }
+  if (std::abs(clip.frame_rate_hz() - kAnalysisRateHz) > kRateTolerance * kAnalysisRateHz) {
+    return InvalidArgumentError("features need a clip at " + std::to_string(kAnalysisRateHz) +
+                                " Hz (resample it first), got " +
+                                std::to_string(clip.frame_rate_hz()) + " Hz");
+  }
+  if (options.window_frames < 2) {
+    return InvalidArgumentError("window must be at least 2 frames, got " +
+                                std::to_string(options.window_frames));
+  }
+  if (options.window_stride < 1) {
+    return InvalidArgumentError("window stride must be at least 1 frame, got " +
+                                std::to_string(options.window_stride));
+  }
+  return Status::Ok();
+}
+
+// Writes one basic feature's statistics into its columns.
+void WriteStats(const double* x, const WindowLayout& layout, int basic, Eigen::MatrixXd* values) {
+  const unsigned stats = features_internal::BasicFeature(basic).stats;
+  int column = FirstColumn(basic);
+  auto next = [&](unsigned bit) -> double* {
+    return (stats & bit) != 0 ? values->col(column++).data() : nullptr;
+  };
+  // Taken in column order: max, min, std, mean.
+  double* max_out = next(features_internal::kStatMax);
+  double* min_out = next(features_internal::kStatMin);
+  double* std_out = next(features_internal::kStatStd);
+  double* mean_out = next(features_internal::kStatMean);
+  features_internal::WindowStats(x, layout, max_out, min_out, std_out, mean_out);
+}
+
+}  // namespace
+
+Result<WindowFeatures> ComputeWindowFeatures(const Clip& clip_30hz, const HumanoidMap& map,
+                                             const BodyMetrics& body,
+                                             const FeatureOptions& options) {
+  CIRCUMPLEX_RETURN_IF_ERROR(CheckOptions(clip_30hz, options));
+  CIRCUMPLEX_ASSIGN_OR_RETURN(const features_internal::BodyTrack track,
+                              features_internal::BuildBodyTrack(clip_30hz, map, body));
+  const FrameSeries series = features_internal::ComputeFrameSeries(track);
+  const WindowLayout layout = features_internal::MakeWindowLayout(
+      track.num_frames, options.window_frames, options.window_stride);
+
+  WindowFeatures out;
+  out.center_frames.resize(layout.count);
+  for (int k = 0; k < layout.count; ++k) out.center_frames[k] = layout.center(k);
+  // Column-major, so each feature's column over windows is contiguous.
+  out.values.setZero(layout.count, kNumDerivedFeatures);
+
+  for (const SeriesFeature& sf : kStatSeries) {
+    WriteStats(series[sf.series], layout, sf.basic, &out.values);
+  }
+  // 30: hands level, the mean of each share over the window (unitless).
+  const int hands = FirstColumn(30);
+  features_internal::WindowStats(series[features_internal::kHandsUp], layout, nullptr, nullptr,
+                                 nullptr, out.values.col(hands).data());
+  features_internal::WindowStats(series[features_internal::kHandsMiddle], layout, nullptr, nullptr,
+                                 nullptr, out.values.col(hands + 1).data());
+  features_internal::WindowStats(series[features_internal::kHandsDown], layout, nullptr, nullptr,
+                                 nullptr, out.values.col(hands + 2).data());
+
+  // 15: deceleration peaks per second: peaks whose frame lies in the
+  // window, over the window's duration (frames x frame time), 1 / s.
+  double* peaks = out.values.col(FirstColumn(15)).data();
+  features_internal::WindowSums(series[features_internal::kDecelerationPeak], layout, 0,
+                                layout.length, peaks);
+  const double inv_window_s = 1.0 / (layout.length * track.frame_time_s);
+  for (int k = 0; k < layout.count; ++k) peaks[k] *= inv_window_s;
+
+  // 35: total horizontal distance the pelvis travels within the window (the
+  // length - 1 steps between its frames), file units.
+  features_internal::WindowSums(series[features_internal::kPelvisStep], layout, 1,
+                                layout.length - 1, out.values.col(FirstColumn(35)).data());
+
+  // 37: total volume, the box around every body part over every frame of
+  // the window, aligned with the centre frame's heading, file units^3.
+  features_internal::WindowSweptVolumes(track, layout, out.values.col(FirstColumn(37)).data());
+  return out;
+}
+
+}  // namespace circumplex

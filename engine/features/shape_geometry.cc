@@ -1,0 +1,162 @@
+#include "engine/features/shape_geometry.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace circumplex::features_internal {
+namespace {
+
+bool LexLess(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+}
+
+// z of (a - o) x (b - o); positive when o, a, b turn counter-clockwise.
+double Cross(const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
+}
+
+// Andrew's monotone chain over lexicographically sorted points; `hull` is
+// scratch. Collinear points are dropped, so a straight path has area 0.
+double SortedHullArea(const std::vector<Eigen::Vector2d>& sorted,
+                      std::vector<Eigen::Vector2d>* hull) {
+  const int n = static_cast<int>(sorted.size());
+  if (n < 3) return 0.0;
+  hull->resize(2 * static_cast<size_t>(n));
+  int k = 0;
+  for (int i = 0; i < n; ++i) {  // lower chain
+    while (k >= 2 && Cross((*hull)[k - 2], (*hull)[k - 1], sorted[i]) <= 0.0) --k;
+    (*hull)[k++] = sorted[i];
+  }
+  for (int i = n - 2, lower = k + 1; i >= 0; --i) {  // upper chain
+    while (k >= lower && Cross((*hull)[k - 2], (*hull)[k - 1], sorted[i]) <= 0.0) --k;
+    (*hull)[k++] = sorted[i];
+  }
+  // hull[k - 1] repeats hull[0]. Shoelace about hull[0] keeps the products
+  // small when the path is far from the origin.
+  double twice_area = 0.0;
+  for (int i = 1; i + 1 < k - 1; ++i) twice_area += Cross((*hull)[0], (*hull)[i], (*hull)[i + 1]);
+  return 0.5 * std::abs(twice_area);
+}
+
+// Area of the box around points (x[i], y[i]) with axes u and its normal,
+// in one pass with the extremes of four lanes in fixed-size Eigen arrays
+// (vector registers), so no projected temporaries are stored.
+double HorizontalBoxArea(const double* x, const double* y, int count, const Eigen::Vector2d& u) {
+  using Lanes = Eigen::Array<double, 4, 1>;
+  using LanesMap = Eigen::Map<const Lanes>;
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  Lanes lo_a = Lanes::Constant(kInf), hi_a = Lanes::Constant(-kInf);
+  Lanes lo_c = lo_a, hi_c = hi_a;
+  const double ux = u.x(), uy = u.y();
+  int i = 0;
+  for (; i + 4 <= count; i += 4) {
+    const Lanes px = LanesMap(x + i), py = LanesMap(y + i);
+    const Lanes along = ux * px + uy * py;
+    const Lanes across = ux * py - uy * px;
+    lo_a = lo_a.min(along);
+    hi_a = hi_a.max(along);
+    lo_c = lo_c.min(across);
+    hi_c = hi_c.max(across);
+  }
+  double lo_along = lo_a.minCoeff(), hi_along = hi_a.maxCoeff();
+  double lo_across = lo_c.minCoeff(), hi_across = hi_c.maxCoeff();
+  for (; i < count; ++i) {
+    const double along = ux * x[i] + uy * y[i];
+    const double across = ux * y[i] - uy * x[i];
+    lo_along = std::min(lo_along, along);
+    hi_along = std::max(hi_along, along);
+    lo_across = std::min(lo_across, across);
+    hi_across = std::max(hi_across, across);
+  }
+  return (hi_along - lo_along) * (hi_across - lo_across);
+}
+
+}  // namespace
+
+double FrameBoxVolume(const BodyTrack& track, int frame, PartSet set) {
+  const Eigen::Vector2d& u = track.side_axes[frame];
+  const Eigen::Vector3d& origin = track.at(frame, BodyPart::kPelvis);
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  double lo[3] = {kInf, kInf, kInf};
+  double hi[3] = {-kInf, -kInf, -kInf};
+  for (int i = 0; i < set.count; ++i) {
+    if (!track.present[static_cast<int>(set.parts[i])]) continue;
+    const Eigen::Vector3d d = track.at(frame, set.parts[i]) - origin;
+    const double c[3] = {u.x() * d.x() + u.y() * d.y(), -u.y() * d.x() + u.x() * d.y(), d.z()};
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = std::min(lo[a], c[a]);
+      hi[a] = std::max(hi[a], c[a]);
+    }
+  }
+  if (!(hi[0] >= lo[0])) return 0.0;  // empty set
+  return (hi[0] - lo[0]) * (hi[1] - lo[1]) * (hi[2] - lo[2]);
+}
+
+void WindowSweptVolumes(const BodyTrack& track, const WindowLayout& layout, double* out) {
+  // Horizontal coordinates of the present parts as flat arrays, frame-major,
+  // so a window's points are one contiguous run. Extents are differences of
+  // projections, so they need no origin; heights need no heading and come
+  // from per-frame extremes.
+  int parts[kNumBodyParts];
+  int num_parts = 0;
+  for (int p = 0; p < kNumBodyParts; ++p) {
+    if (track.present[p]) parts[num_parts++] = p;
+  }
+  const int n = track.num_frames;
+  const size_t total = static_cast<size_t>(n) * num_parts;
+  std::vector<double> xs(total), ys(total);
+  std::vector<double> frame_low(n), frame_high(n);
+  for (int f = 0, i = 0; f < n; ++f) {
+    double low = std::numeric_limits<double>::infinity();
+    double high = -low;
+    for (int j = 0; j < num_parts; ++j, ++i) {
+      const Eigen::Vector3d& p = track.positions[static_cast<size_t>(f) * kNumBodyParts + parts[j]];
+      xs[i] = p.x();
+      ys[i] = p.y();
+      low = std::min(low, p.z());
+      high = std::max(high, p.z());
+    }
+    frame_low[f] = low;
+    frame_high[f] = high;
+  }
+  std::vector<double> low(layout.count), high(layout.count);
+  WindowStats(frame_low.data(), layout, nullptr, low.data(), nullptr, nullptr);
+  WindowStats(frame_high.data(), layout, high.data(), nullptr, nullptr, nullptr);
+
+  const int run = layout.length * num_parts;
+  for (int k = 0; k < layout.count; ++k) {
+    const Eigen::Vector2d& u = track.side_axes[layout.center(k)];
+    const size_t begin = static_cast<size_t>(layout.start(k)) * num_parts;
+    out[k] = HorizontalBoxArea(xs.data() + begin, ys.data() + begin, run, u) * (high[k] - low[k]);
+  }
+}
+
+double ConvexHullArea(std::vector<Eigen::Vector2d> points) {
+  std::sort(points.begin(), points.end(), LexLess);
+  std::vector<Eigen::Vector2d> hull;
+  return SortedHullArea(points, &hull);
+}
+
+void SlidingHullAreas(const std::vector<Eigen::Vector2d>& path, int span,
+                      std::vector<double>* hull_areas) {
+  const int n = static_cast<int>(path.size());
+  hull_areas->clear();
+  if (span < 1 || span > n) return;
+  std::vector<Eigen::Vector2d> sorted(path.begin(), path.begin() + span);
+  std::sort(sorted.begin(), sorted.end(), LexLess);
+  std::vector<Eigen::Vector2d> hull;
+  hull_areas->reserve(n - span + 1);
+  hull_areas->push_back(SortedHullArea(sorted, &hull));
+  for (int s = 1; s + span <= n; ++s) {
+    // Drop path[s - 1] (any equal copy will do), add path[s + span - 1].
+    const Eigen::Vector2d& leaving = path[s - 1];
+    auto it = std::lower_bound(sorted.begin(), sorted.end(), leaving, LexLess);
+    sorted.erase(it);
+    const Eigen::Vector2d& entering = path[s + span - 1];
+    sorted.insert(std::upper_bound(sorted.begin(), sorted.end(), entering, LexLess), entering);
+    hull_areas->push_back(SortedHullArea(sorted, &hull));
+  }
+}
+
+}  // namespace circumplex::features_internal

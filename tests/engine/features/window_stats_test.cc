@@ -1,0 +1,73 @@
+#include "engine/features/window_stats.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+namespace circumplex::features_internal {
+namespace {
+
+TEST(WindowLayout, CountsAndCentres) {
+  WindowLayout a = MakeWindowLayout(100, 35, 1);
+  EXPECT_EQ(a.length, 35);
+  EXPECT_EQ(a.count, 66);
+  EXPECT_EQ(a.center(0), 17);
+  EXPECT_EQ(a.center(65), 65 + 17);
+  WindowLayout b = MakeWindowLayout(100, 35, 10);
+  EXPECT_EQ(b.count, 7);  // starts 0, 10, ..., 60; 70 would end past 100
+  EXPECT_EQ(b.start(6) + b.length, 95);
+  WindowLayout c = MakeWindowLayout(20, 35, 1);
+  EXPECT_EQ(c.count, 1);
+  EXPECT_EQ(c.length, 20);
+  EXPECT_EQ(c.center(0), 10);
+  WindowLayout d = MakeWindowLayout(35, 35, 4);
+  EXPECT_EQ(d.count, 1);
+}
+
+// Against a plain per-window computation.
+TEST(WindowStats, MatchesDirectComputation) {
+  std::vector<double> x(80);
+  for (int i = 0; i < 80; ++i) x[i] = std::sin(0.37 * i) + 0.01 * i * i;
+  for (int stride : {1, 3})
+    for (int window : {1, 2, 11, 35, 79, 80, 100}) {
+      SCOPED_TRACE("stride " + std::to_string(stride) + " window " + std::to_string(window));
+      const WindowLayout layout = MakeWindowLayout(80, window, stride);
+      std::vector<double> mx(layout.count), mn(layout.count), sd(layout.count), mean(layout.count);
+      WindowStats(x.data(), layout, mx.data(), mn.data(), sd.data(), mean.data());
+      for (int k = 0; k < layout.count; ++k) {
+        const auto begin = x.begin() + layout.start(k);
+        const auto end = begin + layout.length;
+        double m = 0.0;
+        for (auto it = begin; it != end; ++it) m += *it;
+        m /= layout.length;
+        double v = 0.0;
+        for (auto it = begin; it != end; ++it) v += (*it - m) * (*it - m);
+        EXPECT_EQ(mx[k], *std::max_element(begin, end));
+        EXPECT_EQ(mn[k], *std::min_element(begin, end));
+        EXPECT_NEAR(mean[k], m, 1e-12);
+        EXPECT_NEAR(sd[k], std::sqrt(v / layout.length), 1e-12);  // population std
+      }
+    }
+}
+
+TEST(WindowStats, ConstantSeriesHasZeroStdAndOutputsAreOptional) {
+  std::vector<double> x(50, 1234.5678);
+  const WindowLayout layout = MakeWindowLayout(50, 35, 1);
+  std::vector<double> sd(layout.count, -1.0);
+  WindowStats(x.data(), layout, nullptr, nullptr, sd.data(), nullptr);
+  for (double s : sd) EXPECT_LT(s, 1e-12);
+}
+
+TEST(WindowStats, SumsWithOffset) {
+  std::vector<double> x = {1, 2, 3, 4, 5, 6};
+  const WindowLayout layout = MakeWindowLayout(6, 3, 1);  // 4 windows
+  std::vector<double> sums(layout.count);
+  WindowSums(x.data(), layout, 1, 2, sums.data());  // frames start+1, start+2
+  EXPECT_EQ(sums, (std::vector<double>{5, 7, 9, 11}));
+}
+
+}  // namespace
+}  // namespace circumplex::features_internal
