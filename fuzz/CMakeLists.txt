@@ -25,6 +25,7 @@ foreach(lib circumplex_common circumplex_motion circumplex_features circumplex_m
 endforeach()
 
 set(CIRCUMPLEX_FUZZER_LIBS_bvh_reader_fuzzer circumplex_motion)
+set(CIRCUMPLEX_FUZZER_LIBS_bundle_loader_fuzzer circumplex_model)
 
 add_custom_target(circumplex_fuzzers)
 file(GLOB fuzzer_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*_fuzzer.cc")

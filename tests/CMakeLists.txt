@@ -2,6 +2,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 add_library(circumplex_test_support
+  support/run_command.cc
   support/test_data.cc
 )
 target_include_directories(circumplex_test_support PUBLIC ${PROJECT_SOURCE_DIR})
@@ -34,3 +35,8 @@ foreach(module features model synthesis)
 endforeach()
 # Tests of the command-line tools (they run the built binaries).
 circumplex_add_tests(client LIBS circumplex_motion)
+file(GLOB client_tests CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/client/*_test.cc")
+foreach(src IN LISTS client_tests)
+  get_filename_component(name "${src}" NAME_WE)
+  add_dependencies(${name} circumplex-offline)
+endforeach()

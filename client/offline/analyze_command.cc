@@ -1,0 +1,146 @@
+// `circumplex-offline analyze --model BUNDLE FILE.bvh... [--json]`: per clip,
+// the point (valence, arousal), its quadrant, the nearest emotion word, the
+// share of its windows in each pose cluster, and a per-window timeline of
+// points. Text output samples the timeline every --timeline-step seconds;
+// JSON carries every window. Any source works (Bandai-Namco, CMU, ...).
+// A clip that fails is reported and the others are still analysed; the exit
+// code is then 1.
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "client/offline/commands.h"
+#include "client/offline/model_flags.h"
+#include "engine/model/analyzer.h"
+#include "engine/model/bundle.h"
+#include "engine/motion/bvh.h"
+
+namespace circumplex::offline {
+namespace {
+
+struct AnalyzeArgs {
+  std::string model;
+  std::vector<std::string> files;
+  std::string map_file;
+  int window_stride = 1;
+  double timeline_step_s = 0.5;
+  bool json = false;
+};
+
+nlohmann::ordered_json ReportToJson(const std::string& file, const AnalysisReport& r) {
+  nlohmann::ordered_json j;
+  j["file"] = file;
+  j["valence"] = r.point.valence;
+  j["arousal"] = r.point.arousal;
+  j["quadrant"] = static_cast<int>(r.quadrant);
+  j["quadrant_name"] = QuadrantName(r.quadrant);
+  j["nearest_word"] = r.nearest_word;
+  j["cluster_occupancy"] = r.cluster_occupancy;
+  j["source_rate_hz"] = r.source_rate_hz;
+  j["source_frames"] = r.source_frames;
+  j["analysed_frames"] = r.analysed_frames;
+  j["duration_s"] = r.duration_s;
+  j["unit"] = r.body.unit_name;
+  j["body_height_m"] = r.body.height_m;
+  nlohmann::ordered_json timeline = nlohmann::ordered_json::array();
+  for (const WindowPrediction& w : r.timeline) {
+    timeline.push_back({{"time_s", w.time_s},
+                        {"valence", w.point.valence},
+                        {"arousal", w.point.arousal},
+                        {"cluster", w.cluster}});
+  }
+  j["timeline"] = timeline;
+  return j;
+}
+
+void PrintReport(const std::string& file, const AnalysisReport& r, double step_s) {
+  std::printf("%s\n", file.c_str());
+  std::printf("  source     %d frames at %.3f Hz (%.2f s), %s units, body %.2f m\n",
+              r.source_frames, r.source_rate_hz, r.duration_s, r.body.unit_name.c_str(),
+              r.body.height_m);
+  std::printf("  emotion    valence %+.3f, arousal %+.3f: Q%d %s, nearest word '%s'\n",
+              r.point.valence, r.point.arousal, static_cast<int>(r.quadrant),
+              QuadrantName(r.quadrant), r.nearest_word.c_str());
+  std::printf("  clusters  ");
+  for (size_t c = 0; c < r.cluster_occupancy.size(); ++c) {
+    std::printf(" %zu:%.0f%%", c, 100 * r.cluster_occupancy[c]);
+  }
+  std::printf("\n  timeline   %zu windows%s\n", r.timeline.size(),
+              step_s > 0 ? " (sampled)" : "");
+  std::printf("  %9s %8s %8s %7s\n", "time_s", "valence", "arousal", "cluster");
+  double next_s = -1e300;
+  for (const WindowPrediction& w : r.timeline) {
+    if (step_s > 0 && w.time_s < next_s - 1e-9) continue;
+    next_s = w.time_s + step_s;
+    std::printf("  %9.2f %+8.3f %+8.3f %7d\n", w.time_s, w.point.valence, w.point.arousal,
+                w.cluster);
+  }
+}
+
+Status RunAnalyze(const AnalyzeArgs& args) {
+  CIRCUMPLEX_ASSIGN_OR_RETURN(const std::shared_ptr<const Model> model, LoadBundle(args.model));
+  AnalyzeOptions options;
+  options.window_stride = args.window_stride;
+  CIRCUMPLEX_ASSIGN_OR_RETURN(options.overrides, LoadOverridesFile(args.map_file));
+  CIRCUMPLEX_RETURN_IF_ERROR(options.Validate());
+  nlohmann::ordered_json clips = nlohmann::ordered_json::array();
+  for (const std::string& file : args.files) {
+    Result<AnalysisReport> report = [&]() -> Result<AnalysisReport> {
+      auto clip = LoadBvhClip(file);
+      if (!clip.ok()) {
+        // Parse errors already start with "<file>:<line>"; others get it.
+        const std::string& m = clip.status().message();
+        return m.rfind(file, 0) == 0 ? clip.status() : clip.status().WithContext(file);
+      }
+      auto r = AnalyzeClip(*model, *clip, options);
+      if (!r.ok()) return r.status().WithContext(file);
+      return r;
+    }();
+    if (!report.ok()) {
+      ReportError(report.status());  // sets the exit code; go on with the rest
+      continue;
+    }
+    if (args.json) {
+      clips.push_back(ReportToJson(file, *report));
+    } else {
+      PrintReport(file, *report, args.timeline_step_s);
+    }
+  }
+  if (args.json) {
+    nlohmann::ordered_json j;
+    j["model"] = args.model;
+    j["clips"] = clips;
+    std::cout << j.dump(2) << "\n";
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+void AddAnalyzeCommand(CLI::App& app) {
+  auto args = std::make_shared<AnalyzeArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "analyze", "Where each clip's motion sits in the circumplex, with a timeline");
+  cmd->add_option("--model", args->model, "Model bundle (circumplex-offline train)")
+      ->required();
+  cmd->add_option("files", args->files, "BVH files")->required();
+  cmd->add_option("--map", args->map_file,
+                  "Humanoid map overrides: lines 'left_hand = JointName'");
+  cmd->add_option("--window-stride", args->window_stride,
+                  "30 Hz frames between timeline windows")
+      ->capture_default_str();
+  cmd->add_option("--timeline-step", args->timeline_step_s,
+                  "Text output: seconds between printed timeline rows (0: every window)")
+      ->capture_default_str();
+  cmd->add_flag("--json", args->json, "Print JSON instead of text");
+  cmd->callback([args]() {
+    const Status status = RunAnalyze(*args);
+    if (!status.ok()) ReportError(status);
+  });
+}
+
+}  // namespace circumplex::offline

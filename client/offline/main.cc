@@ -1,0 +1,25 @@
+// circumplex-offline: the engine on local files, without a server.
+//
+//   circumplex-offline inspect FILE.bvh [--json]
+//   circumplex-offline train / evaluate / analyze / model-info ...
+//
+// Each subcommand lives in its own *_command.cc and registers itself here.
+#include <CLI/CLI.hpp>
+
+#include "client/offline/commands.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"circumplex-offline: analyse and edit the emotion of motion-capture clips locally"};
+  app.require_subcommand(1);
+  circumplex::offline::AddInspectCommand(app);
+  circumplex::offline::AddTrainCommand(app);
+  circumplex::offline::AddEvaluateCommand(app);
+  circumplex::offline::AddAnalyzeCommand(app);
+  circumplex::offline::AddModelInfoCommand(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  return circumplex::offline::ExitCode();
+}

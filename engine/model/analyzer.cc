@@ -1,0 +1,37 @@
+#include "engine/model/analyzer.h"
+
+namespace circumplex {
+
+Status AnalyzeOptions::Validate() const {
+  if (window_stride < 1 || window_stride > 1000) {
+    return InvalidArgumentError("window stride must be in 1..1000, got " +
+                                std::to_string(window_stride));
+  }
+  return Status::Ok();
+}
+
+Result<AnalysisReport> AnalyzeClip(const Model& model, const Clip& clip,
+                                   const AnalyzeOptions& options) {
+  CIRCUMPLEX_RETURN_IF_ERROR(options.Validate());
+  ClipExtractionOptions extraction;
+  extraction.overrides = options.overrides;
+  extraction.window_stride = options.window_stride;
+  CIRCUMPLEX_ASSIGN_OR_RETURN(const ClipFeatures features,
+                              ExtractClipFeatures(clip, extraction));
+  ClipPrediction prediction = PredictClip(model, features);
+
+  AnalysisReport report;
+  report.point = prediction.point;
+  report.quadrant = QuadrantOf(prediction.point);
+  report.nearest_word = DescribeAffect(prediction.point);
+  report.cluster_occupancy = std::move(prediction.occupancy);
+  report.timeline = std::move(prediction.windows);
+  report.source_rate_hz = features.source_rate_hz;
+  report.source_frames = features.source_frames;
+  report.analysed_frames = features.analysed_frames;
+  report.duration_s = clip.duration_s();
+  report.body = features.body;
+  return report;
+}
+
+}  // namespace circumplex

@@ -1,0 +1,53 @@
+// Offline analysis of one clip: where its motion sits in the circumplex.
+//
+// AnalyzeClip runs the shared pipeline (clip_analysis.h) with a window at
+// every frame (window_stride 1 by default, so the timeline is as fine as
+// the 30 Hz analysis rate) and describes the result: the clip's point, its
+// quadrant, the nearest of Russell's emotion words (built into the engine,
+// emotion_space.h; "neutral" near the origin), how the clip's windows spread
+// over the model's pose clusters, and the per-window timeline. Any source
+// works: the clip is mapped, resampled to 30 Hz and measured in body
+// heights first, so skeleton, rate and units do not matter.
+#ifndef CIRCUMPLEX_ENGINE_MODEL_ANALYZER_H_
+#define CIRCUMPLEX_ENGINE_MODEL_ANALYZER_H_
+
+#include <string>
+#include <vector>
+
+#include "engine/common/status.h"
+#include "engine/model/clip_analysis.h"
+#include "engine/model/emotion_space.h"
+#include "engine/model/model.h"
+#include "engine/motion/clip.h"
+#include "engine/motion/humanoid.h"
+
+namespace circumplex {
+
+struct AnalyzeOptions {
+  HumanoidOverrides overrides;
+  int window_stride = 1;  // 30 Hz frames between timeline windows, 1..1000
+
+  Status Validate() const;
+};
+
+struct AnalysisReport {
+  AffectPoint point;          // in the unit disk
+  Quadrant quadrant = Quadrant::kIntensePleasant;
+  std::string nearest_word;   // DescribeAffect: a Russell word or "neutral"
+  std::vector<double> cluster_occupancy;  // per model cluster, sums to 1
+  std::vector<WindowPrediction> timeline;  // one per window, in time order
+  // About the input.
+  double source_rate_hz = 0.0;
+  int source_frames = 0;
+  int analysed_frames = 0;  // at 30 Hz
+  double duration_s = 0.0;
+  BodyMetrics body;  // detected unit, up axis, height
+};
+
+// `model` must come from LoadBundle or FitModel (validated).
+Result<AnalysisReport> AnalyzeClip(const Model& model, const Clip& clip,
+                                   const AnalyzeOptions& options = {});
+
+}  // namespace circumplex
+
+#endif  // CIRCUMPLEX_ENGINE_MODEL_ANALYZER_H_

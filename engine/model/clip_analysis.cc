@@ -1,0 +1,111 @@
+#include "engine/model/clip_analysis.h"
+
+#include <cmath>
+#include <optional>
+
+#include "engine/motion/forward_kinematics.h"
+#include "engine/motion/resample.h"
+
+namespace circumplex {
+
+Result<ClipFeatures> ExtractClipFeatures(const Clip& clip,
+                                         const ClipExtractionOptions& options) {
+  if (options.window_stride < 1 || options.pose_stride < 0) {
+    return InvalidArgumentError("window stride must be >= 1 and pose stride >= 0");
+  }
+  ClipFeatures out;
+  out.source_rate_hz = clip.frame_rate_hz();
+  out.source_frames = clip.num_frames();
+  CIRCUMPLEX_ASSIGN_OR_RETURN(out.map, MapHumanoid(clip.skeleton(), options.overrides));
+
+  // Bandai-Namco clips already run at 30 Hz (their "Frame Time 0.0333333"
+  // is 30.00003 Hz): analyse them in place rather than through a copy that
+  // would drop the last frame to rounding.
+  std::optional<Clip> resampled;
+  const Clip* analysed = &clip;
+  if (std::fabs(clip.frame_rate_hz() - kAnalysisRateHz) > 1e-3 * kAnalysisRateHz) {
+    CIRCUMPLEX_ASSIGN_OR_RETURN(resampled, ResampleClip(clip, kAnalysisRateHz));
+    analysed = &*resampled;
+  }
+  out.analysed_frames = analysed->num_frames();
+  if (out.analysed_frames < kMinFeatureFrames) {
+    return InvalidArgumentError("clip has " + std::to_string(out.analysed_frames) +
+                                " frames at 30 Hz, at least " +
+                                std::to_string(kMinFeatureFrames) + " needed");
+  }
+
+  const std::vector<Eigen::Vector3d> world = WorldPositions(*analysed);
+  CIRCUMPLEX_ASSIGN_OR_RETURN(out.body, MeasureBody(*analysed, out.map, world));
+  FeatureOptions feature_options;
+  feature_options.window_stride = options.window_stride;
+  CIRCUMPLEX_ASSIGN_OR_RETURN(out.windows, ComputeWindowFeatures(*analysed, out.map, out.body,
+                                                                 feature_options));
+  if (out.windows.num_windows() < 1) return InternalError("feature extraction gave no windows");
+
+  const int num_joints = analysed->num_joints();
+  const Span<const Eigen::Vector3d> all(world);
+  out.window_poses.reserve(out.windows.num_windows());
+  for (const int frame : out.windows.center_frames) {
+    if (frame < 0 || frame >= out.analysed_frames) {
+      return InternalError("window centre frame " + std::to_string(frame) + " out of range");
+    }
+    CIRCUMPLEX_ASSIGN_OR_RETURN(
+        PoseDescriptor pose,
+        ComputePoseDescriptor(all.subspan(static_cast<size_t>(frame) * num_joints, num_joints),
+                              out.map, out.body));
+    out.window_poses.push_back(pose);
+  }
+  if (options.pose_stride > 0) {
+    CIRCUMPLEX_ASSIGN_OR_RETURN(out.sampled_poses,
+                                ComputePoseDescriptors(all, num_joints, out.map, out.body,
+                                                       options.pose_stride));
+  }
+  return out;
+}
+
+ClipPrediction PredictClip(const Model& model, const ClipFeatures& features) {
+  const int num_clusters = model.clusters.num_clusters();
+  const int num_windows = features.windows.num_windows();
+  const Eigen::MatrixXd normalized = model.normalization.Apply(features.windows.values);
+
+  ClipPrediction out;
+  out.occupancy.assign(num_clusters, 0.0);
+  out.windows.resize(num_windows);
+  std::vector<Eigen::VectorXd> cluster_sums(num_clusters,
+                                            Eigen::VectorXd::Zero(normalized.cols()));
+  std::vector<int> cluster_counts(num_clusters, 0);
+  double sum_v = 0.0, sum_a = 0.0;
+  for (int w = 0; w < num_windows; ++w) {
+    const int c = AssignCluster(model.clusters, features.window_poses[w]);
+    const Eigen::VectorXd row = normalized.row(w).transpose();
+    WindowPrediction& wp = out.windows[w];
+    wp.time_s = features.windows.center_frames[w] / kAnalysisRateHz;
+    wp.cluster = c;
+    wp.point = model.ModelForCluster(c).Predict(row, model.options.predictor);
+    sum_v += wp.point.valence;
+    sum_a += wp.point.arousal;
+    cluster_sums[c] += row;
+    ++cluster_counts[c];
+  }
+  for (int c = 0; c < num_clusters; ++c) {
+    out.occupancy[c] = static_cast<double>(cluster_counts[c]) / num_windows;
+  }
+
+  if (model.options.fit_target == FitTarget::kClipMeans) {
+    AffectPoint p;
+    for (int c = 0; c < num_clusters; ++c) {
+      if (cluster_counts[c] == 0) continue;
+      const AffectPoint pc =
+          model.ModelForCluster(c).Predict(cluster_sums[c] / cluster_counts[c],
+                                           model.options.predictor);
+      p.valence += out.occupancy[c] * pc.valence;
+      p.arousal += out.occupancy[c] * pc.arousal;
+    }
+    out.point = ClampToDisk(p);
+  } else {
+    out.point = ClampToDisk(AffectPoint{sum_v / num_windows, sum_a / num_windows});
+  }
+  return out;
+}
+
+}  // namespace circumplex

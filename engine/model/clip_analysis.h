@@ -1,0 +1,75 @@
+// The analysis pipeline shared by training and analysis, written once so the
+// two cannot drift apart.
+//
+//   clip -> MapHumanoid -> ResampleClip(30 Hz) -> ComputeWorldPositions
+//        -> MeasureBody -> ComputeWindowFeatures (raw, 121 per window)
+//        -> pose descriptor of each window's centre frame
+//
+// ExtractClipFeatures does that part; it needs no model. PredictClip then
+// normalises each window, assigns its centre pose to the nearest medoid,
+// and runs that cluster's model (selected features -> PCA -> RBF), or the
+// global model for a cluster with too little training data.
+//
+// The clip's point combines the per-cluster predictions by the clip's
+// cluster occupancy (ALGORITHM.md section 5). How depends on what the
+// regression was fitted on: for window-fitted models it is the mean of the
+// per-window predictions (each cluster's mean prediction weighted by its
+// share of windows); for clip-mean-fitted models each cluster predicts from
+// the mean of its windows' features, weighted by occupancy, so analysis asks
+// the model the same kind of question it was trained on.
+#ifndef CIRCUMPLEX_ENGINE_MODEL_CLIP_ANALYSIS_H_
+#define CIRCUMPLEX_ENGINE_MODEL_CLIP_ANALYSIS_H_
+
+#include <vector>
+
+#include "engine/common/status.h"
+#include "engine/features/features.h"
+#include "engine/model/emotion_space.h"
+#include "engine/model/model.h"
+#include "engine/model/pose_descriptor.h"
+#include "engine/motion/clip.h"
+#include "engine/motion/humanoid.h"
+
+namespace circumplex {
+
+struct ClipExtractionOptions {
+  HumanoidOverrides overrides;  // for skeletons whose names defeat matching
+  int window_stride = 1;        // 30 Hz frames between windows, >= 1
+  // Also collect the pose of every pose_stride-th frame (training's
+  // clustering input); 0 collects none.
+  int pose_stride = 0;
+};
+
+struct ClipFeatures {
+  double source_rate_hz = 0.0;
+  int source_frames = 0;
+  int analysed_frames = 0;  // at kAnalysisRateHz
+  HumanoidMap map;
+  BodyMetrics body;
+  WindowFeatures windows;                     // raw features
+  std::vector<PoseDescriptor> window_poses;   // centre pose per window
+  std::vector<PoseDescriptor> sampled_poses;  // every pose_stride-th frame
+};
+
+Result<ClipFeatures> ExtractClipFeatures(const Clip& clip,
+                                         const ClipExtractionOptions& options = {});
+
+struct WindowPrediction {
+  double time_s = 0.0;  // centre of the window, seconds from the clip start
+  AffectPoint point;
+  int cluster = 0;
+};
+
+struct ClipPrediction {
+  AffectPoint point;               // the clip's emotion, in the unit disk
+  std::vector<double> occupancy;   // share of windows per cluster, sums to 1
+  std::vector<WindowPrediction> windows;
+};
+
+// `model` must be valid (ValidateModel) and `features` from
+// ExtractClipFeatures; a clip always has at least one window.
+ClipPrediction PredictClip(const Model& model, const ClipFeatures& features);
+
+}  // namespace circumplex
+
+#endif  // CIRCUMPLEX_ENGINE_MODEL_CLIP_ANALYSIS_H_
