@@ -5,7 +5,8 @@
 // frame; the per-window values (deceleration peaks, total distance) come from
 // per-frame indicator and step series that the window code sums. Each
 // series' definition and unit is documented next to its computation in
-// basic_features.cc.
+// basic_series_t.h, whose formulas basic_features.cc runs over a whole clip
+// and the window evaluator over one window.
 #ifndef CIRCUMPLEX_ENGINE_FEATURES_BASIC_FEATURES_H_
 #define CIRCUMPLEX_ENGINE_FEATURES_BASIC_FEATURES_H_
 
@@ -71,6 +72,49 @@ enum Series : int {
   kNumSeries
 };
 
+// Which series feeds which basic feature's window statistics (the others:
+// 15 and 35 sum kDecelerationPeak and kPelvisStep, 30 averages the three
+// hands-level shares, 37 is computed per window).
+struct SeriesFeature {
+  Series series;
+  int basic;
+};
+inline constexpr SeriesFeature kStatSeries[] = {
+    {kFootHipLeft, 1},
+    {kFootHipRight, 2},
+    {kHandShoulderLeft, 3},
+    {kHandShoulderRight, 4},
+    {kHandHand, 5},
+    {kHandHeadLeft, 6},
+    {kHandHeadRight, 7},
+    {kHandHipLeft, 8},
+    {kHandHipRight, 9},
+    {kHipGround, 10},
+    {kHipGroundMinusFootHip, 11},
+    {kFootFoot, 12},
+    {kHandChestLeft, 13},
+    {kHandChestRight, 14},
+    {kPelvisSpeed, 16},
+    {kHandSpeedLeft, 17},
+    {kHandSpeedRight, 18},
+    {kFootSpeedLeft, 19},
+    {kFootSpeedRight, 20},
+    {kPelvisAcceleration, 21},
+    {kHandAccelerationLeft, 22},
+    {kHandAccelerationRight, 23},
+    {kFootAccelerationLeft, 24},
+    {kFootAccelerationRight, 25},
+    {kJerk, 26},
+    {kVolume5Joints, 27},
+    {kVolumeAllJoints, 28},
+    {kTorsoHeight, 29},
+    {kVolumeUpperBody, 31},
+    {kVolumeLowerBody, 32},
+    {kVolumeRightSide, 33},
+    {kVolumeLeftSide, 34},
+    {kAreaPerSecond, 36},
+};
+
 struct FrameSeries {
   int num_frames = 0;
   std::vector<double> data;  // kNumSeries x num_frames, series-major
@@ -83,6 +127,16 @@ struct FrameSeries {
 
 // Computes every series for a track of at least 4 frames.
 FrameSeries ComputeFrameSeries(const BodyTrack& track);
+
+// 15: deceleration peaks of the body-wide speed (basic_series_t.h's
+// BodySpeed) of n >= 2 frames. Its rate of change is a central difference
+// (one-sided at the ends), into speed_rate; a frame is a peak (peak[f] = 1,
+// else 0) when that rate is a local minimum (strictly below the previous
+// frame, not above the next, so a flat minimum counts once; never the first
+// or last frame) below -kDecelerationThresholdBhPerS2 (file units / s^2
+// before normalising). The window code turns counts into peaks per second.
+void DecelerationPeaks(const double* body_speed, int n, double frame_time_s, double* speed_rate,
+                       double* peak);
 
 }  // namespace circumplex::features_internal
 

@@ -5,7 +5,7 @@
 
 #include "engine/motion/forward_kinematics.h"
 
-namespace circumplex::features_internal {
+namespace circumplex {
 namespace {
 
 // Horizontal extent below which a hip or shoulder vector gives no heading,
@@ -112,4 +112,4 @@ void ComputeSideAxes(BodyTrack* track) {
   for (int f = 0; f < first_valid; ++f) track->side_axes[f] = track->side_axes[first_valid];
 }
 
-}  // namespace circumplex::features_internal
+}  // namespace circumplex

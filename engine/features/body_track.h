@@ -1,7 +1,10 @@
-// Internal: the mapped body parts of a clip in a unit-free, up-aligned frame.
+// The mapped body parts of a clip in a unit-free, up-aligned frame.
 //
 // Every feature works on this track, never on raw world positions, so the
 // file's up axis, length unit and floor level are handled in one place.
+// It is public because the stylizer builds a clip's track once and then
+// displaces its control joints (pelvis, head, hands) to evaluate the
+// features of edited windows (see window_evaluator.h).
 // Coordinates are (x, y, h) in body heights: x and y along the two world
 // axes orthogonal to the up axis, h the height above the floor. The track
 // keeps the character's world position (velocities need it); features that
@@ -17,7 +20,7 @@
 #include "engine/motion/clip.h"
 #include "engine/motion/humanoid.h"
 
-namespace circumplex::features_internal {
+namespace circumplex {
 
 struct BodyTrack {
   int num_frames = 0;
@@ -49,6 +52,6 @@ Result<BodyTrack> BuildBodyTrack(const Clip& clip, const HumanoidMap& map, const
 // if no frame has one).
 void ComputeSideAxes(BodyTrack* track);
 
-}  // namespace circumplex::features_internal
+}  // namespace circumplex
 
 #endif  // CIRCUMPLEX_ENGINE_FEATURES_BODY_TRACK_H_

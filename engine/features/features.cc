@@ -16,53 +16,14 @@ namespace {
 
 using features_internal::FirstColumn;
 using features_internal::FrameSeries;
+using features_internal::kStatSeries;
+using features_internal::SeriesFeature;
 using features_internal::Series;
 using features_internal::WindowLayout;
 
 // Analysed clips must be at the analysis rate to within this fraction: the
 // window length and the derivatives assume it.
 constexpr double kRateTolerance = 0.01;
-
-// Which series feeds which basic feature's window statistics.
-struct SeriesFeature {
-  Series series;
-  int basic;
-};
-constexpr SeriesFeature kStatSeries[] = {
-    {features_internal::kFootHipLeft, 1},
-    {features_internal::kFootHipRight, 2},
-    {features_internal::kHandShoulderLeft, 3},
-    {features_internal::kHandShoulderRight, 4},
-    {features_internal::kHandHand, 5},
-    {features_internal::kHandHeadLeft, 6},
-    {features_internal::kHandHeadRight, 7},
-    {features_internal::kHandHipLeft, 8},
-    {features_internal::kHandHipRight, 9},
-    {features_internal::kHipGround, 10},
-    {features_internal::kHipGroundMinusFootHip, 11},
-    {features_internal::kFootFoot, 12},
-    {features_internal::kHandChestLeft, 13},
-    {features_internal::kHandChestRight, 14},
-    {features_internal::kPelvisSpeed, 16},
-    {features_internal::kHandSpeedLeft, 17},
-    {features_internal::kHandSpeedRight, 18},
-    {features_internal::kFootSpeedLeft, 19},
-    {features_internal::kFootSpeedRight, 20},
-    {features_internal::kPelvisAcceleration, 21},
-    {features_internal::kHandAccelerationLeft, 22},
-    {features_internal::kHandAccelerationRight, 23},
-    {features_internal::kFootAccelerationLeft, 24},
-    {features_internal::kFootAccelerationRight, 25},
-    {features_internal::kJerk, 26},
-    {features_internal::kVolume5Joints, 27},
-    {features_internal::kVolumeAllJoints, 28},
-    {features_internal::kTorsoHeight, 29},
-    {features_internal::kVolumeUpperBody, 31},
-    {features_internal::kVolumeLowerBody, 32},
-    {features_internal::kVolumeRightSide, 33},
-    {features_internal::kVolumeLeftSide, 34},
-    {features_internal::kAreaPerSecond, 36},
-};
 
 Status CheckOptions(const Clip& clip, const FeatureOptions& options) {
   if (clip.num_frames() < kMinFeatureFrames) {
@@ -106,8 +67,8 @@ Result<WindowFeatures> ComputeWindowFeatures(const Clip& clip_30hz, const Humano
                                              const BodyMetrics& body,
                                              const FeatureOptions& options) {
   CIRCUMPLEX_RETURN_IF_ERROR(CheckOptions(clip_30hz, options));
-  CIRCUMPLEX_ASSIGN_OR_RETURN(const features_internal::BodyTrack track,
-                              features_internal::BuildBodyTrack(clip_30hz, map, body));
+  CIRCUMPLEX_ASSIGN_OR_RETURN(const BodyTrack track,
+                              BuildBodyTrack(clip_30hz, map, body));
   const FrameSeries series = features_internal::ComputeFrameSeries(track);
   const WindowLayout layout = features_internal::MakeWindowLayout(
       track.num_frames, options.window_frames, options.window_stride);

@@ -7,38 +7,6 @@
 namespace circumplex::features_internal {
 namespace {
 
-bool LexLess(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-  return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
-}
-
-// z of (a - o) x (b - o); positive when o, a, b turn counter-clockwise.
-double Cross(const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-  return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
-}
-
-// Andrew's monotone chain over lexicographically sorted points; `hull` is
-// scratch. Collinear points are dropped, so a straight path has area 0.
-double SortedHullArea(const std::vector<Eigen::Vector2d>& sorted,
-                      std::vector<Eigen::Vector2d>* hull) {
-  const int n = static_cast<int>(sorted.size());
-  if (n < 3) return 0.0;
-  hull->resize(2 * static_cast<size_t>(n));
-  int k = 0;
-  for (int i = 0; i < n; ++i) {  // lower chain
-    while (k >= 2 && Cross((*hull)[k - 2], (*hull)[k - 1], sorted[i]) <= 0.0) --k;
-    (*hull)[k++] = sorted[i];
-  }
-  for (int i = n - 2, lower = k + 1; i >= 0; --i) {  // upper chain
-    while (k >= lower && Cross((*hull)[k - 2], (*hull)[k - 1], sorted[i]) <= 0.0) --k;
-    (*hull)[k++] = sorted[i];
-  }
-  // hull[k - 1] repeats hull[0]. Shoelace about hull[0] keeps the products
-  // small when the path is far from the origin.
-  double twice_area = 0.0;
-  for (int i = 1; i + 1 < k - 1; ++i) twice_area += Cross((*hull)[0], (*hull)[i], (*hull)[i + 1]);
-  return 0.5 * std::abs(twice_area);
-}
-
 // Area of the box around points (x[i], y[i]) with axes u and its normal,
 // in one pass with the extremes of four lanes in fixed-size Eigen arrays
 // (vector registers), so no projected temporaries are stored.
@@ -73,25 +41,6 @@ double HorizontalBoxArea(const double* x, const double* y, int count, const Eige
 }
 
 }  // namespace
-
-double FrameBoxVolume(const BodyTrack& track, int frame, PartSet set) {
-  const Eigen::Vector2d& u = track.side_axes[frame];
-  const Eigen::Vector3d& origin = track.at(frame, BodyPart::kPelvis);
-  constexpr double kInf = std::numeric_limits<double>::infinity();
-  double lo[3] = {kInf, kInf, kInf};
-  double hi[3] = {-kInf, -kInf, -kInf};
-  for (int i = 0; i < set.count; ++i) {
-    if (!track.present[static_cast<int>(set.parts[i])]) continue;
-    const Eigen::Vector3d d = track.at(frame, set.parts[i]) - origin;
-    const double c[3] = {u.x() * d.x() + u.y() * d.y(), -u.y() * d.x() + u.x() * d.y(), d.z()};
-    for (int a = 0; a < 3; ++a) {
-      lo[a] = std::min(lo[a], c[a]);
-      hi[a] = std::max(hi[a], c[a]);
-    }
-  }
-  if (!(hi[0] >= lo[0])) return 0.0;  // empty set
-  return (hi[0] - lo[0]) * (hi[1] - lo[1]) * (hi[2] - lo[2]);
-}
 
 void WindowSweptVolumes(const BodyTrack& track, const WindowLayout& layout, double* out) {
   // Horizontal coordinates of the present parts as flat arrays, frame-major,
@@ -134,8 +83,10 @@ void WindowSweptVolumes(const BodyTrack& track, const WindowLayout& layout, doub
 
 double ConvexHullArea(std::vector<Eigen::Vector2d> points) {
   std::sort(points.begin(), points.end(), LexLess);
-  std::vector<Eigen::Vector2d> hull;
-  return SortedHullArea(points, &hull);
+  std::vector<Eigen::Vector2d> stack(2 * points.size());
+  const int k =
+      HullChain<false>(points.data(), static_cast<int>(points.size()), nullptr, stack.data());
+  return HullArea<double>(k, [&](int i) -> const Eigen::Vector2d& { return stack[i]; });
 }
 
 void SlidingHullAreas(const std::vector<Eigen::Vector2d>& path, int span,
@@ -143,19 +94,24 @@ void SlidingHullAreas(const std::vector<Eigen::Vector2d>& path, int span,
   const int n = static_cast<int>(path.size());
   hull_areas->clear();
   if (span < 1 || span > n) return;
+  // The span's points kept sorted by value (ForEachSpanHull keeps indices,
+  // which the evaluator needs for derivatives; the whole-clip path needs
+  // only areas, and moving points directly is cheaper).
   std::vector<Eigen::Vector2d> sorted(path.begin(), path.begin() + span);
   std::sort(sorted.begin(), sorted.end(), LexLess);
-  std::vector<Eigen::Vector2d> hull;
+  std::vector<Eigen::Vector2d> stack(2 * static_cast<size_t>(span));
+  auto area = [&] {
+    const int k = HullChain<false>(sorted.data(), span, nullptr, stack.data());
+    return HullArea<double>(k, [&](int i) -> const Eigen::Vector2d& { return stack[i]; });
+  };
   hull_areas->reserve(n - span + 1);
-  hull_areas->push_back(SortedHullArea(sorted, &hull));
+  hull_areas->push_back(area());
   for (int s = 1; s + span <= n; ++s) {
     // Drop path[s - 1] (any equal copy will do), add path[s + span - 1].
-    const Eigen::Vector2d& leaving = path[s - 1];
-    auto it = std::lower_bound(sorted.begin(), sorted.end(), leaving, LexLess);
-    sorted.erase(it);
+    sorted.erase(std::lower_bound(sorted.begin(), sorted.end(), path[s - 1], LexLess));
     const Eigen::Vector2d& entering = path[s + span - 1];
     sorted.insert(std::upper_bound(sorted.begin(), sorted.end(), entering, LexLess), entering);
-    hull_areas->push_back(SortedHullArea(sorted, &hull));
+    hull_areas->push_back(area());
   }
 }
 

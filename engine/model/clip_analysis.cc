@@ -66,18 +66,20 @@ Result<ClipFeatures> ExtractClipFeatures(const Clip& clip,
 ClipPrediction PredictClip(const Model& model, const ClipFeatures& features) {
   const int num_clusters = model.clusters.num_clusters();
   const int num_windows = features.windows.num_windows();
-  const Eigen::MatrixXd normalized = model.normalization.Apply(features.windows.values);
 
   ClipPrediction out;
   out.occupancy.assign(num_clusters, 0.0);
   out.windows.resize(num_windows);
-  std::vector<Eigen::VectorXd> cluster_sums(num_clusters,
-                                            Eigen::VectorXd::Zero(normalized.cols()));
+  std::vector<Eigen::VectorXd> cluster_sums(
+      num_clusters, Eigen::VectorXd::Zero(features.windows.values.cols()));
   std::vector<int> cluster_counts(num_clusters, 0);
   double sum_v = 0.0, sum_a = 0.0;
   for (int w = 0; w < num_windows; ++w) {
     const int c = AssignCluster(model.clusters, features.window_poses[w]);
-    const Eigen::VectorXd row = normalized.row(w).transpose();
+    // Row by row rather than one normalised copy of the whole matrix: a big
+    // temporary per call costs page faults that dwarf the arithmetic.
+    const Eigen::VectorXd row =
+        model.normalization.ApplyRow(features.windows.values.row(w).transpose());
     WindowPrediction& wp = out.windows[w];
     wp.time_s = features.windows.center_frames[w] / kAnalysisRateHz;
     wp.cluster = c;
