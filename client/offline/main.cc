@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   circumplex::offline::AddEvaluateCommand(app);
   circumplex::offline::AddAnalyzeCommand(app);
   circumplex::offline::AddModelInfoCommand(app);
+  circumplex::offline::AddStylizeCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

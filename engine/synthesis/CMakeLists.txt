@@ -7,3 +7,4 @@ file(GLOB circumplex_synthesis_sources CONFIGURE_DEPENDS
   "${CMAKE_CURRENT_SOURCE_DIR}/costs/*.cc")
 add_library(circumplex_synthesis ${circumplex_synthesis_sources})
 target_link_libraries(circumplex_synthesis PUBLIC circumplex_motion Ceres::ceres)
+target_link_libraries(circumplex_synthesis PUBLIC circumplex_model circumplex_features)

@@ -1,0 +1,115 @@
+// Stylize cost on one core, and how it grows with clip length.
+// Budget (issue): a 680-frame 30 Hz clip in at most 100 ms, goal 30 ms. The
+// clips are a Bandai-Namco walk played forwards and backwards until they
+// hold 170, 680 or 2720 frames (no seam, the same skeleton), edited towards
+// "happy" (the costliest of the four test targets: it moves the hands most)
+// with the default options and the committed model. Counters give the
+// per-stage split in milliseconds per call (CPU-bound, one thread) and the
+// solver work. Run from a Release build:
+//   build-release/bench/stylize_bench --benchmark_repetitions=3
+#include <benchmark/benchmark.h>
+
+#include <cstdlib>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "engine/model/bundle.h"
+#include "engine/motion/bvh.h"
+#include "engine/synthesis/stylize.h"
+
+namespace circumplex {
+namespace {
+
+std::string DataDir() {
+  const char* env = std::getenv("CIRCUMPLEX_DATA_DIR");
+  return env && *env ? env : CIRCUMPLEX_DEFAULT_DATA_DIR;
+}
+
+const Model* BenchModel() {
+  static const std::shared_ptr<const Model> model = [] {
+    Result<std::shared_ptr<const Model>> m =
+        LoadBundle(std::string(CIRCUMPLEX_SOURCE_DIR) + "/models/default.bundle");
+    return m.ok() ? *m : nullptr;
+  }();
+  return model.get();
+}
+
+// The walk, ping-ponged to `frames` frames.
+std::optional<Clip> BenchClip(int frames) {
+  Result<Clip> source =
+      LoadBvhClip(DataDir() + "/bandai-namco-1/bvh/dataset-1_walk_normal_001.bvh");
+  if (!source.ok() || source->num_frames() < 2) return std::nullopt;
+  const Clip& s = *source;
+  const int n = s.num_frames(), joints = s.num_joints();
+  const int slots = s.skeleton().num_translated_joints();
+  std::vector<Eigen::Quaterniond> rotations;
+  std::vector<Eigen::Vector3d> translations;
+  rotations.reserve(static_cast<size_t>(frames) * joints);
+  translations.reserve(static_cast<size_t>(frames) * slots);
+  const int period = 2 * (n - 1);
+  for (int f = 0; f < frames; ++f) {
+    const int p = f % period;
+    const int src = p < n ? p : period - p;
+    for (int j = 0; j < joints; ++j) rotations.push_back(s.local_rotation(src, j));
+    for (int k = 0; k < slots; ++k) {
+      translations.push_back(s.translations()[static_cast<size_t>(src) * slots + k]);
+    }
+  }
+  Result<Clip> clip = Clip::Create(s.skeleton(), s.frame_time_s(), frames, std::move(rotations),
+                                   std::move(translations));
+  if (!clip.ok()) return std::nullopt;
+  return std::move(clip).value();
+}
+
+void BM_Stylize(benchmark::State& state) {
+  const Model* model = BenchModel();
+  std::optional<Clip> clip = BenchClip(static_cast<int>(state.range(0)));
+  if (model == nullptr || !clip) {
+    state.SkipWithError("models/default.bundle or the shared data is missing");
+    return;
+  }
+  StylizeOptions options;
+  options.target = WordPoint(*FindWord("happy"));
+  options.max_passes = static_cast<int>(state.range(1));
+  StylizeTimings sum;
+  StylizeDiagnostics diag;
+  int calls = 0;
+  for (auto _ : state) {
+    Result<StylizeResult> r = Stylize(*model, *clip, options);
+    if (!r.ok()) {
+      state.SkipWithError(r.status().ToString().c_str());
+      return;
+    }
+    sum.analysis_s += r->timings.analysis_s;
+    sum.rules_s += r->timings.rules_s;
+    sum.ik_s += r->timings.ik_s;
+    sum.interpolation_s += r->timings.interpolation_s;
+    sum.validation_s += r->timings.validation_s;
+    diag = r->diagnostics;
+    ++calls;
+    benchmark::DoNotOptimize(r->achieved);
+  }
+  const double ms = 1e3 / calls;
+  state.counters["analysis_ms"] = sum.analysis_s * ms;
+  state.counters["rules_ms"] = sum.rules_s * ms;
+  state.counters["ik_ms"] = sum.ik_s * ms;
+  state.counters["interp_ms"] = sum.interpolation_s * ms;
+  state.counters["valid_ms"] = sum.validation_s * ms;
+  state.counters["keyframes"] = diag.keyframes;
+  state.counters["passes"] = diag.passes;
+  state.counters["rule_iters"] = diag.rule_iterations;
+  state.SetComplexityN(state.range(0));
+}
+// Frames x passes (1: the single pass of the paper; 3: the default
+// closed loop, which stops as soon as a pass lands near the target).
+BENCHMARK(BM_Stylize)
+    ->ArgsProduct({{170, 680, 2720}, {1}})
+    ->Unit(benchmark::kMillisecond)
+    ->Complexity(benchmark::oN);
+BENCHMARK(BM_Stylize)->Args({680, 3})->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace circumplex
+
+BENCHMARK_MAIN();

@@ -1,0 +1,453 @@
+#include "engine/synthesis/stylize.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "engine/features/body_track.h"
+#include "engine/features/features.h"
+#include "engine/model/clip_analysis.h"
+#include "engine/motion/forward_kinematics.h"
+#include "engine/motion/resample.h"
+#include "engine/synthesis/foot_contacts.h"
+#include "engine/synthesis/ik.h"
+#include "engine/synthesis/joint_limits.h"
+#include "engine/synthesis/keyframe_interpolation.h"
+#include "engine/synthesis/rcm_functions.h"
+#include "engine/synthesis/rules.h"
+#include "engine/synthesis/time_warp.h"
+
+namespace circumplex {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double Seconds(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double>(b - a).count();
+}
+
+Status CheckBounds(const char* name, double lo, double hi) {
+  if (!std::isfinite(lo) || !std::isfinite(hi) || !(lo > 0.0) || !(lo <= 1.0) || !(hi >= 1.0)) {
+    return InvalidArgumentError(std::string("StylizeOptions.") + name +
+                                "_min/_max must be finite with 0 < min <= 1 <= max, got [" +
+                                std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  }
+  return Status::Ok();
+}
+
+Status StopStatus(const StylizeControl& control) {
+  if (control.cancel != nullptr && control.cancel->load(std::memory_order_relaxed)) {
+    return CancelledError("stylize cancelled");
+  }
+  if (control.deadline && Clock::now() >= *control.deadline) {
+    return DeadlineExceededError("stylize deadline passed");
+  }
+  return Status::Ok();
+}
+
+void Progress(const StylizeControl& control, StylizeStage stage, double fraction) {
+  if (control.progress) control.progress(stage, std::clamp(fraction, 0.0, 1.0));
+}
+
+// Share of the whole job at the start of each stage (rough, from the
+// Release bench: rules and IK dominate).
+constexpr double kStageStart[] = {0.0, 0.1, 0.55, 0.9, 0.95, 1.0};
+
+struct Keyframe {
+  int frame = 0;   // 30 Hz frame
+  int window = 0;  // index of its window in the analysis
+};
+
+// Keyframes: every stride-th 30 Hz frame and the last one (so the end of
+// the clip is edited rather than held from the last full stride).
+std::vector<Keyframe> ChooseKeyframes(int frames, int stride, int num_windows, int window_frames) {
+  std::vector<Keyframe> out;
+  for (int f = 0; f < frames; f += stride) out.push_back({f, 0});
+  if (out.back().frame != frames - 1) out.push_back({frames - 1, 0});
+  for (Keyframe& k : out) {
+    // The window centred on the keyframe (start + length / 2 = frame),
+    // shifted inside the clip near its ends.
+    k.window = std::clamp(k.frame - window_frames / 2, 0, num_windows - 1);
+  }
+  return out;
+}
+
+// The window's normalised features f, unclamped (as the rules' residuals
+// use them), and the desired f* = f + shift, clamped to [0, 1] but never
+// past f itself, so an edit never drags a feature that already lies outside
+// the training range back across it, and a zero shift gives f* = f exactly.
+void DesiredFeatures(const FeatureNormalization& normalization, const Eigen::VectorXd& raw,
+                     const Eigen::VectorXd& shift, Eigen::VectorXd* current,
+                     Eigen::VectorXd* desired) {
+  current->resize(kNumDerivedFeatures);
+  desired->resize(kNumDerivedFeatures);
+  for (int c = 0; c < kNumDerivedFeatures; ++c) {
+    const double range = normalization.max[c] - normalization.min[c];
+    if (!(range > 0.0)) {
+      (*current)[c] = (*desired)[c] = 0.5;  // never used: such columns get no residual
+      continue;
+    }
+    const double f = (raw[c] - normalization.min[c]) / range;
+    (*current)[c] = f;
+    (*desired)[c] = std::clamp(f + shift[c], std::min(0.0, f), std::max(1.0, f));
+  }
+}
+
+}  // namespace
+
+Status StylizeOptions::Validate() const {
+  if (!std::isfinite(target.valence) || !std::isfinite(target.arousal) ||
+      Radius(target) > 1.0 + 1e-9) {
+    return InvalidArgumentError("StylizeOptions.target must lie in the unit disk, got (" +
+                                std::to_string(target.valence) + ", " +
+                                std::to_string(target.arousal) + ")");
+  }
+  if (!std::isfinite(strength) || strength < 0.0 || strength > 2.0) {
+    return InvalidArgumentError("StylizeOptions.strength must lie in [0, 2], got " +
+                                std::to_string(strength));
+  }
+  if (keyframe_stride < 1 || keyframe_stride > 1000) {
+    return InvalidArgumentError("StylizeOptions.keyframe_stride must lie in [1, 1000], got " +
+                                std::to_string(keyframe_stride));
+  }
+  CIRCUMPLEX_RETURN_IF_ERROR(CheckBounds("pelvis", pelvis_min, pelvis_max));
+  CIRCUMPLEX_RETURN_IF_ERROR(CheckBounds("torso", torso_min, torso_max));
+  CIRCUMPLEX_RETURN_IF_ERROR(CheckBounds("hand", hand_min, hand_max));
+  CIRCUMPLEX_RETURN_IF_ERROR(CheckBounds("tempo", tempo_min, tempo_max));
+  if (!std::isfinite(coefficient_smoothing_keyframes) || coefficient_smoothing_keyframes < 0.0 ||
+      coefficient_smoothing_keyframes > 100.0) {
+    return InvalidArgumentError(
+        "StylizeOptions.coefficient_smoothing_keyframes must lie in [0, 100], got " +
+        std::to_string(coefficient_smoothing_keyframes));
+  }
+  if (max_passes < 1 || max_passes > 10) {
+    return InvalidArgumentError("StylizeOptions.max_passes must lie in [1, 10], got " +
+                                std::to_string(max_passes));
+  }
+  if (!std::isfinite(pass_tolerance) || pass_tolerance < 0.0 || pass_tolerance > 2.0) {
+    return InvalidArgumentError("StylizeOptions.pass_tolerance must lie in [0, 2], got " +
+                                std::to_string(pass_tolerance));
+  }
+  if (max_solver_iterations < 1 || max_solver_iterations > 1000) {
+    return InvalidArgumentError("StylizeOptions.max_solver_iterations must lie in [1, 1000], got " +
+                                std::to_string(max_solver_iterations));
+  }
+  return Status::Ok();
+}
+
+const char* StylizeStageName(StylizeStage stage) {
+  switch (stage) {
+    case StylizeStage::kAnalysis: return "analysis";
+    case StylizeStage::kRules: return "rules";
+    case StylizeStage::kIk: return "ik";
+    case StylizeStage::kInterpolation: return "interpolation";
+    case StylizeStage::kValidation: return "validation";
+  }
+  return "?";
+}
+
+namespace {
+
+// The analysis of a pass's input: its features and their prediction.
+struct Analysis {
+  ClipFeatures features;
+  ClipPrediction prediction;
+};
+
+Result<Analysis> Analyse(const Model& model, const Clip& clip,
+                         const ClipExtractionOptions& extraction) {
+  Analysis a;
+  CIRCUMPLEX_ASSIGN_OR_RETURN(a.features, ExtractClipFeatures(clip, extraction));
+  a.prediction = PredictClip(model, a.features);
+  return a;
+}
+
+// Reports progress of one pass of `passes` as a share of the whole call.
+struct PassProgress {
+  const StylizeControl& control;
+  int pass = 0, passes = 1;
+  void operator()(StylizeStage stage, double fraction) const {
+    Progress(control, stage, (pass + fraction) / passes);
+  }
+};
+
+// One pass of the pipeline (the paper's synthesis) on `clip`, whose
+// analysis is `input`. Fills the result except `input` (the caller's) and
+// leaves the output's analysis in *output.
+Result<StylizeResult> StylizePass(const Model& model, const RcmFunctions& rcm, const Clip& clip,
+                                  const Analysis& input, const StylizeOptions& options,
+                                  const ClipExtractionOptions& extraction,
+                                  const StylizeControl& control, const PassProgress& progress,
+                                  Analysis* output) {
+  const Clock::time_point start = Clock::now();
+  CIRCUMPLEX_RETURN_IF_ERROR(StopStatus(control));
+  const ClipFeatures& features = input.features;
+  const ClipPrediction& prediction = input.prediction;
+  // The clip the features saw (30 Hz); the rules and the IK work on it.
+  // ExtractClipFeatures analyses a clip already at about 30 Hz in place
+  // (same frame count) and resamples any other; do the same.
+  std::optional<Clip> resampled;
+  const Clip* clip30 = &clip;
+  if (features.analysed_frames != clip.num_frames() ||
+      std::abs(clip.frame_rate_hz() - kAnalysisRateHz) > 0.01 * kAnalysisRateHz) {
+    CIRCUMPLEX_ASSIGN_OR_RETURN(resampled, ResampleClip(clip, kAnalysisRateHz));
+    clip30 = &*resampled;
+  }
+  if (clip30->num_frames() != features.analysed_frames) {
+    return InternalError("stylize: the 30 Hz clip has " + std::to_string(clip30->num_frames()) +
+                         " frames, the analysis " + std::to_string(features.analysed_frames));
+  }
+  CIRCUMPLEX_ASSIGN_OR_RETURN(const BodyTrack track,
+                              BuildBodyTrack(*clip30, features.map, features.body));
+  CIRCUMPLEX_ASSIGN_OR_RETURN(const RuleBody rule_body,
+                              MeasureRuleBody(*clip30, features.map, features.body, track));
+  const int num_windows = features.windows.num_windows();
+  const int window_frames = std::min(kWindowFrames, track.num_frames);
+  const std::vector<Keyframe> keyframes =
+      ChooseKeyframes(track.num_frames, options.keyframe_stride, num_windows, window_frames);
+
+  // Desired features per keyframe: the RCMF shift of its window's cluster.
+  std::vector<std::optional<Eigen::VectorXd>> shifts(model.clusters.num_clusters());
+  std::vector<RuleKeyframe> targets(keyframes.size());
+  for (size_t k = 0; k < keyframes.size(); ++k) {
+    const int w = keyframes[k].window;
+    const int cluster = prediction.windows[w].cluster;
+    if (!shifts[cluster]) {
+      shifts[cluster] = options.strength * rcm.Shift(cluster, prediction.point, options.target);
+    }
+    RuleKeyframe& t = targets[k];
+    t.frame = keyframes[k].frame;
+    t.window_begin = w;  // window stride 1: window w starts at frame w
+    t.window_end = w + window_frames;
+    DesiredFeatures(model.normalization, features.windows.values.row(w).transpose(),
+                    *shifts[cluster], &t.current, &t.desired);
+    t.selected = &model.ModelForCluster(cluster).selection.selected;
+  }
+  StylizeResult result{clip.Copy(),     prediction.point, options.target,   AffectPoint{},
+                       clip.duration_s(), 0.0,              StylizeTimings{}, StylizeDiagnostics{}};
+  StylizeDiagnostics& diag = result.diagnostics;
+  diag.keyframes = static_cast<int>(keyframes.size());
+  const Clock::time_point analysed = Clock::now();
+  result.timings.analysis_s = Seconds(start, analysed);
+
+  //--- Rules g1 -> g2 -> g3 per keyframe, then g4 over all of them.
+  RuleSolveOptions rule_options;
+  rule_options.bounds = {options.pelvis_min, options.pelvis_max, options.torso_min,
+                         options.torso_max,  options.hand_min,   options.hand_max,
+                         options.tempo_min,  options.tempo_max};
+  rule_options.max_iterations = options.max_solver_iterations;
+  rule_options.tempo = options.edit_tempo;
+  rule_options.cancel = control.cancel;
+  rule_options.deadline = control.deadline;
+  RuleStats stats;
+  std::vector<KeyframeCoefficients> coefficients;
+  coefficients.reserve(keyframes.size());
+  for (size_t k = 0; k < keyframes.size(); ++k) {
+    CIRCUMPLEX_RETURN_IF_ERROR(StopStatus(control));
+    progress(StylizeStage::kRules,
+             kStageStart[1] + (kStageStart[2] - kStageStart[1]) * k / keyframes.size());
+    const bool same_cluster =
+        k > 0 && prediction.windows[keyframes[k].window].cluster ==
+                     prediction.windows[keyframes[k - 1].window].cluster;
+    CIRCUMPLEX_ASSIGN_OR_RETURN(
+        KeyframeCoefficients c,
+        SolveSpatialRules(track, rule_body, model.normalization, targets[k], rule_options,
+                          same_cluster ? &coefficients.back() : nullptr, &stats));
+    coefficients.push_back(c);
+  }
+  SmoothCoefficients(options.coefficient_smoothing_keyframes,
+                     Span<KeyframeCoefficients>(coefficients));
+  CIRCUMPLEX_ASSIGN_OR_RETURN(
+      diag.tempo, SolveTempoRule(track, rule_body, Span<const KeyframeCoefficients>(coefficients),
+                                 Span<const RuleKeyframe>(targets), model.normalization,
+                                 rule_options, &stats));
+  diag.rule_solves = stats.solves;
+  diag.rule_iterations = stats.iterations;
+  diag.rule_initial_cost = stats.initial_cost;
+  diag.rule_final_cost = stats.final_cost;
+  double sum_pelvis = 0.0, sum_torso = 0.0, sum_hands = 0.0;
+  for (const KeyframeCoefficients& c : coefficients) {
+    sum_pelvis += c.pelvis;
+    sum_torso += c.torso;
+    for (double h : c.hands) sum_hands += h / kNumHandCoefficients;
+    diag.edited_keyframes += c.IsIdentity() ? 0 : 1;
+  }
+  diag.mean_pelvis = sum_pelvis / coefficients.size();
+  diag.mean_torso = sum_torso / coefficients.size();
+  diag.mean_hands = sum_hands / coefficients.size();
+  const Clock::time_point ruled = Clock::now();
+  result.timings.rules_s = Seconds(analysed, ruled);
+
+  //--- Full-body IK on the edited keyframes.
+  progress(StylizeStage::kIk, kStageStart[2]);
+  CIRCUMPLEX_ASSIGN_OR_RETURN(const IkRig rig, IkRig::Create(clip30->skeleton(), features.map));
+  const JointLimits limits = DefaultJointLimits(clip30->skeleton(), features.map);
+  IkOptions ik_options;
+  ik_options.cancel = control.cancel;
+  ik_options.deadline = control.deadline;
+  const int num_joints = clip30->num_joints();
+  const int slots = clip30->skeleton().num_translated_joints();
+  std::vector<Eigen::Vector3d> world(num_joints);
+  std::vector<Eigen::Vector3d> edited_translations(slots);
+  std::vector<KeyframeDelta> deltas;
+  deltas.reserve(keyframes.size());
+  std::optional<IkSolution> previous;
+  constexpr BodyPart kGoalParts[4] = {BodyPart::kPelvis, BodyPart::kHead, BodyPart::kLeftHand,
+                                      BodyPart::kRightHand};
+  constexpr IkEffector kGoalEffectors[4] = {IkEffector::kPelvis, IkEffector::kHead,
+                                            IkEffector::kLeftHand, IkEffector::kRightHand};
+  for (size_t k = 0; k < keyframes.size(); ++k) {
+    const int frame = keyframes[k].frame;
+    const double time_s = frame * clip30->frame_time_s();
+    if (coefficients[k].IsIdentity()) {
+      deltas.push_back(KeyframeDelta::Identity(clip30->skeleton(), time_s));
+      previous.reset();
+      continue;
+    }
+    CIRCUMPLEX_RETURN_IF_ERROR(StopStatus(control));
+    progress(StylizeStage::kIk,
+             kStageStart[2] + (kStageStart[3] - kStageStart[2]) * k / keyframes.size());
+    ComputeFramePose(*clip30, frame, Span<Eigen::Vector3d>(world), {});
+    const std::array<Eigen::Vector3d, kNumBodyParts> edited =
+        EditFrame(track, rule_body, frame, coefficients[k]);
+    IkTargets goals;
+    for (int g = 0; g < 4; ++g) {
+      const int joint = features.map[kGoalParts[g]];
+      const Eigen::Vector3d move_body =
+          edited[static_cast<int>(kGoalParts[g])] - track.at(frame, kGoalParts[g]);
+      goals[kGoalEffectors[g]] = world[joint] + BodyToWorldDelta(features.body, move_body);
+    }
+    // Both feet stay where they were: a planted one must not slide, a
+    // swinging one keeps its path (lowering the pelvis bends the knees
+    // rather than pushing a foot through the floor).
+    if (options.pin_feet) PinFeet(rig, Span<const Eigen::Vector3d>(world), true, true, &goals);
+    CIRCUMPLEX_ASSIGN_OR_RETURN(
+        IkSolution solution, SolveFrameIk(rig, *clip30, frame, goals, limits, ik_options,
+                                          previous ? &*previous : nullptr));
+    diag.ik_max_target_error_units =
+        std::max(diag.ik_max_target_error_units, solution.report.max_target_error_units);
+    diag.ik_max_pin_error_units =
+        std::max(diag.ik_max_pin_error_units, solution.report.max_pin_error_units);
+    const Eigen::Vector3d* in_translations =
+        clip30->translations().data() + static_cast<size_t>(frame) * slots;
+    std::copy_n(in_translations, slots, edited_translations.begin());
+    if (solution.translation_joint >= 0) {
+      edited_translations[clip30->skeleton().translation_slot(solution.translation_joint)] =
+          solution.local_translation;
+    }
+    deltas.push_back(DeltaFromPoses(*clip30, frame,
+                                    Span<const Eigen::Quaterniond>(solution.local_rotations),
+                                    Span<const Eigen::Vector3d>(edited_translations), time_s));
+    previous = std::move(solution);
+  }
+  const Clock::time_point iked = Clock::now();
+  result.timings.ik_s = Seconds(ruled, iked);
+
+  //--- Interpolation to every input frame, feet locked, tempo.
+  CIRCUMPLEX_RETURN_IF_ERROR(StopStatus(control));
+  progress(StylizeStage::kInterpolation, kStageStart[3]);
+  if (diag.edited_keyframes > 0) {
+    CIRCUMPLEX_ASSIGN_OR_RETURN(
+        result.clip, ApplyKeyframeDeltas(clip, Span<const KeyframeDelta>(deltas),
+                                         options.cubic_interpolation ? DeltaInterpolation::kCubic
+                                                                     : DeltaInterpolation::kSlerp));
+    if (options.pin_feet) {
+      const std::vector<Eigen::Vector3d> input_world = WorldPositions(clip);
+      CIRCUMPLEX_ASSIGN_OR_RETURN(
+          const FootContacts contacts,
+          DetectFootContacts(Span<const Eigen::Vector3d>(input_world), clip.num_joints(),
+                             features.map, features.body, clip.frame_time_s()));
+      diag.planted_left_frames = contacts.CountLeft();
+      diag.planted_right_frames = contacts.CountRight();
+      CIRCUMPLEX_RETURN_IF_ERROR(LockFeet(clip, contacts, rig, &result.clip));
+    }
+  }
+  if (diag.tempo != 1.0) {
+    CIRCUMPLEX_ASSIGN_OR_RETURN(const TimeWarp warp, TimeWarp::Uniform(diag.tempo));
+    CIRCUMPLEX_ASSIGN_OR_RETURN(result.clip, ApplyTimeWarp(result.clip, warp));
+  }
+  result.output_duration_s = result.clip.duration_s();
+  const Clock::time_point interpolated = Clock::now();
+  result.timings.interpolation_s = Seconds(iked, interpolated);
+
+  //--- Validation: the output analysed like any clip.
+  CIRCUMPLEX_RETURN_IF_ERROR(StopStatus(control));
+  progress(StylizeStage::kValidation, kStageStart[4]);
+  CIRCUMPLEX_ASSIGN_OR_RETURN(*output, Analyse(model, result.clip, extraction));
+  result.achieved = output->prediction.point;
+  const Clock::time_point end = Clock::now();
+  result.timings.validation_s = Seconds(interpolated, end);
+  result.timings.total_s = Seconds(start, end);
+  progress(StylizeStage::kValidation, kStageStart[5]);
+  return result;
+}
+
+double Distance(const AffectPoint& a, const AffectPoint& b) {
+  return std::hypot(a.valence - b.valence, a.arousal - b.arousal);
+}
+
+void Accumulate(const StylizeTimings& t, StylizeTimings* sum) {
+  sum->analysis_s += t.analysis_s;
+  sum->rules_s += t.rules_s;
+  sum->ik_s += t.ik_s;
+  sum->interpolation_s += t.interpolation_s;
+  sum->validation_s += t.validation_s;
+}
+
+}  // namespace
+
+Result<StylizeResult> Stylize(const Model& model, const Clip& clip, const StylizeOptions& options,
+                              const StylizeControl& control) {
+  const Clock::time_point start = Clock::now();
+  CIRCUMPLEX_RETURN_IF_ERROR(options.Validate());
+  CIRCUMPLEX_RETURN_IF_ERROR(StopStatus(control));
+  Progress(control, StylizeStage::kAnalysis, 0.0);
+  ClipExtractionOptions extraction;
+  extraction.overrides = options.overrides;
+  extraction.window_stride = 1;
+  CIRCUMPLEX_ASSIGN_OR_RETURN(Analysis analysis, Analyse(model, clip, extraction));
+  CIRCUMPLEX_ASSIGN_OR_RETURN(const RcmFunctions rcm, RcmFunctions::Fit(model));
+  const double analysis_s = Seconds(start, Clock::now());
+
+  // Pass 1 edits the input; each further pass edits the previous output
+  // relative to where that output was analysed, like a user repeating the
+  // edit, until a pass lands within pass_tolerance of the target. The
+  // closest pass wins.
+  const AffectPoint input_point = analysis.prediction.point;
+  std::optional<StylizeResult> best;
+  std::optional<Clip> previous;  // the last pass's output: the next pass's input
+  StylizeTimings timings;
+  timings.analysis_s = analysis_s;
+  int passes = 0;
+  for (int pass = 0; pass < options.max_passes; ++pass) {
+    const Clip& pass_input = pass == 0 ? clip : *previous;
+    Analysis output;
+    CIRCUMPLEX_ASSIGN_OR_RETURN(
+        StylizeResult r,
+        StylizePass(model, rcm, pass_input, analysis, options, extraction, control,
+                    PassProgress{control, pass, options.max_passes}, &output));
+    Accumulate(r.timings, &timings);
+    ++passes;
+    const double distance = Distance(r.achieved, options.target);
+    // A pass that changed nothing would be repeated exactly: stop.
+    const bool unchanged = r.diagnostics.edited_keyframes == 0 && r.diagnostics.tempo == 1.0;
+    const bool done =
+        distance <= options.pass_tolerance || unchanged || pass + 1 == options.max_passes;
+    if (!done) previous = r.clip.Copy();
+    if (!best || distance < Distance(best->achieved, options.target)) best = std::move(r);
+    if (done) break;
+    analysis = std::move(output);
+  }
+  best->input = input_point;
+  best->input_duration_s = clip.duration_s();
+  best->output_duration_s = best->clip.duration_s();
+  best->diagnostics.passes = passes;
+  timings.total_s = Seconds(start, Clock::now());
+  best->timings = timings;
+  Progress(control, StylizeStage::kValidation, 1.0);
+  return std::move(best).value();
+}
+
+}  // namespace circumplex

@@ -1,0 +1,115 @@
+// Stylize: re-perform a clip towards a target emotion (ALGORITHM.md
+// sections 6-7), keeping its content and the look of captured motion.
+//
+//   analyse the clip -> keyframes (every keyframe_stride-th 30 Hz frame)
+//   -> desired features f* = f + s * (RCMF(target) - RCMF(current))
+//   -> rules g1 pelvis height, g2 head/torso, g3 hands, g4 tempo, solved in
+//      that order with Ceres per keyframe -> full-body IK per keyframe (feet
+//      pinned in contact) -> per-joint rotation change slerped to every
+//      original frame -> time warp (tempo) resampled to the input's rate
+//   -> re-analysis of the output (the achieved point).
+//
+// The output has the input's skeleton (hierarchy, names, channel layout) and
+// frame rate; only its duration may change (tempo). Engine code: no gRPC.
+// Cancellation is cooperative: the flag and the deadline are checked between
+// keyframes and inside every Ceres solve, so a cancelled call returns
+// CANCELLED (or DEADLINE_EXCEEDED) within milliseconds.
+#ifndef CIRCUMPLEX_ENGINE_SYNTHESIS_STYLIZE_H_
+#define CIRCUMPLEX_ENGINE_SYNTHESIS_STYLIZE_H_
+
+#include <atomic>
+#include <chrono>
+#include <functional>
+#include <optional>
+#include <string>
+
+#include "engine/common/status.h"
+#include "engine/model/emotion_space.h"
+#include "engine/model/model.h"
+#include "engine/motion/clip.h"
+#include "engine/motion/humanoid.h"
+
+namespace circumplex {
+
+struct StylizeOptions {
+  AffectPoint target;       // in the unit disk (|target| <= 1)
+  double strength = 1.0;    // s in f* = f + s * (RCMF(e*) - RCMF(e)); [0, 2]
+  int keyframe_stride = 5;  // 30 Hz frames between keyframes, >= 1
+  // Rule coefficient bounds (c = 1 is the identity).
+  double pelvis_min = 0.7, pelvis_max = 1.5;  // g1
+  double torso_min = 0.7, torso_max = 1.5;    // g2
+  double hand_min = 0.5, hand_max = 1.5;      // g3, each of the 8
+  double tempo_min = 0.6, tempo_max = 1.6;    // g4
+  int max_solver_iterations = 5;              // per rule per keyframe (warm starts converge in ~2)
+  bool pin_feet = true;                       // hold feet in ground contact where they were
+  HumanoidOverrides overrides;
+  bool edit_tempo = true;  // false: g4 is skipped (c4 = 1, the duration is kept)
+  // Gaussian smoothing of the rule coefficients over keyframes (sigma, in
+  // keyframes; 0: none): keeps independent per-keyframe optima from
+  // shaking the control joints (rules.h, SmoothCoefficients).
+  double coefficient_smoothing_keyframes = 1.0;
+  // Keyframe changes to frames: a C1 spline (true) or slerp/lerp (false);
+  // see keyframe_interpolation.h.
+  bool cubic_interpolation = true;
+  // Closed loop: after a pass, when its output analyses farther than
+  // pass_tolerance from the target, the next pass edits that output again
+  // relative to its own analysed point (as a user repeating the edit would),
+  // up to max_passes in all; the pass closest to the target is returned.
+  // 1 is the paper's single pass.
+  int max_passes = 1;           // [1, 10]
+  double pass_tolerance = 0.3;  // distance in the disk, [0, 2]
+
+  Status Validate() const;  // the message names the option and its range
+};
+
+enum class StylizeStage { kAnalysis, kRules, kIk, kInterpolation, kValidation };
+const char* StylizeStageName(StylizeStage stage);  // "analysis", ...
+
+// Caller-owned controls of one call. All optional.
+struct StylizeControl {
+  const std::atomic<bool>* cancel = nullptr;  // set to true to stop
+  std::optional<std::chrono::steady_clock::time_point> deadline;
+  // Called from the working thread with the stage and the fraction of the
+  // whole job done, [0, 1]; must be cheap and must not throw.
+  std::function<void(StylizeStage stage, double fraction)> progress;
+};
+
+struct StylizeTimings {
+  double analysis_s = 0, rules_s = 0, ik_s = 0, interpolation_s = 0, validation_s = 0;
+  double total_s = 0;
+};
+
+// What the rules and the IK did, for reports and tests.
+struct StylizeDiagnostics {
+  int keyframes = 0;         // 30 Hz keyframes (every keyframe_stride-th frame and the last)
+  int edited_keyframes = 0;  // keyframes whose coefficients are not all 1 (IK solved)
+  double tempo = 1.0;        // c4: > 1 plays faster; output duration = input / c4
+  // Means over keyframes of g1, g2 and the eight g3 coefficients.
+  double mean_pelvis = 1.0, mean_torso = 1.0, mean_hands = 1.0;
+  int rule_solves = 0, rule_iterations = 0;
+  // Sum over solves of Ceres' cost (1/2 sum r^2) before and after.
+  double rule_initial_cost = 0.0, rule_final_cost = 0.0;
+  // Worst IK miss over keyframes (file units): goals, and pinned feet.
+  double ik_max_target_error_units = 0.0, ik_max_pin_error_units = 0.0;
+  int planted_left_frames = 0, planted_right_frames = 0;  // input frames with feet locked
+  int passes = 1;  // passes run (StylizeOptions::max_passes); the rest describes the returned one
+};
+
+struct StylizeResult {
+  Clip clip;             // the edited clip, same skeleton and rate
+  AffectPoint input;     // the input's analysed point
+  AffectPoint target;    // as requested
+  AffectPoint achieved;  // the output's analysed point
+  double input_duration_s = 0;
+  double output_duration_s = 0;
+  StylizeTimings timings;
+  StylizeDiagnostics diagnostics;
+};
+
+// `model` must be valid (bundle loading validates it).
+Result<StylizeResult> Stylize(const Model& model, const Clip& clip, const StylizeOptions& options,
+                              const StylizeControl& control = {});
+
+}  // namespace circumplex
+
+#endif  // CIRCUMPLEX_ENGINE_SYNTHESIS_STYLIZE_H_

@@ -1,0 +1,60 @@
+// Tempo as a time warp (ALGORITHM.md section 7, g4): the output plays the
+// input at a rate r(t) (1 unchanged, 1.25 a quarter faster) and keeps the
+// input's frame rate, so the frame count, not the frame time, changes.
+//
+// r is piecewise linear in input time between knots (constant before the
+// first and after the last), so it is continuous and the warp
+// u(t) = integral_0^t ds / r(s) (output time of input time t) is smooth and
+// strictly increasing; both u and its inverse have closed forms per piece
+// (a logarithm where r changes, a division where it does not). The
+// stylizer uses one rate for the whole clip (rules.h explains why); the
+// curve form lets a caller vary it through the clip.
+//
+// Output frame k sits at output time k * frame_time and shows the input at
+// input time t(k * frame_time), sampled by SampleClipAt (slerp of rotations,
+// lerp of translations between the neighbouring input frames); frames run
+// while that time stays within the input's duration.
+#ifndef CIRCUMPLEX_ENGINE_SYNTHESIS_TIME_WARP_H_
+#define CIRCUMPLEX_ENGINE_SYNTHESIS_TIME_WARP_H_
+
+#include <vector>
+
+#include "engine/common/status.h"
+#include "engine/motion/clip.h"
+
+namespace circumplex {
+
+class TimeWarp final {
+ public:
+  // The identity (rate 1 everywhere).
+  TimeWarp() : TimeWarp(std::vector<double>{0.0}, std::vector<double>{1.0}) {}
+  // A constant rate; errors unless finite and > 0.
+  static Result<TimeWarp> Uniform(double rate);
+  // Rates at increasing input times (seconds); at least one knot, all
+  // rates finite and > 0, times finite and strictly increasing.
+  static Result<TimeWarp> FromKnots(std::vector<double> knot_times_s, std::vector<double> rates);
+
+  bool IsIdentity() const;
+  // r(t) at input time t (seconds).
+  double RateAt(double input_s) const;
+  // u(t): output time of input time t (t >= 0; negative t maps linearly).
+  double OutputTime(double input_s) const;
+  // The inverse of OutputTime.
+  double InputTime(double output_s) const;
+
+ private:
+  TimeWarp(std::vector<double> times, std::vector<double> rates);
+
+  std::vector<double> times_;   // knot input times
+  std::vector<double> rates_;   // rates at the knots
+  std::vector<double> outputs_; // u at the knots
+};
+
+// The clip played through the warp at its own frame rate (same skeleton).
+// An identity warp returns a copy. Errors when the output would have more
+// than max_frames frames.
+Result<Clip> ApplyTimeWarp(const Clip& clip, const TimeWarp& warp, int max_frames = 10'000'000);
+
+}  // namespace circumplex
+
+#endif  // CIRCUMPLEX_ENGINE_SYNTHESIS_TIME_WARP_H_

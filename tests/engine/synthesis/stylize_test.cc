@@ -1,0 +1,241 @@
+#include "engine/synthesis/stylize.h"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "engine/features/body_track.h"
+#include "engine/features/features.h"
+#include "engine/model/clip_analysis.h"
+#include "engine/motion/bvh.h"
+#include "tests/engine/synthesis/stylize_fixtures.h"
+#include "tests/support/test_data.h"
+
+namespace circumplex {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::string Bandai(const std::string& name) {
+  return testing::DataDir() + "/bandai-namco-1/bvh/dataset-1_" + name + ".bvh";
+}
+
+// Largest rotation (degrees) and translation (file units) difference.
+void ExpectSameClip(const Clip& a, const Clip& b, double tol) {
+  ASSERT_EQ(a.num_frames(), b.num_frames());
+  ASSERT_EQ(a.num_joints(), b.num_joints());
+  double worst_rad = 0.0, worst_units = 0.0;
+  for (int f = 0; f < a.num_frames(); ++f) {
+    for (int j = 0; j < a.num_joints(); ++j) {
+      worst_rad = std::max(worst_rad, QuaternionAngleRad(a.local_rotation(f, j).conjugate() *
+                                                         b.local_rotation(f, j)));
+    }
+  }
+  for (size_t i = 0; i < a.translations().size(); ++i) {
+    worst_units = std::max(worst_units, (a.translations()[i] - b.translations()[i]).norm());
+  }
+  EXPECT_LT(worst_rad, tol);
+  EXPECT_LT(worst_units, tol);
+}
+
+class StylizeTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (!testing::HaveData()) GTEST_SKIP() << "no shared data at " << testing::DataDir();
+    model_ = testing::StylizeModel();
+    ASSERT_NE(model_, nullptr) << "no model: models/default.bundle missing and training failed";
+  }
+  Clip Load(const std::string& path) {
+    Result<Clip> clip = LoadBvhClip(path);
+    EXPECT_TRUE(clip.ok()) << clip.status().ToString();
+    return std::move(clip).value();
+  }
+  const Model* model_ = nullptr;
+};
+
+TEST(StylizeOptionsTest, ValidateNamesTheOption) {
+  EXPECT_TRUE(StylizeOptions().Validate().ok());
+  auto refused = [](auto edit, const std::string& name) {
+    StylizeOptions o;
+    edit(o);
+    const Status s = o.Validate();
+    EXPECT_EQ(s.code(), StatusCode::kInvalidArgument) << name;
+    EXPECT_NE(s.message().find(name), std::string::npos) << s.message();
+  };
+  refused([](StylizeOptions& o) { o.target = {0.9, 0.9}; }, "target");
+  refused([](StylizeOptions& o) { o.target.valence = std::nan(""); }, "target");
+  refused([](StylizeOptions& o) { o.strength = -0.1; }, "strength");
+  refused([](StylizeOptions& o) { o.strength = 2.5; }, "strength");
+  refused([](StylizeOptions& o) { o.keyframe_stride = 0; }, "keyframe_stride");
+  refused([](StylizeOptions& o) { o.pelvis_min = 1.1; }, "pelvis");
+  refused([](StylizeOptions& o) { o.torso_max = 0.9; }, "torso");
+  refused([](StylizeOptions& o) { o.hand_min = 0.0; }, "hand");
+  refused([](StylizeOptions& o) { o.tempo_max = std::nan(""); }, "tempo");
+  refused([](StylizeOptions& o) { o.max_solver_iterations = 0; }, "max_solver_iterations");
+  refused([](StylizeOptions& o) { o.max_passes = 0; }, "max_passes");
+  refused([](StylizeOptions& o) { o.pass_tolerance = -1; }, "pass_tolerance");
+  refused([](StylizeOptions& o) { o.coefficient_smoothing_keyframes = -1; }, "smoothing");
+  EXPECT_STREQ(StylizeStageName(StylizeStage::kIk), "ik");
+}
+
+TEST_F(StylizeTest, StrengthZeroReturnsTheInput) {
+  const Clip clip = Load(Bandai("walk_normal_002"));
+  StylizeOptions o;
+  o.target = WordPoint(*FindWord("sad"));
+  o.strength = 0.0;
+  const Result<StylizeResult> r = Stylize(*model_, clip, o);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  ExpectSameClip(r->clip, clip, 1e-5);
+  EXPECT_EQ(r->diagnostics.edited_keyframes, 0);
+  EXPECT_EQ(r->diagnostics.tempo, 1.0);
+  EXPECT_NEAR(testing::Distance(r->achieved, r->input), 0.0, 1e-9);
+  EXPECT_DOUBLE_EQ(r->output_duration_s, r->input_duration_s);
+}
+
+TEST_F(StylizeTest, TargetAtTheInputPointReturnsTheInput) {
+  const Clip clip = Load(Bandai("bye_normal_001"));
+  StylizeOptions probe;
+  probe.strength = 0.0;
+  const Result<StylizeResult> analysed = Stylize(*model_, clip, probe);
+  ASSERT_TRUE(analysed.ok());
+  StylizeOptions o;
+  o.target = analysed->input;
+  const Result<StylizeResult> r = Stylize(*model_, clip, o);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  ExpectSameClip(r->clip, clip, 1e-5);
+}
+
+TEST_F(StylizeTest, OutputKeepsSkeletonRateAndBvhLayout) {
+  const Result<RawBvh> raw = ReadBvhFile(Bandai("walk_normal_002"));
+  ASSERT_TRUE(raw.ok());
+  const Result<Clip> clip = BuildClip(*raw);
+  ASSERT_TRUE(clip.ok());
+  StylizeOptions o;
+  o.target = WordPoint(*FindWord("happy"));
+  const Result<StylizeResult> r = Stylize(*model_, *clip, o);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_GT(r->diagnostics.edited_keyframes, 0);
+  EXPECT_DOUBLE_EQ(r->clip.frame_time_s(), clip->frame_time_s());
+  EXPECT_NEAR(r->output_duration_s, r->clip.duration_s(), 1e-12);
+  EXPECT_NEAR(r->output_duration_s, r->input_duration_s / r->diagnostics.tempo,
+              clip->frame_time_s());
+  // Written and read back: same joints, names and channel order.
+  const Result<RawBvh> back = ParseBvh(FormatBvh(ClipToRawBvh(r->clip, &*raw)), "<stylized>");
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  ASSERT_EQ(back->skeleton.num_joints(), raw->skeleton.num_joints());
+  for (int j = 0; j < raw->skeleton.num_joints(); ++j) {
+    EXPECT_EQ(back->skeleton.name(j), raw->skeleton.name(j));
+    EXPECT_EQ(back->skeleton.parent(j), raw->skeleton.parent(j));
+    EXPECT_EQ(back->skeleton.joint(j).channels, raw->skeleton.joint(j).channels);
+  }
+  EXPECT_NEAR(back->frame_time_s, raw->frame_time_s, 1e-12);
+  EXPECT_EQ(back->num_frames, r->clip.num_frames());
+}
+
+// A CMU clip at 120 Hz: the output stays at 120 Hz on the same skeleton.
+TEST_F(StylizeTest, Keeps120HzInput) {
+  const Clip clip = Load(testing::DataDir() + "/cmu-131/131_02.bvh");
+  StylizeOptions o;
+  o.target = WordPoint(*FindWord("tired"));
+  const Result<StylizeResult> r = Stylize(*model_, clip, o);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_DOUBLE_EQ(r->clip.frame_rate_hz(), clip.frame_rate_hz());
+  EXPECT_EQ(r->clip.num_joints(), clip.num_joints());
+  EXPECT_NEAR(r->output_duration_s, r->input_duration_s / r->diagnostics.tempo,
+              2 * clip.frame_time_s());
+  testing::ExpectNatural(testing::MeasureNaturalness(clip, *r), "131_02 tired");
+}
+
+TEST_F(StylizeTest, ProgressRisesToOne) {
+  const Clip clip = Load(Bandai("walk_normal_002"));
+  StylizeOptions o;
+  o.target = WordPoint(*FindWord("angry"));
+  std::vector<double> seen;
+  StylizeControl control;
+  control.progress = [&](StylizeStage, double fraction) { seen.push_back(fraction); };
+  ASSERT_TRUE(Stylize(*model_, clip, o, control).ok());
+  ASSERT_GT(seen.size(), 5u);
+  for (size_t i = 1; i < seen.size(); ++i) EXPECT_GE(seen[i], seen[i - 1] - 1e-12);
+  EXPECT_DOUBLE_EQ(seen.back(), 1.0);
+}
+
+TEST_F(StylizeTest, CancelledBeforeTheStart) {
+  const Clip clip = Load(Bandai("walk_normal_002"));
+  std::atomic<bool> cancel{true};
+  StylizeControl control;
+  control.cancel = &cancel;
+  const Result<StylizeResult> r = Stylize(*model_, clip, StylizeOptions(), control);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), StatusCode::kCancelled);
+  control.cancel = nullptr;
+  control.deadline = Clock::now() - std::chrono::milliseconds(1);
+  const Result<StylizeResult> late = Stylize(*model_, clip, StylizeOptions(), control);
+  ASSERT_FALSE(late.ok());
+  EXPECT_EQ(late.status().code(), StatusCode::kDeadlineExceeded);
+}
+
+// Cancelled from another thread's point of view while the rules or the IK
+// run: the call returns within 50 ms of the flag being set.
+TEST_F(StylizeTest, CancelledMidwayStopsWithin50Ms) {
+  const Clip clip = Load(testing::DataDir() + "/cmu-131/131_01.bvh");
+  for (StylizeStage stage : {StylizeStage::kRules, StylizeStage::kIk}) {
+    std::atomic<bool> cancel{false};
+    Clock::time_point set_at{};
+    StylizeControl control;
+    control.cancel = &cancel;
+    control.progress = [&](StylizeStage s, double) {
+      if (s == stage && !cancel.load()) {
+        set_at = Clock::now();
+        cancel.store(true);
+      }
+    };
+    StylizeOptions o;
+    o.target = WordPoint(*FindWord("happy"));
+    const Result<StylizeResult> r = Stylize(*model_, clip, o, control);
+    const double after_ms = std::chrono::duration<double, std::milli>(Clock::now() - set_at).count();
+    ASSERT_FALSE(r.ok()) << StylizeStageName(stage);
+    EXPECT_EQ(r.status().code(), StatusCode::kCancelled);
+    EXPECT_LT(after_ms, 50.0) << StylizeStageName(stage);
+  }
+}
+
+TEST_F(StylizeTest, DeadlineInsideTheSolvesStopsPromptly) {
+  const Clip clip = Load(testing::DataDir() + "/cmu-131/131_01.bvh");
+  StylizeControl control;
+  control.deadline = Clock::now() + std::chrono::milliseconds(30);
+  StylizeOptions o;
+  o.target = WordPoint(*FindWord("sad"));
+  const Result<StylizeResult> r = Stylize(*model_, clip, o, control);
+  const double over_ms =
+      std::chrono::duration<double, std::milli>(Clock::now() - *control.deadline).count();
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), StatusCode::kDeadlineExceeded);
+  EXPECT_LT(over_ms, 50.0);
+}
+
+// Pinned regression on a short clip: walk_normal_002 (31 frames) towards
+// sad, with the committed model and default options. Update the pins only
+// with a reason (a new model, a deliberate change of the rules).
+constexpr double kPinnedValence = -0.887;  // sad is (-0.887, -0.462)
+constexpr double kPinnedArousal = -0.462;
+constexpr double kPinnedTempo = 0.60;  // the lower bound: sad walks slowly
+TEST_F(StylizeTest, RegressionShortWalkTowardsSad) {
+  const Clip clip = Load(Bandai("walk_normal_002"));
+  StylizeOptions o;
+  o.target = WordPoint(*FindWord("sad"));
+  const Result<StylizeResult> r = Stylize(*model_, clip, o);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_NEAR(r->input.valence, 0.0, 0.01);  // a `normal` training clip
+  EXPECT_NEAR(r->input.arousal, 0.0, 0.01);
+  EXPECT_NEAR(r->achieved.valence, kPinnedValence, 0.05);
+  EXPECT_NEAR(r->achieved.arousal, kPinnedArousal, 0.05);
+  EXPECT_NEAR(r->diagnostics.tempo, kPinnedTempo, 0.02);
+  EXPECT_EQ(r->diagnostics.keyframes, 7);
+}
+
+}  // namespace
+}  // namespace circumplex
