@@ -18,3 +18,7 @@ foreach(src IN LISTS bench_sources)
     endif()
   endforeach()
 endforeach()
+# server_bench drives the gRPC server in-process.
+if(TARGET server_bench AND TARGET circumplex_server_lib)
+  target_link_libraries(server_bench PRIVATE circumplex_server_lib)
+endif()

@@ -9,6 +9,33 @@ add_executable(circumplex-offline
   offline/evaluate_command.cc
   offline/analyze_command.cc
   offline/model_info_command.cc
+  offline/stylize_command.cc
 )
 target_link_libraries(circumplex-offline PRIVATE circumplex_motion circumplex_model CLI11::CLI11
-                      nlohmann_json::nlohmann_json)
+                      nlohmann_json::nlohmann_json circumplex_synthesis)
+
+# circumplex_plot: the circumplex drawn as SVG (pure C++, no gRPC), used by
+# `circumplex --plot` and unit-tested on its own.
+add_library(circumplex_plot plot/svg_plot.cc)
+target_include_directories(circumplex_plot PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(circumplex_plot PUBLIC circumplex_model)
+
+# circumplex: the gRPC client (analyze, stylize, info, health, bench). The
+# proto <-> engine conversion is the server's (server/convert.h), linked
+# rather than repeated, so both ends encode clips the same way.
+add_executable(circumplex
+  cli/main.cc
+  cli/connection.cc
+  cli/clip_upload.cc
+  cli/rpc_calls.cc
+  cli/progress_bar.cc
+  cli/plots.cc
+  cli/analyze_command.cc
+  cli/stylize_command.cc
+  cli/info_command.cc
+  cli/health_command.cc
+  cli/bench_command.cc
+)
+target_link_libraries(circumplex PRIVATE circumplex_server_lib circumplex_plot
+                      circumplex_grpc_proto CLI11::CLI11 nlohmann_json::nlohmann_json
+                      Threads::Threads)

@@ -36,7 +36,47 @@ endforeach()
 # Tests of the command-line tools (they run the built binaries).
 circumplex_add_tests(client LIBS circumplex_motion)
 file(GLOB client_tests CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/client/*_test.cc")
+find_package(ZLIB REQUIRED)  # the screenshot test's PNG decoding
 foreach(src IN LISTS client_tests)
   get_filename_component(name "${src}" NAME_WE)
   add_dependencies(${name} circumplex-offline)
+  # circumplex (the gRPC client) tests: the plot library, the engine to
+  # compare against, and the binaries they run.
+  if(name MATCHES "^(cli_|svg_)")
+    target_link_libraries(${name} PRIVATE circumplex_plot circumplex_model ZLIB::ZLIB)
+    if(name MATCHES "^cli_")
+      target_link_libraries(${name} PRIVATE circumplex_synthesis)
+      foreach(tool circumplex circumplex-server)
+        if(TARGET ${tool})
+          add_dependencies(${name} ${tool})
+        endif()
+      endforeach()
+    endif()
+  endif()
 endforeach()
+# The gRPC server: in-process tests link the server library; one test runs
+# the built binary.
+if(TARGET circumplex_server_lib)
+  circumplex_add_tests(server LIBS circumplex_server_lib)
+  if(TARGET server_binary_test)
+    add_dependencies(server_binary_test circumplex-server)
+  endif()
+endif()
+
+# Interop: a Node.js client nobody here wrote (@grpc/grpc-js with
+# grpc-reflection-js, pinned in tests/interop/package-lock.json) discovers
+# the service by reflection and calls it. The InteropSetup.npm_ci fixture runs
+# `npm ci` into <build>/interop (skipping, saying so, without npm); the
+# test skips visibly without node.
+add_test(NAME InteropSetup.npm_ci
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/interop/setup_node_modules.sh
+                 ${CMAKE_CURRENT_SOURCE_DIR}/interop ${PROJECT_BINARY_DIR}/interop)
+set_tests_properties(InteropSetup.npm_ci PROPERTIES FIXTURES_SETUP interop_node_modules TIMEOUT 600)
+add_executable(interop_reflection_test interop/interop_reflection_test.cc)
+target_link_libraries(interop_reflection_test PRIVATE circumplex_test_support circumplex_model
+                      GTest::gtest_main)
+if(TARGET circumplex-server)
+  add_dependencies(interop_reflection_test circumplex-server)
+endif()
+gtest_discover_tests(interop_reflection_test DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
+                     PROPERTIES TIMEOUT 600 FIXTURES_REQUIRED interop_node_modules)

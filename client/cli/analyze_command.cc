@@ -1,0 +1,100 @@
+// `circumplex analyze FILE.bvh [--plot FILE.svg] [--json]`: streams the clip
+// to AnalyzeEmotion (header, then frame batches) and prints where it sits in
+// the circumplex: point, quadrant, nearest word, cluster shares and a
+// sampled timeline (JSON: the whole EmotionReport). --plot draws it.
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include "client/cli/clip_upload.h"
+#include "client/cli/commands.h"
+#include "client/cli/plots.h"
+#include "client/cli/rpc_calls.h"
+
+namespace circumplex::cli {
+namespace {
+
+// Analysis takes about a second per minute of motion; far beyond that the
+// server is stuck or overloaded.
+constexpr double kDefaultDeadlineS = 120.0;
+
+struct AnalyzeArgs {
+  std::string file;
+  int window_stride = 1;
+  double timeline_step_s = 0.5;
+  std::string plot;
+  UploadFlags upload;
+};
+
+void PrintReport(const pb::EmotionReport& r, double step_s) {
+  std::printf("%s\n", r.clip_id().c_str());
+  std::printf("  source     %d frames at %.3f Hz (%.2f s), %s units, body %.2f m\n",
+              r.source_frames(), r.source_rate_hz(), r.duration_s(), r.unit_name().c_str(),
+              r.body_height_m());
+  std::printf("  emotion    valence %+.3f, arousal %+.3f: Q%d %s, nearest word '%s'\n",
+              r.point().valence(), r.point().arousal(), static_cast<int>(r.quadrant()),
+              r.quadrant_name().c_str(), r.nearest_word().c_str());
+  std::printf("  polar      radius %.3f, angle %.1f deg\n", r.radius(), r.angle_deg());
+  std::printf("  clusters  ");
+  for (int c = 0; c < r.cluster_occupancy_size(); ++c) {
+    std::printf(" %d:%.0f%%", c, 100 * r.cluster_occupancy(c));
+  }
+  std::printf("\n  timeline   %d windows%s\n", r.timeline_size(), step_s > 0 ? " (sampled)" : "");
+  std::printf("  %9s %8s %8s %7s\n", "time_s", "valence", "arousal", "cluster");
+  double next_s = -1e300;
+  for (const pb::WindowEmotion& w : r.timeline()) {
+    if (step_s > 0 && w.time_s() < next_s - 1e-9) continue;
+    next_s = w.time_s() + step_s;
+    std::printf("  %9.2f %+8.3f %+8.3f %7d\n", w.time_s(), w.point().valence(),
+                w.point().arousal(), w.cluster());
+  }
+}
+
+int RunAnalyze(const AnalyzeArgs& args, const ConnectionFlags& connection) {
+  Result<ClipUpload> upload = LoadClipUpload(args.file, args.upload);
+  if (!upload.ok()) return ReportLocalError(upload.status());
+  const auto requests = AnalyzeRequests(*upload, args.window_stride);
+
+  auto channel = MakeChannel(connection);
+  auto stub = pb::Stylizer::NewStub(channel);
+  grpc::ClientContext context;
+  const double deadline_s = DeadlineSeconds(connection, kDefaultDeadlineS);
+  SetDeadline(&context, deadline_s);
+  pb::EmotionReport report;
+  const grpc::Status status = CallAnalyze(*stub, &context, requests, &report);
+  if (!status.ok()) {
+    return ReportRpcError("AnalyzeEmotion", status, channel.get(), connection, deadline_s);
+  }
+  if (connection.json) {
+    std::printf("%s\n", ToJson(report).c_str());
+  } else {
+    PrintReport(report, args.timeline_step_s);
+  }
+  if (!args.plot.empty()) {
+    const Status written = plot::WriteSvgFile(
+        args.plot, plot::RenderCircumplexSvg(AnalysisPlot(report, report.clip_id())));
+    if (!written.ok()) return ReportLocalError(written);
+    if (!connection.json) std::printf("  plot       %s\n", args.plot.c_str());
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+void AddAnalyzeCommand(CLI::App& app, const ConnectionFlags& connection) {
+  auto args = std::make_shared<AnalyzeArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "analyze", "Where a clip's motion sits in the circumplex (AnalyzeEmotion)");
+  cmd->add_option("file", args->file, "BVH file")->required();
+  cmd->add_option("--window-stride", args->window_stride,
+                  "30 Hz frames between timeline windows, 1..1000")
+      ->capture_default_str();
+  cmd->add_option("--timeline-step", args->timeline_step_s,
+                  "Text output: seconds between printed timeline rows (0: every window)")
+      ->capture_default_str();
+  cmd->add_option("--plot", args->plot, "Also draw the circumplex into this SVG file");
+  AddUploadFlags(cmd, &args->upload);
+  cmd->callback([args, &connection]() { SetExitCode(RunAnalyze(*args, connection)); });
+}
+
+}  // namespace circumplex::cli

@@ -1,0 +1,59 @@
+// How `circumplex` talks to the server: the shared flags (--server,
+// --deadline, --json), the channel, per-call deadlines, and the one-line
+// error messages every command prints.
+//
+// Calls fail fast (no wait-for-ready): a server that is down answers
+// UNAVAILABLE at once instead of hanging until the deadline. An UNAVAILABLE
+// on a channel that never became READY means the server could not be
+// reached; on a connected channel it is the server's own answer (still
+// loading its bundle), so the message can say which.
+#ifndef CIRCUMPLEX_CLIENT_CLI_CONNECTION_H_
+#define CIRCUMPLEX_CLIENT_CLI_CONNECTION_H_
+
+#include <memory>
+#include <string>
+
+#include <CLI/CLI.hpp>
+#include <google/protobuf/message.h>
+#include <grpcpp/grpcpp.h>
+
+#include "engine/common/status.h"
+
+namespace circumplex::cli {
+
+struct ConnectionFlags {
+  std::string server = "localhost:50051";  // host:port
+  double deadline_s = 0.0;  // per call; 0: the command's own default
+  bool json = false;        // print the reply as JSON (proto field names)
+};
+
+// Puts the flags on `app`; with app.fallthrough() subcommands accept them
+// after their own arguments too.
+void AddConnectionFlags(CLI::App& app, ConnectionFlags* flags);
+
+// Largest reply the client accepts, bytes: a stylised clip comes back in
+// ~1 MiB batches, but BVH-text replies can be larger than gRPC's 4 MiB.
+constexpr int kMaxReceiveMessageBytes = 256 << 20;
+
+std::shared_ptr<grpc::Channel> MakeChannel(const ConnectionFlags& flags);
+
+// The deadline a call gets: --deadline when set, else `default_s`.
+double DeadlineSeconds(const ConnectionFlags& flags, double default_s);
+void SetDeadline(grpc::ClientContext* context, double deadline_s);
+
+// "INVALID_ARGUMENT", ... (as grpcurl and the gRPC docs spell them).
+const char* GrpcCodeName(grpc::StatusCode code);
+
+// Prints one line to stderr saying why `rpc` failed, and returns the exit
+// code (commands.h). `channel` tells an unreachable server from a refusal.
+int ReportRpcError(const std::string& rpc, const grpc::Status& status, grpc::Channel* channel,
+                   const ConnectionFlags& flags, double deadline_s);
+// "error: <message>" for local problems (bad file, bad flags, cannot write).
+int ReportLocalError(const Status& status);
+
+// JSON of a reply: proto field names, zero values included.
+std::string ToJson(const google::protobuf::Message& message);
+
+}  // namespace circumplex::cli
+
+#endif  // CIRCUMPLEX_CLIENT_CLI_CONNECTION_H_

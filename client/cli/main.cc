@@ -1,0 +1,42 @@
+// circumplex: the command-line client of circumplex-server.
+//
+//   circumplex analyze FILE.bvh [--plot FILE.svg]
+//   circumplex stylize FILE.bvh --to happy -o OUT.bvh [--plot FILE.svg]
+//   circumplex info | health | bench FILE.bvh -c 2 -d 10
+//   (any of them with --server host:port, --deadline S, --json)
+//
+// Each subcommand lives in its own *_command.cc and registers itself here.
+#include <CLI/CLI.hpp>
+
+#include "client/cli/commands.h"
+#include "client/cli/connection.h"
+
+namespace circumplex::cli {
+namespace {
+int exit_code = kExitOk;
+}  // namespace
+void SetExitCode(int code) { exit_code = code; }
+int ExitCode() { return exit_code; }
+}  // namespace circumplex::cli
+
+int main(int argc, char** argv) {
+  namespace cli = circumplex::cli;
+  CLI::App app{"circumplex: analyse and edit the emotion of motion-capture clips on a "
+               "circumplex-server"};
+  app.require_subcommand(1);
+  // Connection flags are accepted before or after the subcommand.
+  app.fallthrough();
+  cli::ConnectionFlags connection;
+  cli::AddConnectionFlags(app, &connection);
+  cli::AddAnalyzeCommand(app, connection);
+  cli::AddStylizeCommand(app, connection);
+  cli::AddInfoCommand(app, connection);
+  cli::AddHealthCommand(app, connection);
+  cli::AddBenchCommand(app, connection);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  return cli::ExitCode();
+}

@@ -1,0 +1,196 @@
+// `circumplex stylize FILE.bvh (--to WORD | --valence V --arousal A)
+//  -o OUT.bvh [--strength S] [--plot FILE.svg] [--json]`: streams the clip to
+// Stylize, shows the server's progress while it works, writes the edited
+// clip (the input's skeleton and channel layout) and prints the input,
+// target and achieved points. --plot also analyses the input and the output
+// (two AnalyzeEmotion calls) so the picture carries their timelines.
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include "client/cli/clip_upload.h"
+#include "client/cli/commands.h"
+#include "client/cli/plots.h"
+#include "client/cli/progress_bar.h"
+#include "client/cli/rpc_calls.h"
+
+namespace circumplex::cli {
+namespace {
+
+// Stylisation runs seconds to minutes (the server's own default is 10 min).
+constexpr double kDefaultDeadlineS = 600.0;
+constexpr double kAnalyzeDeadlineS = 120.0;
+
+struct StylizeArgs {
+  std::string file;
+  std::string output;
+  std::string word;
+  double valence = NAN;
+  double arousal = NAN;
+  double strength = 1.0;
+  int keyframe_stride = 0;  // 0: the server's default
+  int max_iterations = 0;   // 0: the server's default
+  bool no_pin_feet = false;
+  bool no_progress = false;
+  std::string plot;
+  UploadFlags upload;
+};
+
+const char* StageName(pb::Stage stage) {
+  switch (stage) {
+    case pb::STAGE_ANALYSIS: return "analysis";
+    case pb::STAGE_RULES: return "rules";
+    case pb::STAGE_IK: return "ik";
+    case pb::STAGE_INTERPOLATION: return "interpolation";
+    case pb::STAGE_VALIDATION: return "validation";
+    default: return "working";
+  }
+}
+
+Result<pb::StylizeHeader> BuildOptions(const StylizeArgs& args) {
+  pb::StylizeHeader h;
+  const bool has_point = !std::isnan(args.valence) || !std::isnan(args.arousal);
+  if (args.word.empty() == !has_point) {
+    return InvalidArgumentError("give the target as --to WORD or as --valence V --arousal A");
+  }
+  if (has_point) {
+    if (std::isnan(args.valence) || std::isnan(args.arousal)) {
+      return InvalidArgumentError("--valence and --arousal go together");
+    }
+    h.mutable_target_point()->set_valence(args.valence);
+    h.mutable_target_point()->set_arousal(args.arousal);
+  } else {
+    h.set_target_word(args.word);
+  }
+  h.set_strength(args.strength);
+  if (args.keyframe_stride > 0) h.set_keyframe_stride(args.keyframe_stride);
+  if (args.max_iterations > 0) h.set_max_solver_iterations(args.max_iterations);
+  if (args.no_pin_feet) h.set_pin_feet(false);
+  return h;
+}
+
+void PrintSummary(const pb::StylizeSummary& s, const std::string& output, int frames) {
+  auto point = [](const char* name, const pb::AffectPoint& p, const std::string& word) {
+    std::printf("  %-10s valence %+.3f, arousal %+.3f  '%s'\n", name, p.valence(), p.arousal(),
+                word.c_str());
+  };
+  std::printf("%s -> %s\n", s.clip_id().c_str(), s.target_word().c_str());
+  point("before", s.input(), s.input_word());
+  point("target", s.target(), s.target_word());
+  point("achieved", s.achieved(), s.achieved_word());
+  const double before = std::hypot(s.target().valence() - s.input().valence(),
+                                   s.target().arousal() - s.input().arousal());
+  const double after = std::hypot(s.target().valence() - s.achieved().valence(),
+                                   s.target().arousal() - s.achieved().arousal());
+  std::printf("  distance   to target %.3f -> %.3f\n", before, after);
+  std::printf("  duration   %.2f s -> %.2f s\n", s.input_duration_s(), s.output_duration_s());
+  const pb::StageSeconds& t = s.seconds();
+  std::printf("  seconds    analysis %.2f, rules %.2f, ik %.2f, interpolation %.2f, "
+              "validation %.2f, total %.2f (queued %.2f)\n",
+              t.analysis_s(), t.rules_s(), t.ik_s(), t.interpolation_s(), t.validation_s(),
+              t.total_s(), s.queue_s());
+  std::printf("  wrote      %s (%d frames)\n", output.c_str(), frames);
+}
+
+// AnalyzeEmotion of an upload, for the plot's timelines.
+grpc::Status Analyze(pb::Stylizer::Stub& stub, const ClipUpload& upload,
+                     const ConnectionFlags& connection, pb::EmotionReport* report) {
+  grpc::ClientContext context;
+  SetDeadline(&context, DeadlineSeconds(connection, kAnalyzeDeadlineS));
+  return CallAnalyze(stub, &context, AnalyzeRequests(upload, 1), report);
+}
+
+int RunStylize(const StylizeArgs& args, const ConnectionFlags& connection) {
+  Result<pb::StylizeHeader> options = BuildOptions(args);
+  if (!options.ok()) return ReportLocalError(options.status());
+  Result<ClipUpload> upload = LoadClipUpload(args.file, args.upload);
+  if (!upload.ok()) return ReportLocalError(upload.status());
+
+  auto channel = MakeChannel(connection);
+  auto stub = pb::Stylizer::NewStub(channel);
+  pb::EmotionReport input_report;
+  if (!args.plot.empty()) {
+    const grpc::Status s = Analyze(*stub, *upload, connection, &input_report);
+    if (!s.ok()) {
+      return ReportRpcError("AnalyzeEmotion", s, channel.get(), connection,
+                            DeadlineSeconds(connection, kAnalyzeDeadlineS));
+    }
+  }
+
+  grpc::ClientContext context;
+  const double deadline_s = DeadlineSeconds(connection, kDefaultDeadlineS);
+  SetDeadline(&context, deadline_s);
+  StylizeOutcome outcome;
+  grpc::Status status;
+  {
+    ProgressBar bar(!args.no_progress && !connection.json);
+    status = CallStylize(*stub, &context, StylizeRequests(*upload, *options),
+                         [&bar](const pb::Progress& p) {
+                           bar.Update(StageName(p.stage()), p.fraction());
+                         },
+                         &outcome);
+  }
+  if (!status.ok()) return ReportRpcError("Stylize", status, channel.get(), connection, deadline_s);
+
+  const int frames = outcome.output->num_frames;
+  if (!args.plot.empty()) {
+    // Re-analysed from the BVH values written, as a later `analyze` of the
+    // file would see them.
+    Result<ClipUpload> output_upload =
+        MakeClipUpload(*outcome.output, "stylized " + upload->header.clip_id(), args.upload);
+    pb::EmotionReport output_report;
+    grpc::Status s = output_upload.ok()
+                         ? Analyze(*stub, *output_upload, connection, &output_report)
+                         : grpc::Status(grpc::StatusCode::INTERNAL,
+                                        output_upload.status().message());
+    if (!s.ok()) {
+      return ReportRpcError("AnalyzeEmotion", s, channel.get(), connection,
+                            DeadlineSeconds(connection, kAnalyzeDeadlineS));
+    }
+    const std::string title = upload->header.clip_id() + " \u2192 " +
+                              outcome.summary.target_word();
+    const Status written = plot::WriteSvgFile(
+        args.plot, plot::RenderCircumplexSvg(
+                       StylizePlot(outcome.summary, &input_report, &output_report, title)));
+    if (!written.ok()) return ReportLocalError(written);
+  }
+  const Status wrote = WriteBvhFile(args.output, *outcome.output);
+  if (!wrote.ok()) return ReportLocalError(wrote);
+
+  if (connection.json) {
+    std::printf("%s\n", ToJson(outcome.summary).c_str());
+  } else {
+    PrintSummary(outcome.summary, args.output, frames);
+    if (!args.plot.empty()) std::printf("  plot       %s\n", args.plot.c_str());
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+void AddStylizeCommand(CLI::App& app, const ConnectionFlags& connection) {
+  auto args = std::make_shared<StylizeArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "stylize", "Re-perform a clip towards another emotion (Stylize)");
+  cmd->add_option("file", args->file, "BVH file")->required();
+  cmd->add_option("-o,--output", args->output, "Where to write the edited BVH")->required();
+  cmd->add_option("--to", args->word, "Target emotion word (happy, sad, calm, ...; see info)");
+  cmd->add_option("--valence", args->valence, "Target valence, -1 (unpleasant) .. +1 (pleasant)");
+  cmd->add_option("--arousal", args->arousal, "Target arousal, -1 (mild) .. +1 (intense)");
+  cmd->add_option("--strength", args->strength,
+                  "How far to go: 0 nothing, 1 the target, up to 2 overshoots")
+      ->capture_default_str();
+  cmd->add_option("--keyframe-stride", args->keyframe_stride,
+                  "30 Hz frames between optimised keyframes, 1..30 (0: server default)");
+  cmd->add_option("--max-iterations", args->max_iterations,
+                  "Solver iterations per rule per keyframe, 1..200 (0: server default)");
+  cmd->add_flag("--no-pin-feet", args->no_pin_feet, "Let feet move where they touch the ground");
+  cmd->add_flag("--no-progress", args->no_progress, "No progress bar");
+  cmd->add_option("--plot", args->plot,
+                  "Also draw input, target and achieved on the circumplex into this SVG");
+  AddUploadFlags(cmd, &args->upload);
+  cmd->callback([args, &connection]() { SetExitCode(RunStylize(*args, connection)); });
+}
+
+}  // namespace circumplex::cli

@@ -1,0 +1,61 @@
+// AnalyzeReactor: one AnalyzeEmotion call (client streaming).
+//
+// Reads run on gRPC's callback threads and only check and append frames
+// (convert.h's ClipReceiver); when the client half-closes, the analysis is
+// posted to the WorkPool and the worker calls Finish. So at any moment
+// exactly one party owns the call's state: the read chain until the job is
+// posted, the job after. The header claims a WorkPool slot before the
+// upload (refused at once with RESOURCE_EXHAUSTED when none is free), so a
+// busy server never buffers clips it cannot serve and the post at the end
+// cannot fail. The reactor deletes itself in OnDone, after logging the request.
+#ifndef CIRCUMPLEX_SERVER_ANALYZE_REACTOR_H_
+#define CIRCUMPLEX_SERVER_ANALYZE_REACTOR_H_
+
+#include <atomic>
+#include <chrono>
+#include <optional>
+
+#include <grpcpp/grpcpp.h>
+
+#include "circumplex/v1/stylizer.grpc.pb.h"
+#include "engine/model/analyzer.h"
+#include "server/call_env.h"
+#include "server/convert.h"
+#include "server/request_log.h"
+
+namespace circumplex::server {
+
+class AnalyzeReactor final : public grpc::ServerReadReactor<pb::AnalyzeRequest> {
+ public:
+  AnalyzeReactor(grpc::CallbackServerContext* context, pb::EmotionReport* reply, CallEnv env);
+
+  void OnReadDone(bool ok) override;
+  void OnCancel() override;
+  void OnDone() override;
+
+ private:
+  Status HandleMessage();
+  void StartJob();
+  void RunJob();  // on a worker
+  void FinishWith(const Status& status);
+
+  grpc::CallbackServerContext* const context_;
+  pb::EmotionReport* const reply_;
+  const CallEnv env_;
+  const std::chrono::steady_clock::time_point start_;
+  std::chrono::steady_clock::time_point posted_;
+  std::atomic<bool> cancelled_{false};
+  std::atomic<bool> finished_{false};
+
+  // Declared before the clip's buffers, so they are freed before the place.
+  WorkPool::Slot slot_;
+  pb::AnalyzeRequest request_;
+  ClipReceiver receiver_;
+  AnalyzeOptions options_;
+  std::optional<ReceivedClip> clip_;
+  RequestRecord record_;
+};
+
+}  // namespace circumplex::server
+
+#endif  // CIRCUMPLEX_SERVER_ANALYZE_REACTOR_H_

@@ -1,0 +1,59 @@
+#include "server/call_env.h"
+
+#include <algorithm>
+
+namespace circumplex::server {
+
+std::chrono::steady_clock::time_point EngineDeadline(const grpc::CallbackServerContext& context,
+                                                     int64_t default_deadline_ms) {
+  const auto steady_now = std::chrono::steady_clock::now();
+  const auto system_now = std::chrono::system_clock::now();
+  const auto fallback = steady_now + std::chrono::milliseconds(default_deadline_ms);
+  const auto deadline = context.deadline();
+  // Far future (or an absurd distance) means the client set no deadline.
+  if (deadline - system_now > std::chrono::hours(24 * 365)) return fallback;
+  const auto remaining = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+      deadline - system_now);
+  return std::min(fallback, steady_now + remaining);
+}
+
+Status ClientStatusForEngineError(const Status& engine, bool client_cancelled,
+                                  bool deadline_passed) {
+  // gRPC cancels a call whose deadline passed, so the deadline is checked
+  // first: the client then learns why, not merely that it was cancelled.
+  const bool stopped =
+      engine.code() == StatusCode::kCancelled || engine.code() == StatusCode::kDeadlineExceeded;
+  if (stopped && (deadline_passed || engine.code() == StatusCode::kDeadlineExceeded)) {
+    return DeadlineExceededError("the deadline passed while the engine worked (" +
+                                 engine.message() + "); the work was stopped");
+  }
+  if (stopped || client_cancelled) {
+    return CancelledError("cancelled by the client; the work was stopped");
+  }
+  switch (engine.code()) {
+    case StatusCode::kInvalidArgument:
+    case StatusCode::kNotFound:
+    case StatusCode::kFailedPrecondition:
+      return FailedPreconditionError("the clip cannot be processed: " + engine.message());
+    default:
+      return engine;
+  }
+}
+
+Status PoolFullError(const WorkPool& pool) {
+  return ResourceExhaustedError("all " + std::to_string(pool.num_threads()) + " workers and " +
+                                std::to_string(pool.queue_length()) +
+                                " queue slots are busy; retry later with backoff");
+}
+
+Status ModelLoadingError() {
+  return Status(StatusCode::kUnavailable,
+                "the server is still loading its model bundle; retry shortly");
+}
+
+double MillisecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+      .count();
+}
+
+}  // namespace circumplex::server

@@ -1,0 +1,69 @@
+// What every reactor of the service needs, handed over at the call's start.
+//
+// The model is copied into each call (a shared_ptr to an immutable Model),
+// so the call keeps the snapshot it started with even if the service swaps
+// in another bundle meanwhile; nothing else about the service is shared
+// mutable state.
+#ifndef CIRCUMPLEX_SERVER_CALL_ENV_H_
+#define CIRCUMPLEX_SERVER_CALL_ENV_H_
+
+#include <chrono>
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include <grpcpp/server_context.h>
+
+#include "engine/common/status.h"
+#include "engine/model/model.h"
+#include "server/convert.h"
+#include "server/work_pool.h"
+
+namespace circumplex::server {
+
+struct ServiceOptions {
+  RequestLimits limits;
+  // The server's receive limit per message (grpc max receive size); output
+  // batches and BVH text replies are kept under it too.
+  size_t max_message_bytes = size_t{4} << 20;
+  // Engine time allowed to a call that sets no deadline.
+  int64_t default_deadline_ms = 600'000;
+};
+
+// A loaded, validated bundle.
+struct LoadedModel {
+  std::shared_ptr<const Model> model;
+  BundleInfo bundle;
+};
+
+struct CallEnv {
+  const ServiceOptions* options = nullptr;
+  WorkPool* pool = nullptr;
+  std::shared_ptr<const LoadedModel> model;  // null while loading
+};
+
+// The engine's deadline for a call: the client's, or now + the default when
+// it set none (gRPC reports "none" as the far future).
+std::chrono::steady_clock::time_point EngineDeadline(const grpc::CallbackServerContext& context,
+                                                     int64_t default_deadline_ms);
+
+// An engine failure on input the service accepted, as the client should see
+// it: the clip passed every check of convert.h, so an invalid-argument or
+// not-found from analysis (no left hand found, clip shorter than a window,
+// ...) means the request cannot be served as sent: FAILED_PRECONDITION.
+// A stopped engine is reported from the call's own state: DEADLINE_EXCEEDED
+// when the deadline passed, else CANCELLED.
+Status ClientStatusForEngineError(const Status& engine, bool client_cancelled,
+                                  bool deadline_passed);
+
+// RESOURCE_EXHAUSTED naming the pool's size.
+Status PoolFullError(const WorkPool& pool);
+// UNAVAILABLE while the bundle loads.
+Status ModelLoadingError();
+
+double MillisecondsSince(std::chrono::steady_clock::time_point start);
+
+}  // namespace circumplex::server
+
+#endif  // CIRCUMPLEX_SERVER_CALL_ENV_H_

@@ -1,0 +1,82 @@
+#include "server/circumplex_service.h"
+
+#include <chrono>
+#include <utility>
+
+#include "server/analyze_reactor.h"
+#include "server/request_log.h"
+#include "server/status.h"
+#include "server/stylize_reactor.h"
+
+#ifndef CIRCUMPLEX_VERSION
+#define CIRCUMPLEX_VERSION "dev"
+#endif
+
+namespace circumplex::server {
+
+const char* ServerVersion() { return "circumplex-server " CIRCUMPLEX_VERSION; }
+
+CircumplexService::CircumplexService(ServiceOptions options, WorkPool* pool)
+    : options_(std::move(options)), pool_(pool) {}
+
+void CircumplexService::SetModel(std::shared_ptr<const LoadedModel> model) {
+  std::atomic_store(&model_, std::move(model));
+}
+
+std::shared_ptr<const LoadedModel> CircumplexService::model() const {
+  return std::atomic_load(&model_);
+}
+
+CallEnv CircumplexService::Env() const { return CallEnv{&options_, pool_, model()}; }
+
+grpc::ServerReadReactor<pb::AnalyzeRequest>* CircumplexService::AnalyzeEmotion(
+    grpc::CallbackServerContext* context, pb::EmotionReport* reply) {
+  return new AnalyzeReactor(context, reply, Env());
+}
+
+grpc::ServerBidiReactor<pb::StylizeRequest, pb::StylizeResponse>* CircumplexService::Stylize(
+    grpc::CallbackServerContext* context) {
+  return new StylizeReactor(context, Env());
+}
+
+void LimitsToProto(const ServiceOptions& options, const WorkPool& pool, pb::ServerLimits* out) {
+  out->set_max_frames(options.limits.max_frames);
+  out->set_max_joints(options.limits.max_joints);
+  out->set_max_message_bytes(static_cast<int64_t>(options.max_message_bytes));
+  out->set_max_clip_seconds(options.limits.max_clip_seconds);
+  out->set_workers(pool.num_threads());
+  out->set_queue_length(pool.queue_length());
+  out->set_default_deadline_ms(options.default_deadline_ms);
+  out->set_max_values(options.limits.max_values);
+  out->set_max_bvh_text_bytes(static_cast<int64_t>(options.limits.max_bvh_text_bytes));
+}
+
+grpc::ServerUnaryReactor* CircumplexService::GetModelInfo(grpc::CallbackServerContext* context,
+                                                          const pb::ModelInfoRequest* /*request*/,
+                                                          pb::ModelInfo* reply) {
+  // Cheap and bounded: answered on the callback thread.
+  const auto start = std::chrono::steady_clock::now();
+  RequestRecord record;
+  record.id = NextRequestId();
+  record.peer = context->peer();
+  record.method = "GetModelInfo";
+  const std::shared_ptr<const LoadedModel> loaded = model();
+  grpc::Status status;
+  if (loaded == nullptr) {
+    status = ToGrpcStatus(ModelLoadingError());
+  } else {
+    ModelInfoToProto(*loaded->model, loaded->bundle, reply);
+    LimitsToProto(options_, *pool_, reply->mutable_limits());
+    reply->set_server_version(ServerVersion());
+  }
+  record.code = status.error_code();
+  record.message = status.error_message();
+  record.duration_ms = MillisecondsSince(start);
+  LogRequest(record);
+  context->AddTrailingMetadata(kRequestIdMetadataKey, record.id);
+  grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+  reactor->Finish(status);
+  return reactor;
+}
+
+}  // namespace circumplex::server

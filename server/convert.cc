@@ -1,0 +1,552 @@
+#include "server/convert.h"
+
+#include <algorithm>
+#include <cmath>
+#include <utility>
+#include <vector>
+
+#include "engine/model/emotion_space.h"
+
+namespace circumplex::server {
+namespace {
+
+std::string Num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%g", v);
+  return buf;
+}
+
+std::string Index(const std::string& field, int i) {
+  return field + "[" + std::to_string(i) + "]";
+}
+
+bool IsFiniteVec(const pb::Vec3& v) {
+  return std::isfinite(v.x()) && std::isfinite(v.y()) && std::isfinite(v.z());
+}
+
+Status CheckRange(double v, double lo, double hi, const std::string& field) {
+  if (!std::isfinite(v) || v < lo || v > hi) {
+    return InvalidArgumentError(field + " must be in [" + Num(lo) + ", " + Num(hi) + "], got " +
+                                Num(v));
+  }
+  return Status::Ok();
+}
+
+Status CheckRange(int v, int lo, int hi, const std::string& field) {
+  if (v < lo || v > hi) {
+    return InvalidArgumentError(field + " must be in [" + std::to_string(lo) + ", " +
+                                std::to_string(hi) + "], got " + std::to_string(v));
+  }
+  return Status::Ok();
+}
+
+// Joint and channel of flat channel index `c` within a frame, for messages.
+std::string DescribeChannel(const Skeleton& skeleton, int c) {
+  for (int j = 0; j < skeleton.num_joints(); ++j) {
+    const auto& channels = skeleton.joint(j).channels;
+    if (c < static_cast<int>(channels.size())) {
+      return "joint '" + skeleton.name(j) + "' " + ChannelTypeName(channels[c]);
+    }
+    c -= static_cast<int>(channels.size());
+  }
+  return "channel " + std::to_string(c);
+}
+
+}  // namespace
+
+Status RequestLimits::Validate() const {
+  if (max_frames < 1) return InvalidArgumentError("max frames must be >= 1");
+  if (max_joints < 1 || max_joints > Skeleton::kMaxJoints) {
+    return InvalidArgumentError("max joints must be in [1, " +
+                                std::to_string(Skeleton::kMaxJoints) + "]");
+  }
+  if (max_values < 1) return InvalidArgumentError("max values must be >= 1");
+  if (!(max_clip_seconds > 0)) return InvalidArgumentError("max clip seconds must be > 0");
+  if (max_bvh_text_bytes < 1) return InvalidArgumentError("max BVH text bytes must be >= 1");
+  return Status::Ok();
+}
+
+Result<Skeleton> SkeletonFromProto(const pb::Skeleton& skeleton, int max_joints,
+                                   const std::string& field) {
+  const std::string joints_field = field + ".joints";
+  if (skeleton.joints_size() == 0) {
+    return InvalidArgumentError(joints_field + " is empty; a skeleton needs at least its root");
+  }
+  if (skeleton.joints_size() > max_joints) {
+    return ResourceExhaustedError(joints_field + " has " + std::to_string(skeleton.joints_size()) +
+                                  " joints, over this server's limit of " +
+                                  std::to_string(max_joints));
+  }
+  std::vector<JointDesc> joints(skeleton.joints_size());
+  for (int j = 0; j < skeleton.joints_size(); ++j) {
+    const pb::Joint& in = skeleton.joints(j);
+    const std::string where = Index(joints_field, j);
+    if (in.name().size() > kMaxJointNameBytes) {
+      return InvalidArgumentError(where + ".name is " + std::to_string(in.name().size()) +
+                                  " bytes, over " + std::to_string(kMaxJointNameBytes));
+    }
+    if (!IsFiniteVec(in.offset())) return InvalidArgumentError(where + ".offset is not finite");
+    if (in.has_end_site() && !IsFiniteVec(in.end_site())) {
+      return InvalidArgumentError(where + ".end_site is not finite");
+    }
+    if (in.channels_size() > 6) {
+      return InvalidArgumentError(where + ".channels has " + std::to_string(in.channels_size()) +
+                                  " entries; a joint has at most 6");
+    }
+    JointDesc& out = joints[j];
+    out.name = in.name();
+    out.parent = in.parent();
+    out.offset = Eigen::Vector3d(in.offset().x(), in.offset().y(), in.offset().z());
+    if (in.has_end_site()) {
+      out.end_site = Eigen::Vector3d(in.end_site().x(), in.end_site().y(), in.end_site().z());
+    }
+    for (int c = 0; c < in.channels_size(); ++c) {
+      const int v = in.channels(c);
+      if (v < pb::CHANNEL_X_POSITION || v > pb::CHANNEL_Z_ROTATION) {
+        return InvalidArgumentError(Index(where + ".channels", c) + " is " + std::to_string(v) +
+                                    "; expected CHANNEL_X_POSITION .. CHANNEL_Z_ROTATION (1..6)");
+      }
+      out.channels.push_back(static_cast<ChannelType>(v - 1));
+    }
+  }
+  Result<Skeleton> built = Skeleton::Create(std::move(joints));
+  if (!built.ok()) return built.status().WithContext(field);
+  return built;
+}
+
+void SkeletonToProto(const Skeleton& skeleton, pb::Skeleton* out) {
+  out->Clear();
+  for (const JointDesc& j : skeleton.joints()) {
+    pb::Joint* o = out->add_joints();
+    o->set_name(j.name);
+    o->set_parent(j.parent);
+    o->mutable_offset()->set_x(j.offset.x());
+    o->mutable_offset()->set_y(j.offset.y());
+    o->mutable_offset()->set_z(j.offset.z());
+    for (const ChannelType c : j.channels) {
+      o->add_channels(static_cast<pb::Channel>(static_cast<int>(c) + 1));
+    }
+    if (j.end_site) {
+      o->mutable_end_site()->set_x(j.end_site->x());
+      o->mutable_end_site()->set_y(j.end_site->y());
+      o->mutable_end_site()->set_z(j.end_site->z());
+    }
+  }
+}
+
+Result<HumanoidOverrides> OverridesFromProto(
+    const google::protobuf::RepeatedPtrField<pb::HumanoidOverride>& overrides,
+    const Skeleton& skeleton, const std::string& field) {
+  HumanoidOverrides out;
+  std::vector<bool> seen(kNumBodyParts, false);
+  for (int i = 0; i < overrides.size(); ++i) {
+    const pb::HumanoidOverride& o = overrides[i];
+    const std::string where = Index(field, i);
+    BodyPart part;
+    if (!ParseBodyPart(o.body_part(), &part)) {
+      return InvalidArgumentError(where + ".body_part '" + o.body_part().substr(0, 64) +
+                                  "' is not a body part (pelvis, chest, neck, head, "
+                                  "left_shoulder, left_elbow, left_hand, ..., right_toe)");
+    }
+    if (seen[static_cast<int>(part)]) {
+      return InvalidArgumentError(where + ".body_part '" + o.body_part() +
+                                  "' is overridden twice");
+    }
+    seen[static_cast<int>(part)] = true;
+    if (skeleton.FindJoint(o.joint()) < 0) {
+      return InvalidArgumentError(where + ".joint: the skeleton has no joint named '" +
+                                  o.joint().substr(0, kMaxJointNameBytes) + "'");
+    }
+    out.entries.emplace_back(part, o.joint());
+  }
+  return out;
+}
+
+Status ClipReceiver::CheckDuration(int num_frames, double frame_time_s,
+                                   const std::string& field) const {
+  const double duration_s = (num_frames > 1 ? num_frames - 1 : 0) * frame_time_s;
+  if (duration_s > limits_.max_clip_seconds) {
+    return ResourceExhaustedError(field + ": the clip lasts " + Num(duration_s) +
+                                  " s, over this server's limit of " +
+                                  Num(limits_.max_clip_seconds) + " s");
+  }
+  return Status::Ok();
+}
+
+Status ClipReceiver::AcceptHeader(const pb::ClipHeader& header, const std::string& field) {
+  if (has_header_) return InvalidArgumentError(field + ": a second header; send it only first");
+  if (header.clip_id().size() > kMaxClipIdBytes) {
+    return InvalidArgumentError(field + ".clip_id is " + std::to_string(header.clip_id().size()) +
+                                " bytes, over " + std::to_string(kMaxClipIdBytes));
+  }
+  switch (header.motion_case()) {
+    case pb::ClipHeader::MOTION_NOT_SET:
+      return InvalidArgumentError(field + ": set either skeleton (frame batches follow) or "
+                                  "bvh_text (a whole BVH file)");
+    case pb::ClipHeader::kBvhText: {
+      if (header.frame_time_s() != 0 || header.num_frames() != 0) {
+        return InvalidArgumentError(field + ": frame_time_s and num_frames must be 0 with "
+                                    "bvh_text (the file gives them)");
+      }
+      if (header.bvh_text().size() > limits_.max_bvh_text_bytes) {
+        return ResourceExhaustedError(
+            field + ".bvh_text is " + std::to_string(header.bvh_text().size()) +
+            " bytes, over this server's limit of " + std::to_string(limits_.max_bvh_text_bytes) +
+            "; send the skeleton and frame batches instead");
+      }
+      BvhLimits bvh_limits;
+      bvh_limits.max_bytes = limits_.max_bvh_text_bytes;
+      bvh_limits.max_joints = limits_.max_joints;
+      bvh_limits.max_frames = limits_.max_frames;
+      bvh_limits.max_values = limits_.max_values;
+      Result<RawBvh> raw = ParseBvh(header.bvh_text(), field + ".bvh_text", bvh_limits);
+      if (!raw.ok()) return raw.status();
+      CIRCUMPLEX_RETURN_IF_ERROR(CheckDuration(raw->num_frames, raw->frame_time_s, field));
+      raw_.emplace(std::move(raw).value());
+      expected_frames_ = raw_->num_frames;
+      from_text_ = true;
+      break;
+    }
+    case pb::ClipHeader::kSkeleton: {
+      CIRCUMPLEX_RETURN_IF_ERROR(CheckRange(header.frame_time_s(), 1e-5, 10.0,
+                                            field + ".frame_time_s"));
+      if (header.num_frames() < 1) {
+        return InvalidArgumentError(field + ".num_frames must be >= 1 (the frames that will "
+                                    "follow), got " + std::to_string(header.num_frames()));
+      }
+      if (header.num_frames() > limits_.max_frames) {
+        return ResourceExhaustedError(field + ".num_frames is " +
+                                      std::to_string(header.num_frames()) +
+                                      ", over this server's limit of " +
+                                      std::to_string(limits_.max_frames));
+      }
+      CIRCUMPLEX_ASSIGN_OR_RETURN(
+          Skeleton skeleton,
+          SkeletonFromProto(header.skeleton(), limits_.max_joints, field + ".skeleton"));
+      if (skeleton.num_channels() == 0) {
+        return InvalidArgumentError(field + ".skeleton has no channels, so frames cannot "
+                                    "carry motion");
+      }
+      const int64_t values = int64_t{header.num_frames()} * skeleton.num_channels();
+      if (values > limits_.max_values) {
+        return ResourceExhaustedError(field + ": " + std::to_string(header.num_frames()) +
+                                      " frames x " + std::to_string(skeleton.num_channels()) +
+                                      " channels is " + std::to_string(values) +
+                                      " values, over this server's limit of " +
+                                      std::to_string(limits_.max_values));
+      }
+      CIRCUMPLEX_RETURN_IF_ERROR(
+          CheckDuration(header.num_frames(), header.frame_time_s(), field));
+      raw_.emplace(RawBvh{std::move(skeleton), header.frame_time_s(), 0, {}});
+      expected_frames_ = header.num_frames();
+      from_text_ = false;
+      break;
+    }
+  }
+  CIRCUMPLEX_ASSIGN_OR_RETURN(
+      overrides_, OverridesFromProto(header.humanoid_overrides(), raw_->skeleton,
+                                     field + ".humanoid_overrides"));
+  clip_id_ = header.clip_id();
+  has_header_ = true;
+  return Status::Ok();
+}
+
+Status ClipReceiver::AcceptBatch(const pb::FrameBatch& batch) {
+  const std::string where = "frames (batch " + std::to_string(batches_) + ")";
+  if (!has_header_) {
+    return InvalidArgumentError(where + " arrived before the header; the first message must "
+                                "be the header");
+  }
+  if (from_text_) {
+    return InvalidArgumentError(where + ": the header carried bvh_text, so no frame batches "
+                                "may follow");
+  }
+  if (batch.first_frame() != raw_->num_frames) {
+    return InvalidArgumentError(where + ": first_frame is " + std::to_string(batch.first_frame()) +
+                                ", expected " + std::to_string(raw_->num_frames) +
+                                " (batches must be consecutive and in order)");
+  }
+  const int channels = raw_->skeleton.num_channels();
+  const int n = batch.values_size();
+  if (n == 0) return InvalidArgumentError(where + ".values is empty");
+  if (n % channels != 0) {
+    return InvalidArgumentError(where + ".values has " + std::to_string(n) +
+                                " values, not a whole number of frames of " +
+                                std::to_string(channels) + " channels");
+  }
+  const int frames = n / channels;
+  if (frames > expected_frames_ - raw_->num_frames) {
+    return InvalidArgumentError(where + " carries frames " + std::to_string(raw_->num_frames) +
+                                ".." + std::to_string(raw_->num_frames + frames - 1) +
+                                ", but the header declared num_frames " +
+                                std::to_string(expected_frames_));
+  }
+  for (int i = 0; i < n; ++i) {
+    const double v = batch.values(i);
+    if (!std::isfinite(v) || std::abs(v) > kMaxAbsChannelValue) {
+      return InvalidArgumentError(
+          where + ".values: frame " + std::to_string(raw_->num_frames + i / channels) + " (" +
+          DescribeChannel(raw_->skeleton, i % channels) + ") is " + Num(v) +
+          (std::isfinite(v) ? ", beyond +-1e7" : "; values must be finite"));
+    }
+  }
+  raw_->values.insert(raw_->values.end(), batch.values().begin(), batch.values().end());
+  raw_->num_frames += frames;
+  ++batches_;
+  return Status::Ok();
+}
+
+Result<ReceivedClip> ClipReceiver::Finish() {
+  if (!has_header_) {
+    return InvalidArgumentError("the stream ended without a header; the first message must be "
+                                "the header");
+  }
+  if (raw_->num_frames != expected_frames_) {
+    return InvalidArgumentError("the stream ended after " + std::to_string(raw_->num_frames) +
+                                " of the " + std::to_string(expected_frames_) +
+                                " frames the header declared (num_frames)");
+  }
+  Result<Clip> clip = BuildClip(*raw_);
+  if (!clip.ok()) return clip.status().WithContext("clip");
+  has_header_ = false;
+  ReceivedClip out{std::move(clip_id_), std::move(overrides_), std::move(*raw_),
+                   std::move(clip).value()};
+  raw_.reset();
+  return out;
+}
+
+Result<AnalyzeOptions> AnalyzeOptionsFromProto(const pb::AnalyzeHeader& header,
+                                               HumanoidOverrides overrides) {
+  AnalyzeOptions options;
+  options.overrides = std::move(overrides);
+  options.window_stride = header.window_stride() == 0 ? 1 : header.window_stride();
+  CIRCUMPLEX_RETURN_IF_ERROR(
+      CheckRange(options.window_stride, 1, 1000, "header.window_stride"));
+  Status valid = options.Validate();
+  if (!valid.ok()) return valid.WithContext("header");
+  return options;
+}
+
+Result<StylizeRequestOptions> StylizeOptionsFromProto(const pb::StylizeHeader& header,
+                                                      HumanoidOverrides overrides) {
+  StylizeRequestOptions out;
+  StylizeOptions& o = out.engine;
+  o.overrides = std::move(overrides);
+  switch (header.target_case()) {
+    case pb::StylizeHeader::TARGET_NOT_SET:
+      return InvalidArgumentError("header: set target_point or target_word");
+    case pb::StylizeHeader::kTargetPoint: {
+      const pb::AffectPoint& p = header.target_point();
+      CIRCUMPLEX_RETURN_IF_ERROR(CheckRange(p.valence(), -1.0, 1.0, "header.target_point.valence"));
+      CIRCUMPLEX_RETURN_IF_ERROR(CheckRange(p.arousal(), -1.0, 1.0, "header.target_point.arousal"));
+      o.target = AffectPoint{p.valence(), p.arousal()};
+      if (Radius(o.target) > 1.0 + 1e-9) {
+        return InvalidArgumentError("header.target_point must lie in the unit disk; (" +
+                                    Num(p.valence()) + ", " + Num(p.arousal()) + ") has radius " +
+                                    Num(Radius(o.target)));
+      }
+      break;
+    }
+    case pb::StylizeHeader::kTargetWord: {
+      const EmotionWord* word = FindWord(header.target_word());
+      if (word == nullptr) {
+        std::string known;
+        for (const EmotionWord& w : EmotionWords()) known += std::string(known.empty() ? "" : ", ") + w.name;
+        return InvalidArgumentError("header.target_word '" + header.target_word().substr(0, 64) +
+                                    "' is not an emotion word; one of: " + known);
+      }
+      o.target = WordPoint(*word);
+      out.target_word = word->name;
+      break;
+    }
+  }
+  if (header.has_strength()) {
+    CIRCUMPLEX_RETURN_IF_ERROR(CheckRange(header.strength(), 0.0, 2.0, "header.strength"));
+    o.strength = header.strength();
+  }
+  if (header.has_keyframe_stride()) {
+    CIRCUMPLEX_RETURN_IF_ERROR(
+        CheckRange(header.keyframe_stride(), 1, 30, "header.keyframe_stride"));
+    o.keyframe_stride = header.keyframe_stride();
+  }
+  if (header.has_max_solver_iterations()) {
+    CIRCUMPLEX_RETURN_IF_ERROR(
+        CheckRange(header.max_solver_iterations(), 1, 200, "header.max_solver_iterations"));
+    o.max_solver_iterations = header.max_solver_iterations();
+  }
+  if (header.has_pin_feet()) o.pin_feet = header.pin_feet();
+  if (header.output_frames_per_batch() < 0) {
+    return InvalidArgumentError("header.output_frames_per_batch must be >= 0 (0: server's "
+                                "choice), got " +
+                                std::to_string(header.output_frames_per_batch()));
+  }
+  out.return_bvh_text = header.return_bvh_text();
+  out.output_frames_per_batch = header.output_frames_per_batch();
+  Status valid = o.Validate();
+  if (!valid.ok()) return valid.WithContext("header");
+  return out;
+}
+
+pb::Quadrant QuadrantToProto(Quadrant q) {
+  // The proto's numbers are the paper's quadrant numbers, as the engine's.
+  return static_cast<pb::Quadrant>(static_cast<int>(q));
+}
+
+pb::Stage StageToProto(StylizeStage stage) {
+  switch (stage) {
+    case StylizeStage::kAnalysis: return pb::STAGE_ANALYSIS;
+    case StylizeStage::kRules: return pb::STAGE_RULES;
+    case StylizeStage::kIk: return pb::STAGE_IK;
+    case StylizeStage::kInterpolation: return pb::STAGE_INTERPOLATION;
+    case StylizeStage::kValidation: return pb::STAGE_VALIDATION;
+  }
+  return pb::STAGE_UNSPECIFIED;
+}
+
+void PointToProto(const AffectPoint& p, pb::AffectPoint* out) {
+  out->set_valence(p.valence);
+  out->set_arousal(p.arousal);
+}
+
+void ReportToProto(const AnalysisReport& report, const std::string& clip_id,
+                   pb::EmotionReport* out) {
+  out->Clear();
+  out->set_clip_id(clip_id);
+  PointToProto(report.point, out->mutable_point());
+  out->set_quadrant(QuadrantToProto(report.quadrant));
+  out->set_quadrant_name(QuadrantName(report.quadrant));
+  out->set_nearest_word(report.nearest_word);
+  out->set_radius(Radius(report.point));
+  out->set_angle_deg(AngleDeg(report.point));
+  for (const double o : report.cluster_occupancy) out->add_cluster_occupancy(o);
+  out->mutable_timeline()->Reserve(static_cast<int>(report.timeline.size()));
+  for (const WindowPrediction& w : report.timeline) {
+    pb::WindowEmotion* e = out->add_timeline();
+    e->set_time_s(w.time_s);
+    PointToProto(w.point, e->mutable_point());
+    e->set_cluster(w.cluster);
+  }
+  out->set_source_rate_hz(report.source_rate_hz);
+  out->set_source_frames(report.source_frames);
+  out->set_analysed_frames(report.analysed_frames);
+  out->set_duration_s(report.duration_s);
+  out->set_unit_name(report.body.unit_name);
+  out->set_body_height_m(report.body.height_m);
+}
+
+void OutputHeaderToProto(const RawBvh& raw, const std::string& clip_id,
+                         const HumanoidOverrides& overrides, std::string* bvh_text,
+                         pb::OutputHeader* out) {
+  out->Clear();
+  pb::ClipHeader* clip = out->mutable_clip();
+  clip->set_clip_id(clip_id);
+  if (bvh_text != nullptr) {
+    clip->set_bvh_text(std::move(*bvh_text));
+  } else {
+    SkeletonToProto(raw.skeleton, clip->mutable_skeleton());
+    clip->set_frame_time_s(raw.frame_time_s);
+    clip->set_num_frames(raw.num_frames);
+  }
+  for (const auto& [part, joint] : overrides.entries) {
+    pb::HumanoidOverride* o = clip->add_humanoid_overrides();
+    o->set_body_part(BodyPartName(part));
+    o->set_joint(joint);
+  }
+  out->set_duration_s(raw.num_frames > 1 ? (raw.num_frames - 1) * raw.frame_time_s : 0.0);
+}
+
+void FramesToProto(const RawBvh& raw, int first, int count, pb::FrameBatch* out) {
+  out->Clear();
+  out->set_first_frame(first);
+  const size_t channels = static_cast<size_t>(raw.skeleton.num_channels());
+  const auto begin = raw.values.begin() + static_cast<std::ptrdiff_t>(first * channels);
+  out->mutable_values()->Add(begin, begin + static_cast<std::ptrdiff_t>(count * channels));
+}
+
+int OutputFramesPerBatch(int num_channels, int requested, size_t max_message_bytes) {
+  const size_t frame_bytes = static_cast<size_t>(std::max(1, num_channels)) * sizeof(double);
+  // A little under the limit: tags, lengths and first_frame take a few bytes.
+  const size_t budget = max_message_bytes > 1024 ? max_message_bytes - 1024 : max_message_bytes;
+  const int cap = static_cast<int>(std::max<size_t>(1, budget / frame_bytes));
+  const int preferred =
+      requested > 0 ? requested
+                    : static_cast<int>(std::max<size_t>(1, kOutputBatchBytes / frame_bytes));
+  return std::max(1, std::min(preferred, cap));
+}
+
+void SummaryToProto(const StylizeResult& result, const std::string& clip_id,
+                    const std::string& target_word, double queue_s, pb::StylizeSummary* out) {
+  out->Clear();
+  out->set_clip_id(clip_id);
+  PointToProto(result.input, out->mutable_input());
+  PointToProto(result.target, out->mutable_target());
+  PointToProto(result.achieved, out->mutable_achieved());
+  out->set_input_word(DescribeAffect(result.input));
+  out->set_target_word(target_word.empty() ? DescribeAffect(result.target) : target_word);
+  out->set_achieved_word(DescribeAffect(result.achieved));
+  out->set_input_duration_s(result.input_duration_s);
+  out->set_output_duration_s(result.output_duration_s);
+  pb::StageSeconds* s = out->mutable_seconds();
+  s->set_analysis_s(result.timings.analysis_s);
+  s->set_rules_s(result.timings.rules_s);
+  s->set_ik_s(result.timings.ik_s);
+  s->set_interpolation_s(result.timings.interpolation_s);
+  s->set_validation_s(result.timings.validation_s);
+  s->set_total_s(result.timings.total_s);
+  out->set_queue_s(queue_s);
+  out->set_keyframes(result.diagnostics.keyframes);
+  out->set_edited_keyframes(result.diagnostics.edited_keyframes);
+  out->set_tempo(result.diagnostics.tempo);
+}
+
+namespace {
+
+void FiguresToProto(const EvaluationFigures& f, pb::EvaluationRow* out) {
+  out->set_label(f.label);
+  out->set_num_clips(f.num_clips);
+  out->set_mean_distance(f.mean_distance);
+  out->set_quadrant_accuracy(f.quadrant_accuracy);
+  out->set_arousal_sign_accuracy(f.arousal_sign_accuracy);
+  out->set_valence_sign_accuracy(f.valence_sign_accuracy);
+  PointToProto(f.mean_predicted, out->mutable_mean_predicted());
+}
+
+}  // namespace
+
+void ModelInfoToProto(const Model& model, const BundleInfo& bundle, pb::ModelInfo* out) {
+  out->set_bundle_format_version(bundle.format_version);
+  out->set_bundle_hash(bundle.hash);
+  out->set_bundle_bytes(bundle.bytes);
+  out->set_feature_schema_version(model.feature_schema_version);
+  pb::TrainingSummary* t = out->mutable_training();
+  t->set_num_clips(model.training_data.num_clips);
+  t->set_num_windows(model.training_data.num_windows);
+  t->set_num_clusters(static_cast<int>(model.cluster_models.size()));
+  for (const std::string& g : model.training_data.groups) t->add_groups(g);
+  for (const std::string& l : model.training_data.labels) t->add_labels(l);
+  t->set_manifest_hash(model.training_data.manifest_hash);
+  t->set_clips_hash(model.training_data.clips_hash);
+  t->set_analysis_rate_hz(model.analysis_rate_hz);
+  t->set_window_frames(model.window_frames);
+  for (const EmotionCentre& e : model.emotions) {
+    pb::EmotionCentreInfo* c = out->add_emotions();
+    c->set_label(e.label);
+    PointToProto(e.point, c->mutable_point());
+    c->set_num_clips(e.num_clips);
+  }
+  for (const EmotionWord& w : EmotionWords()) {
+    pb::EmotionWordInfo* o = out->add_emotion_words();
+    o->set_name(w.name);
+    o->set_angle_deg(w.angle_deg);
+    PointToProto(WordPoint(w), o->mutable_point());
+  }
+  if (model.evaluation) {
+    pb::EvaluationSummary* e = out->mutable_evaluation();
+    e->set_num_folds(model.evaluation->num_folds);
+    FiguresToProto(model.evaluation->overall, e->mutable_overall());
+    for (const EvaluationFigures& f : model.evaluation->labels) FiguresToProto(f, e->add_labels());
+    FiguresToProto(model.evaluation->baseline_overall, e->mutable_baseline_overall());
+  }
+}
+
+}  // namespace circumplex::server

@@ -1,0 +1,234 @@
+// `circumplex stylize` against a real circumplex-server (port 0, loopback):
+// the clip goes up in many frame batches, the edited clip comes back in
+// batches, and the file written equals what the offline engine makes of the
+// same clip.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "client/plot/svg_plot.h"
+#include "engine/model/bundle.h"
+#include "engine/model/emotion_space.h"
+#include "engine/motion/bvh.h"
+#include "engine/synthesis/stylize.h"
+#include "tests/client/server_process.h"
+#include "tests/support/run_command.h"
+#include "tests/support/test_data.h"
+
+namespace circumplex {
+namespace {
+
+using testing::ClientTool;
+using testing::RunCommand;
+using testing::SampleClip;
+
+class CliStylize : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    std::string error;
+    server_ = testing::ServerProcess::Start({"--workers", "2"}, &error).release();
+    if (server_ == nullptr) start_error_ = new std::string(error);
+  }
+  static void TearDownTestSuite() {
+    delete server_;
+    server_ = nullptr;
+  }
+  void SetUp() override { ASSERT_NE(server_, nullptr) << *start_error_; }
+  static std::string Client(const std::string& args) {
+    return ClientTool() + " " + args + " --server " + server_->address();
+  }
+  static testing::ServerProcess* server_;
+  static std::string* start_error_;
+};
+testing::ServerProcess* CliStylize::server_ = nullptr;
+std::string* CliStylize::start_error_ = nullptr;
+
+int Lines(const std::string& s) {
+  int n = 0;
+  for (const char c : s) n += c == '\n';
+  return n;
+}
+
+struct Offline {
+  StylizeResult result;
+  std::string bvh_text;  // as the client writes the output
+};
+
+Offline OfflineStylize(const std::string& path, const AffectPoint& target) {
+  const auto model = LoadBundle(testing::TestBundlePath());
+  EXPECT_TRUE(model.ok()) << model.status().ToString();
+  const auto raw = ReadBvhFile(path);
+  EXPECT_TRUE(raw.ok()) << raw.status().ToString();
+  const auto clip = BuildClip(*raw);
+  EXPECT_TRUE(clip.ok());
+  StylizeOptions options;
+  options.target = target;
+  auto result = Stylize(**model, *clip, options);
+  EXPECT_TRUE(result.ok()) << result.status().ToString();
+  std::string text = FormatBvh(ClipToRawBvh(result->clip, &*raw));
+  return {std::move(result).value(), std::move(text)};
+}
+
+TEST_F(CliStylize, Validity_EachFailureIsOneLineWithItsReason) {
+  const std::string out = ::testing::TempDir() + "/never.bvh";
+  const auto no_target = RunCommand(Client("stylize " + SampleClip() + " -o " + out));
+  EXPECT_EQ(no_target.exit_code, 1);
+  EXPECT_EQ(no_target.out, "error: give the target as --to WORD or as --valence V --arousal A\n");
+  const auto both = RunCommand(
+      Client("stylize " + SampleClip() + " --to happy --valence 0.5 --arousal 0 -o " + out));
+  EXPECT_EQ(both.exit_code, 1);
+  EXPECT_EQ(Lines(both.out), 1) << both.out;
+  const auto half = RunCommand(Client("stylize " + SampleClip() + " --valence 0.5 -o " + out));
+  EXPECT_EQ(half.exit_code, 1);
+  EXPECT_NE(half.out.find("--valence and --arousal go together"), std::string::npos) << half.out;
+
+  const auto word = RunCommand(Client("stylize " + SampleClip() + " --to jolly -o " + out));
+  EXPECT_EQ(word.exit_code, 1);
+  EXPECT_EQ(Lines(word.out), 1) << word.out;
+  EXPECT_NE(word.out.find("error: the server refused Stylize: INVALID_ARGUMENT: "),
+            std::string::npos)
+      << word.out;
+  EXPECT_NE(word.out.find("jolly"), std::string::npos) << word.out;
+  const auto far = RunCommand(
+      Client("stylize " + SampleClip() + " --valence 0.9 --arousal 0.9 -o " + out));
+  EXPECT_EQ(far.exit_code, 1);
+  EXPECT_NE(far.out.find("INVALID_ARGUMENT"), std::string::npos) << far.out;
+  const auto strength =
+      RunCommand(Client("stylize " + SampleClip() + " --to happy --strength 3 -o " + out));
+  EXPECT_EQ(strength.exit_code, 1);
+  EXPECT_NE(strength.out.find("strength"), std::string::npos) << strength.out;
+  EXPECT_FALSE(testing::FileExists(out));
+
+  const auto down = RunCommand(ClientTool() + " stylize " + SampleClip() + " --to happy -o " +
+                               out + " --server 127.0.0.1:" +
+                               std::to_string(testing::UnusedPort()));
+  EXPECT_EQ(down.exit_code, 2);
+  EXPECT_NE(down.out.find("error: cannot reach the circumplex server"), std::string::npos)
+      << down.out;
+
+  const auto usage = RunCommand(Client("stylize " + SampleClip() + " --to happy"));
+  EXPECT_NE(usage.exit_code, 0);  // -o is required
+}
+
+TEST_F(CliStylize, SampleClipInManyBatchesEqualsTheOfflineEngine) {
+  const Offline offline = OfflineStylize(SampleClip(), WordPoint(*FindWord("happy")));
+  const std::string out = ::testing::TempDir() + "/cli_happy.bvh";
+  const std::string svg = ::testing::TempDir() + "/cli_happy.svg";
+  std::remove(out.c_str());
+  // 994 frames up in batches of 50 (20 messages); the reply comes back in
+  // batches of the server's choosing.
+  const auto r = RunCommand(Client("stylize --json --frames-per-batch 50 " + SampleClip() +
+                                   " --to happy -o " + out + " --plot " + svg));
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  // Not a terminal: no progress bar in the output.
+  EXPECT_EQ(r.out.find('\r'), std::string::npos);
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["clip_id"], "131_01.bvh");
+  EXPECT_EQ(j["target_word"], "happy");
+  EXPECT_DOUBLE_EQ(j["input"]["valence"].get<double>(), offline.result.input.valence);
+  EXPECT_DOUBLE_EQ(j["input"]["arousal"].get<double>(), offline.result.input.arousal);
+  EXPECT_DOUBLE_EQ(j["target"]["valence"].get<double>(), offline.result.target.valence);
+  EXPECT_DOUBLE_EQ(j["achieved"]["valence"].get<double>(), offline.result.achieved.valence);
+  EXPECT_DOUBLE_EQ(j["achieved"]["arousal"].get<double>(), offline.result.achieved.arousal);
+  EXPECT_DOUBLE_EQ(j["output_duration_s"].get<double>(), offline.result.output_duration_s);
+
+  // The file written is the engine's output, byte for byte, in the input's
+  // skeleton and channel layout.
+  const std::string written = testing::ReadFileOrDie(out);
+  EXPECT_EQ(written.size(), offline.bvh_text.size());
+  EXPECT_TRUE(written == offline.bvh_text) << "output BVH differs from the offline engine's";
+  const auto back = ReadBvhFile(out);
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  const auto input = ReadBvhFile(SampleClip());
+  ASSERT_TRUE(input.ok());
+  ASSERT_EQ(back->skeleton.num_joints(), input->skeleton.num_joints());
+  for (int joint = 0; joint < input->skeleton.num_joints(); ++joint) {
+    EXPECT_EQ(back->skeleton.name(joint), input->skeleton.name(joint));
+    EXPECT_EQ(back->skeleton.joint(joint).channels, input->skeleton.joint(joint).channels);
+  }
+  EXPECT_DOUBLE_EQ(back->frame_time_s, input->frame_time_s);
+  EXPECT_EQ(back->num_frames, offline.result.clip.num_frames());
+
+  // The plot shows the three points and the arrow from input to achieved
+  // (when the edit moved the clip by more than the markers' size).
+  const std::string picture = testing::ReadFileOrDie(svg);
+  const plot::PlotGeometry g;
+  for (const auto& [cls, p] : {std::pair{"clip", offline.result.input},
+                               std::pair{"achieved", offline.result.achieved}}) {
+    const plot::CanvasPoint at = plot::ToCanvas(g, p);
+    char marker[160];
+    std::snprintf(marker, sizeof(marker), "class=\"%s\" cx=\"%.2f\" cy=\"%.2f\"", cls, at.x_px,
+                  at.y_px);
+    EXPECT_NE(picture.find(marker), std::string::npos) << marker;
+  }
+  EXPECT_NE(picture.find("class=\"target\""), std::string::npos);
+  EXPECT_NE(picture.find("class=\"arrow-target\""), std::string::npos);
+  const plot::CanvasPoint from = plot::ToCanvas(g, offline.result.input);
+  const plot::CanvasPoint to = plot::ToCanvas(g, offline.result.achieved);
+  if (std::hypot(to.x_px - from.x_px, to.y_px - from.y_px) > 20) {
+    EXPECT_NE(picture.find("class=\"arrow-achieved\""), std::string::npos);
+  }
+  EXPECT_NE(picture.find("class=\"timeline\""), std::string::npos);
+  EXPECT_NE(picture.find("class=\"achieved-timeline\""), std::string::npos);
+}
+
+TEST_F(CliStylize, TextOutputSaysBeforeTargetAchieved) {
+  const AffectPoint target{-0.5, -0.5};
+  const Offline offline = OfflineStylize(SampleClip(), target);
+  const std::string out = ::testing::TempDir() + "/cli_point.bvh";
+  const auto r = RunCommand(Client("stylize " + SampleClip() +
+                                   " --valence -0.5 --arousal -0.5 -o " + out));
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  char achieved[128];
+  std::snprintf(achieved, sizeof(achieved), "  achieved   valence %+.3f, arousal %+.3f",
+                offline.result.achieved.valence, offline.result.achieved.arousal);
+  EXPECT_NE(r.out.find("  before     valence"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("  target     valence -0.500, arousal -0.500"), std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find(achieved), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("  wrote      " + out + " (" +
+                       std::to_string(offline.result.clip.num_frames()) + " frames)"),
+            std::string::npos)
+      << r.out;
+}
+
+TEST_F(CliStylize, ProgressBarOnlyOnATerminal) {
+  if (RunCommand("command -v script").exit_code != 0) GTEST_SKIP() << "no script(1) for a pty";
+  const std::string out = ::testing::TempDir() + "/cli_tty.bvh";
+  // script(1) gives the client a terminal; its output shows what was drawn.
+  const auto r = RunCommand("script -qec '" + Client("stylize " + SampleClip() +
+                                                      " --to sad -o " + out) +
+                            "' /dev/null");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("\r[#"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("100%"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("131_01.bvh -> sad"), std::string::npos) << r.out;
+
+  const auto quiet = RunCommand("script -qec '" + Client("stylize --no-progress " + SampleClip() +
+                                                          " --to sad -o " + out) +
+                                "' /dev/null");
+  ASSERT_EQ(quiet.exit_code, 0) << quiet.out;
+  EXPECT_EQ(quiet.out.find("[#"), std::string::npos) << quiet.out;
+}
+
+TEST_F(CliStylize, RealBandaiClipEqualsTheOfflineEngine) {
+  CIRCUMPLEX_REQUIRE_DATA();
+  const std::string path =
+      testing::DataDir() + "/bandai-namco-1/bvh/dataset-1_walk_happy_001.bvh";
+  const Offline offline = OfflineStylize(path, WordPoint(*FindWord("sad")));
+  const std::string out = ::testing::TempDir() + "/cli_bandai_sad.bvh";
+  const auto r = RunCommand(Client("stylize --json --frames-per-batch 10 " + path +
+                                   " --to sad -o " + out));
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_DOUBLE_EQ(j["achieved"]["valence"].get<double>(), offline.result.achieved.valence);
+  EXPECT_DOUBLE_EQ(j["achieved"]["arousal"].get<double>(), offline.result.achieved.arousal);
+  EXPECT_TRUE(testing::ReadFileOrDie(out) == offline.bvh_text);
+}
+
+}  // namespace
+}  // namespace circumplex

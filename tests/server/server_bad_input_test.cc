@@ -1,0 +1,312 @@
+// Every kind of bad input ends its own call with the right status code and
+// an actionable message, and never the process: after all of them the same
+// server still answers a good request.
+#include <functional>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "server/status.h"
+#include "tests/server/server_test_util.h"
+
+namespace circumplex::testing {
+namespace {
+
+using Requests = std::vector<pb::AnalyzeRequest>;
+using StylizeRequests = std::vector<pb::StylizeRequest>;
+
+struct BadCase {
+  std::string name;
+  grpc::StatusCode code;
+  std::string message;  // must appear in the status message
+  std::function<Requests(const RawBvh&)> analyze;          // one of the two
+  std::function<StylizeRequests(const RawBvh&)> stylize;
+};
+
+// The clip's valid request, then `edit` applied to it.
+Requests Edit(const RawBvh& raw, const std::function<void(Requests&)>& edit,
+              int frames_per_batch = 16) {
+  Requests r = AnalyzeRequestsFor(raw, frames_per_batch);
+  edit(r);
+  return r;
+}
+
+pb::ClipHeader& Clip(Requests& r) { return *r[0].mutable_header()->mutable_clip(); }
+pb::Skeleton& Skel(Requests& r) { return *Clip(r).mutable_skeleton(); }
+
+StylizeRequests StylizeEdit(const RawBvh& raw, const std::function<void(pb::StylizeHeader&)>& edit) {
+  pb::StylizeHeader h;
+  h.set_target_word("happy");
+  edit(h);
+  return StylizeRequestsFor(raw, 64, h);
+}
+
+std::vector<BadCase> Cases() {
+  using grpc::StatusCode;
+  const StatusCode kInvalid = StatusCode::INVALID_ARGUMENT;
+  const StatusCode kExhausted = StatusCode::RESOURCE_EXHAUSTED;
+  const StatusCode kPrecondition = StatusCode::FAILED_PRECONDITION;
+  std::vector<BadCase> c;
+  auto add = [&](std::string name, StatusCode code, std::string message,
+                 std::function<Requests(const RawBvh&)> f) {
+    c.push_back(BadCase{std::move(name), code, std::move(message), std::move(f), nullptr});
+  };
+  auto add_stylize = [&](std::string name, std::string message,
+                         std::function<void(pb::StylizeHeader&)> edit) {
+    c.push_back(BadCase{std::move(name), kInvalid, std::move(message), nullptr,
+                        [edit](const RawBvh& raw) { return StylizeEdit(raw, edit); }});
+  };
+
+  add("empty stream", kInvalid, "ended without a header", [](const RawBvh&) { return Requests{}; });
+  add("frames before header", kInvalid, "first message must be the header (AnalyzeRequest.header), got frames",
+      [](const RawBvh& raw) { auto r = AnalyzeRequestsFor(raw, 16); r.erase(r.begin()); return r; });
+  add("empty first message", kInvalid, "got an empty message",
+      [](const RawBvh&) { return Requests(1); });
+  add("header with no motion", kInvalid, "set either skeleton",
+      [](const RawBvh& raw) { return Edit(raw, [](Requests& r) { Clip(r).clear_skeleton(); }); });
+  add("bvh_text with frame_time_s", kInvalid, "must be 0 with bvh_text", [](const RawBvh& raw) {
+    Requests r(1);
+    Clip(r).set_bvh_text(FormatBvh(raw));
+    Clip(r).set_frame_time_s(0.1);
+    return r;
+  });
+  add("malformed bvh_text", kInvalid, "header.clip.bvh_text:2: expected ROOT", [](const RawBvh&) {
+    Requests r(1);
+    Clip(r).set_bvh_text("HIERARCHY\nJOINT oops\n");
+    return r;
+  });
+  add("frames after bvh_text", kInvalid, "no frame batches may follow", [](const RawBvh& raw) {
+    Requests r = AnalyzeRequestsFor(raw, 16);
+    r.resize(2);
+    Clip(r).set_bvh_text(FormatBvh(raw));
+    Clip(r).set_frame_time_s(0);
+    Clip(r).set_num_frames(0);
+    return r;
+  });
+  add("no joints", kInvalid, "joints is empty",
+      [](const RawBvh& raw) { return Edit(raw, [](Requests& r) { Skel(r).clear_joints(); }); });
+  add("zero frame time", kInvalid, "header.clip.frame_time_s must be in [1e-05, 10], got 0",
+      [](const RawBvh& raw) { return Edit(raw, [](Requests& r) { Clip(r).set_frame_time_s(0); }); });
+  add("NaN frame time", kInvalid, "frame_time_s must be in", [](const RawBvh& raw) {
+    return Edit(raw, [](Requests& r) { Clip(r).set_frame_time_s(std::nan("")); });
+  });
+  add("zero frames declared", kInvalid, "num_frames must be >= 1",
+      [](const RawBvh& raw) { return Edit(raw, [](Requests& r) { Clip(r).set_num_frames(0); }); });
+  add("frames over the limit", kExhausted, "num_frames is 900000, over this server's limit",
+      [](const RawBvh& raw) { return Edit(raw, [](Requests& r) { Clip(r).set_num_frames(900000); }); });
+  add("joints over the limit", kExhausted, "over this server's limit of 64", [](const RawBvh& raw) {
+    return Edit(raw, [](Requests& r) {
+      for (int i = 0; i < 50; ++i) {
+        pb::Joint* j = Skel(r).add_joints();
+        j->set_name("Extra" + std::to_string(i));
+        j->set_parent(0);
+      }
+    });
+  });
+  add("clip seconds over the limit", kExhausted, "over this server's limit of 600 s",
+      [](const RawBvh& raw) {
+        return Edit(raw, [](Requests& r) { Clip(r).set_frame_time_s(10.0); });
+      });
+  add("values over the limit", kExhausted, "values, over this server's limit",
+      [](const RawBvh& raw) {
+        return Edit(raw, [](Requests& r) {
+          Clip(r).set_frame_time_s(1e-4);
+          Clip(r).set_num_frames(190000);
+        });
+      });
+  add("duplicate joint names", kInvalid, "duplicate joint name", [](const RawBvh& raw) {
+    return Edit(raw, [](Requests& r) { Skel(r).mutable_joints(2)->set_name(Skel(r).joints(1).name()); });
+  });
+  add("root with a parent", kInvalid, "first joint must be the root",
+      [](const RawBvh& raw) { return Edit(raw, [](Requests& r) { Skel(r).mutable_joints(0)->set_parent(0); }); });
+  add("parent after child", kInvalid, "parent index",
+      [](const RawBvh& raw) { return Edit(raw, [](Requests& r) { Skel(r).mutable_joints(3)->set_parent(7); }); });
+  add("unspecified channel", kInvalid, "joints[1].channels[0] is 0", [](const RawBvh& raw) {
+    return Edit(raw, [](Requests& r) { Skel(r).mutable_joints(1)->set_channels(0, pb::CHANNEL_UNSPECIFIED); });
+  });
+  add("unknown channel number", kInvalid, "is 99", [](const RawBvh& raw) {
+    return Edit(raw, [](Requests& r) {
+      Skel(r).mutable_joints(1)->set_channels(0, static_cast<pb::Channel>(99));
+    });
+  });
+  add("repeated channel", kInvalid, "repeated", [](const RawBvh& raw) {
+    return Edit(raw, [](Requests& r) {
+      auto* j = Skel(r).mutable_joints(1);
+      j->set_channels(4, j->channels(3));
+    });
+  });
+  add("seven channels", kInvalid, "a joint has at most 6", [](const RawBvh& raw) {
+    return Edit(raw, [](Requests& r) { Skel(r).mutable_joints(1)->add_channels(pb::CHANNEL_X_ROTATION); });
+  });
+  add("NaN offset", kInvalid, "joints[2].offset is not finite", [](const RawBvh& raw) {
+    return Edit(raw, [](Requests& r) { Skel(r).mutable_joints(2)->mutable_offset()->set_x(std::nan("")); });
+  });
+  add("skeleton without channels", kInvalid, "has no channels", [](const RawBvh& raw) {
+    return Edit(raw, [](Requests& r) {
+      for (auto& j : *Skel(r).mutable_joints()) j.clear_channels();
+    });
+  });
+  add("clip id too long", kInvalid, "clip_id is 300 bytes",
+      [](const RawBvh& raw) { return Edit(raw, [](Requests& r) { Clip(r).set_clip_id(std::string(300, 'c')); }); });
+  add("window stride out of range", kInvalid, "header.window_stride must be in [1, 1000], got 5000",
+      [](const RawBvh& raw) { return Edit(raw, [](Requests& r) { r[0].mutable_header()->set_window_stride(5000); }); });
+  add("unknown override body part", kInvalid, "humanoid_overrides[0].body_part 'tail'",
+      [](const RawBvh& raw) {
+        return Edit(raw, [](Requests& r) {
+          auto* o = Clip(r).add_humanoid_overrides();
+          o->set_body_part("tail");
+          o->set_joint("Hips");
+        });
+      });
+  add("override naming a missing joint", kInvalid, "no joint named 'Tentacle'", [](const RawBvh& raw) {
+    return Edit(raw, [](Requests& r) {
+      auto* o = Clip(r).add_humanoid_overrides();
+      o->set_body_part("left_hand");
+      o->set_joint("Tentacle");
+    });
+  });
+  add("override given twice", kInvalid, "overridden twice", [](const RawBvh& raw) {
+    return Edit(raw, [&](Requests& r) {
+      for (int i = 0; i < 2; ++i) {
+        auto* o = Clip(r).add_humanoid_overrides();
+        o->set_body_part("pelvis");
+        o->set_joint(raw.skeleton.name(0));
+      }
+    });
+  });
+  add("batch out of order", kInvalid, "first_frame is 16, expected 0", [](const RawBvh& raw) {
+    return Edit(raw, [](Requests& r) { std::swap(r[1], r[2]); });
+  });
+  add("batch repeated", kInvalid, "first_frame is 0, expected 16", [](const RawBvh& raw) {
+    return Edit(raw, [](Requests& r) { r.insert(r.begin() + 2, r[1]); });
+  });
+  add("ragged batch", kInvalid, "not a whole number of frames of 132 channels",
+      [](const RawBvh& raw) { return Edit(raw, [](Requests& r) { r[1].mutable_frames()->add_values(0); }); });
+  add("empty batch", kInvalid, ".values is empty",
+      [](const RawBvh& raw) { return Edit(raw, [](Requests& r) { r[1].mutable_frames()->clear_values(); }); });
+  add("NaN in frame 19", kInvalid, "frame 19 (joint '", [](const RawBvh& raw) {
+    return Edit(raw, [](Requests& r) {
+      r[2].mutable_frames()->set_values(3 * 132 + 5, std::numeric_limits<double>::quiet_NaN());
+    });
+  });
+  add("infinite value", kInvalid, "values must be finite", [](const RawBvh& raw) {
+    return Edit(raw, [](Requests& r) {
+      r[1].mutable_frames()->set_values(0, std::numeric_limits<double>::infinity());
+    });
+  });
+  add("absurd value", kInvalid, "beyond +-1e7",
+      [](const RawBvh& raw) { return Edit(raw, [](Requests& r) { r[1].mutable_frames()->set_values(7, 1e9); }); });
+  add("more frames than declared", kInvalid, "but the header declared num_frames", [](const RawBvh& raw) {
+    return Edit(raw, [](Requests& r) { Clip(r).set_num_frames(Clip(r).num_frames() - 5); });
+  });
+  add("stream closed mid-way", kInvalid, "ended after 96 of the 128 frames",
+      [](const RawBvh& raw) { return Edit(raw, [](Requests& r) { r.resize(r.size() - 2); }); });
+  add("second header", kInvalid, "a second header after 16 frames",
+      [](const RawBvh& raw) { return Edit(raw, [](Requests& r) { r.insert(r.begin() + 2, r[0]); }); });
+  add("message with nothing after header", kInvalid, "neither header nor frames",
+      [](const RawBvh& raw) { return Edit(raw, [](Requests& r) { r.insert(r.begin() + 1, pb::AnalyzeRequest()); }); });
+  add("oversize message", kExhausted, "", [](const RawBvh& raw) {
+    // One batch of about 5 MiB, over the 4 MiB receive limit.
+    RawBvh big{raw.skeleton, raw.frame_time_s, 0, {}};
+    while (big.values.size() * sizeof(double) < (size_t{5} << 20)) {
+      big.values.insert(big.values.end(), raw.values.begin(), raw.values.end());
+      big.num_frames += raw.num_frames;
+    }
+    return AnalyzeRequestsFor(big, big.num_frames);
+  });
+  add("clip too short to analyse", kPrecondition, "cannot be processed", [](const RawBvh& raw) {
+    RawBvh shortened{raw.skeleton, raw.frame_time_s, 3,
+                     std::vector<double>(raw.values.begin(), raw.values.begin() + 3 * 132)};
+    return AnalyzeRequestsFor(shortened, 3);
+  });
+  add("skeleton that is not a humanoid", kPrecondition, "cannot be processed", [](const RawBvh& raw) {
+    return Edit(raw, [](Requests& r) {
+      int i = 0;
+      for (auto& j : *Skel(r).mutable_joints()) j.set_name("bone" + std::to_string(i++));
+    });
+  });
+  add_stylize("stylize without target", "set target_point or target_word",
+              [](pb::StylizeHeader& h) { h.clear_target_word(); });
+  add_stylize("stylize unknown word", "'ecstatic' is not an emotion word; one of: ",
+              [](pb::StylizeHeader& h) { h.set_target_word("ecstatic"); });
+  add_stylize("stylize target outside the disk", "must lie in the unit disk", [](pb::StylizeHeader& h) {
+    h.mutable_target_point()->set_valence(0.9);
+    h.mutable_target_point()->set_arousal(0.9);
+  });
+  add_stylize("stylize NaN target", "header.target_point.valence must be in [-1, 1]",
+              [](pb::StylizeHeader& h) { h.mutable_target_point()->set_valence(std::nan("")); });
+  add_stylize("stylize strength", "header.strength must be in [0, 2], got 3",
+              [](pb::StylizeHeader& h) { h.set_strength(3); });
+  add_stylize("stylize keyframe stride", "header.keyframe_stride must be in [1, 30], got 0",
+              [](pb::StylizeHeader& h) { h.set_keyframe_stride(0); });
+  add_stylize("stylize iterations", "header.max_solver_iterations must be in [1, 200]",
+              [](pb::StylizeHeader& h) { h.set_max_solver_iterations(1000); });
+  add_stylize("stylize output batch", "output_frames_per_batch must be >= 0",
+              [](pb::StylizeHeader& h) { h.set_output_frames_per_batch(-1); });
+  return c;
+}
+
+TEST(BadInput, EachEndsItsCallWithCodeAndMessage) {
+  CIRCUMPLEX_REQUIRE_DATA();
+  Server::Options options = TestOptions();
+  options.limits.max_joints = 64;
+  options.limits.max_clip_seconds = 600;
+  options.limits.max_frames = 200'000;
+  options.limits.max_values = 10'000'000;
+  auto server = StartServer(options);
+  ASSERT_NE(server, nullptr);
+  auto stub = MakeStub(server->port());
+  // 128 frames of 22 joints x 6 channels.
+  const RawBvh raw = LoadRaw(BandaiClip("dataset-1_bow_active_001.bvh"));
+  ASSERT_EQ(raw.num_frames, 128);
+  ASSERT_EQ(raw.skeleton.num_channels(), 132);
+  const std::vector<BadCase> cases = Cases();
+  EXPECT_GE(cases.size(), 25u);
+  for (const BadCase& c : cases) {
+    grpc::Status status;
+    if (c.analyze) {
+      status = Analyze(*stub, c.analyze(raw)).status;
+    } else {
+      grpc::ClientContext context;
+      context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(60));
+      const StylizeOutcome got = RunStylize(*stub, c.stylize(raw), &context);
+      status = got.status;
+      EXPECT_EQ(got.messages, 0) << c.name << ": no output before a refusal";
+    }
+    EXPECT_EQ(status.error_code(), c.code)
+        << c.name << ": " << status.error_code() << " " << status.error_message();
+    EXPECT_NE(status.error_message().find(c.message), std::string::npos)
+        << c.name << ": message was: " << status.error_message();
+    EXPECT_LE(status.error_message().size(), server::kMaxStatusMessageBytes) << c.name;
+    EXPECT_EQ(status.error_message().find("/work/"), std::string::npos) << c.name;
+  }
+  // The process survived all of them and still serves.
+  const AnalyzeOutcome good = Analyze(*stub, AnalyzeRequestsFor(raw, 16));
+  EXPECT_TRUE(good.status.ok()) << good.status.error_message();
+  EXPECT_EQ(WaitForIdlePool(*server, std::chrono::seconds(5)).count() >= 0, true);
+}
+
+TEST(BadInput, ClientCancelMidUploadEndsOnlyThatCall) {
+  CIRCUMPLEX_REQUIRE_DATA();
+  auto server = StartServer();
+  ASSERT_NE(server, nullptr);
+  auto stub = MakeStub(server->port());
+  const RawBvh raw = LoadRaw(BandaiClip("dataset-1_bow_active_001.bvh"));
+  const Requests requests = AnalyzeRequestsFor(raw, 16);
+  {
+    grpc::ClientContext context;
+    pb::EmotionReport report;
+    auto writer = stub->AnalyzeEmotion(&context, &report);
+    ASSERT_TRUE(writer->Write(requests[0]));
+    ASSERT_TRUE(writer->Write(requests[1]));
+    context.TryCancel();
+    EXPECT_EQ(writer->Finish().error_code(), grpc::StatusCode::CANCELLED);
+  }
+  const AnalyzeOutcome good = Analyze(*stub, requests);
+  EXPECT_TRUE(good.status.ok()) << good.status.error_message();
+}
+
+}  // namespace
+}  // namespace circumplex::testing
