@@ -2,6 +2,7 @@
 # common <- motion <- features <- model <- synthesis.
 
 add_library(circumplex_common
+  common/allocator_tuning.cc
   common/status.cc
 )
 target_include_directories(circumplex_common PUBLIC ${PROJECT_SOURCE_DIR})

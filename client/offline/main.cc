@@ -7,8 +7,10 @@
 #include <CLI/CLI.hpp>
 
 #include "client/offline/commands.h"
+#include "engine/common/allocator_tuning.h"
 
 int main(int argc, char** argv) {
+  circumplex::TuneAllocatorForEngine();
   CLI::App app{"circumplex-offline: analyse and edit the emotion of motion-capture clips locally"};
   app.require_subcommand(1);
   circumplex::offline::AddInspectCommand(app);
