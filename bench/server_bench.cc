@@ -2,6 +2,10 @@
 // to the offline engine on the same clip, so the difference is the service's
 // cost (proto conversion, transfer, validation, pool hand-off).
 //
+// Stylize likewise: the round trip (upload, engine, streamed reply) next to
+// Stylize() on the same clip and target (happy), so the ratio is the
+// service's overhead (goal: at most 20% above the engine's own time).
+//
 // The clip is the first 680 frames (22.7 s at 30 Hz, 132 channels, 0.7 MiB
 // of values) of Bandai-Namco's dance-short_normal_001, sent in batches of 128
 // frames. The model is models/default.bundle when present, else the tests'
@@ -18,9 +22,12 @@
 #include <grpcpp/grpcpp.h>
 
 #include "circumplex/v1/stylizer.grpc.pb.h"
+#include "engine/common/allocator_tuning.h"
 #include "engine/model/analyzer.h"
 #include "engine/model/bundle.h"
+#include "engine/model/emotion_space.h"
 #include "engine/motion/bvh.h"
+#include "engine/synthesis/stylize.h"
 #include "server/convert.h"
 #include "server/request_log.h"
 #include "server/server.h"
@@ -77,24 +84,47 @@ void BM_AnalyzeOffline(benchmark::State& state) {
 }
 BENCHMARK(BM_AnalyzeOffline)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-void BM_AnalyzeRoundTrip(benchmark::State& state) {
-  const RawBvh raw = BenchClip();
-  if (raw.num_frames == 0) return state.SkipWithError("no shared data");
+// One in-process server with the bench model on a loopback port.
+struct BenchServer {
+  std::unique_ptr<server::Server> server;
+  std::unique_ptr<pb::Stylizer::Stub> stub;
+  std::string error;
+};
+
+BenchServer StartBenchServer() {
+  BenchServer out;
   (void)server::ConfigureLogging(server::LogFormat::kText, "warn");  // no line per call
   server::Server::Options options;
   options.listen_address = "127.0.0.1:0";
   options.workers = 2;
   options.start_without_model = true;
-  auto server = server::Server::BuildAndStart(options);
-  if (!server.ok()) return state.SkipWithError(server.status().message().c_str());
-  (*server)->SetModel(BenchModel(), server::BundleInfo{});
-  auto stub = pb::Stylizer::NewStub(grpc::CreateChannel(
-      "127.0.0.1:" + std::to_string((*server)->port()), grpc::InsecureChannelCredentials()));
+  auto started = server::Server::BuildAndStart(options);
+  if (!started.ok()) {
+    out.error = std::string(started.status().message());
+    return out;
+  }
+  out.server = std::move(started).value();
+  out.server->SetModel(BenchModel(), server::BundleInfo{});
+  out.stub = pb::Stylizer::NewStub(grpc::CreateChannel(
+      "127.0.0.1:" + std::to_string(out.server->port()), grpc::InsecureChannelCredentials()));
+  return out;
+}
+
+pb::ClipHeader BenchClipHeader(const RawBvh& raw) {
+  pb::ClipHeader h;
+  server::SkeletonToProto(raw.skeleton, h.mutable_skeleton());
+  h.set_frame_time_s(raw.frame_time_s);
+  h.set_num_frames(raw.num_frames);
+  return h;
+}
+
+void BM_AnalyzeRoundTrip(benchmark::State& state) {
+  const RawBvh raw = BenchClip();
+  if (raw.num_frames == 0) return state.SkipWithError("no shared data");
+  BenchServer bench = StartBenchServer();
+  if (!bench.error.empty()) return state.SkipWithError(bench.error.c_str());
   std::vector<pb::AnalyzeRequest> requests(1);
-  pb::ClipHeader* h = requests[0].mutable_header()->mutable_clip();
-  server::SkeletonToProto(raw.skeleton, h->mutable_skeleton());
-  h->set_frame_time_s(raw.frame_time_s);
-  h->set_num_frames(raw.num_frames);
+  *requests[0].mutable_header()->mutable_clip() = BenchClipHeader(raw);
   for (int f = 0; f < raw.num_frames; f += 128) {
     requests.emplace_back();
     server::FramesToProto(raw, f, std::min(128, raw.num_frames - f),
@@ -105,7 +135,7 @@ void BM_AnalyzeRoundTrip(benchmark::State& state) {
     const auto start = std::chrono::steady_clock::now();
     grpc::ClientContext context;
     pb::EmotionReport report;
-    auto writer = stub->AnalyzeEmotion(&context, &report);
+    auto writer = bench.stub->AnalyzeEmotion(&context, &report);
     for (const auto& r : requests) writer->Write(r);
     writer->WritesDone();
     const grpc::Status status = writer->Finish();
@@ -116,7 +146,69 @@ void BM_AnalyzeRoundTrip(benchmark::State& state) {
 }
 BENCHMARK(BM_AnalyzeRoundTrip)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+void BM_StylizeOffline(benchmark::State& state) {
+  const auto model = BenchModel();
+  const RawBvh raw = BenchClip();
+  if (raw.num_frames == 0) return state.SkipWithError("no shared data");
+  StylizeOptions options;
+  options.target = WordPoint(*FindWord("happy"));
+  std::vector<double> ms;
+  for (auto _ : state) {
+    const auto start = std::chrono::steady_clock::now();
+    auto clip = BuildClip(raw);
+    auto result = Stylize(*model, *clip, options);
+    if (!result.ok()) return state.SkipWithError(result.status().ToString().c_str());
+    benchmark::DoNotOptimize(result);
+    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+  }
+  SetPercentiles(state, ms);
+}
+BENCHMARK(BM_StylizeOffline)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_StylizeRoundTrip(benchmark::State& state) {
+  const RawBvh raw = BenchClip();
+  if (raw.num_frames == 0) return state.SkipWithError("no shared data");
+  BenchServer bench = StartBenchServer();
+  if (!bench.error.empty()) return state.SkipWithError(bench.error.c_str());
+  std::vector<pb::StylizeRequest> requests(1);
+  pb::StylizeHeader* header = requests[0].mutable_header();
+  *header->mutable_clip() = BenchClipHeader(raw);
+  header->set_target_word("happy");
+  for (int f = 0; f < raw.num_frames; f += 128) {
+    requests.emplace_back();
+    server::FramesToProto(raw, f, std::min(128, raw.num_frames - f),
+                          requests.back().mutable_frames());
+  }
+  std::vector<double> ms;
+  for (auto _ : state) {
+    const auto start = std::chrono::steady_clock::now();
+    grpc::ClientContext context;
+    auto stream = bench.stub->Stylize(&context);
+    for (const auto& r : requests) stream->Write(r);
+    stream->WritesDone();
+    pb::StylizeResponse response;
+    int frames = 0;  // values received
+    while (stream->Read(&response)) {
+      if (response.has_frames()) frames += response.frames().values_size();
+    }
+    const grpc::Status status = stream->Finish();
+    if (!status.ok()) return state.SkipWithError(status.error_message().c_str());
+    benchmark::DoNotOptimize(frames);
+    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+  }
+  SetPercentiles(state, ms);
+}
+BENCHMARK(BM_StylizeRoundTrip)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 }  // namespace
 }  // namespace circumplex
 
-BENCHMARK_MAIN();
+// The allocator is tuned as in the server (allocator_tuning.h).
+int main(int argc, char** argv) {
+  circumplex::TuneAllocatorForEngine();
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
