@@ -6,11 +6,13 @@
 // with the default options and the committed model. Counters give the
 // per-stage split in milliseconds per call (CPU-bound, one thread) and the
 // solver work. Run from a Release build:
-//   build-release/bench/stylize_bench --benchmark_repetitions=3
+//   build-release/bench/stylize_bench --benchmark_repetitions=5 \
+//       --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
 #include <cstdlib>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -101,13 +103,17 @@ void BM_Stylize(benchmark::State& state) {
   state.counters["rule_iters"] = diag.rule_iterations;
   state.SetComplexityN(state.range(0));
 }
-// Frames x passes (1: the single pass of the paper; 3: the default
-// closed loop, which stops as soon as a pass lands near the target).
+// Frames x passes (1: the single pass of the paper; 5: the default closed
+// loop, StylizeOptions::max_passes, which stops as soon as a pass lands
+// within pass_tolerance of the target). Both grow linearly with the length.
 BENCHMARK(BM_Stylize)
     ->ArgsProduct({{170, 680, 2720}, {1}})
     ->Unit(benchmark::kMillisecond)
     ->Complexity(benchmark::oN);
-BENCHMARK(BM_Stylize)->Args({680, 3})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Stylize)
+    ->ArgsProduct({{170, 680, 2720}, {StylizeOptions{}.max_passes}})
+    ->Unit(benchmark::kMillisecond)
+    ->Complexity(benchmark::oN);
 
 }  // namespace
 }  // namespace circumplex

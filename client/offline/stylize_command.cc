@@ -101,6 +101,8 @@ Status RunStylize(StylizeArgs& args) {
     j["keyframes"] = d.keyframes;
     j["edited_keyframes"] = d.edited_keyframes;
     j["passes"] = d.passes;
+    j["pass_tempos"] = d.pass_tempos;
+    j["rejected_passes"] = d.rejected_passes;
     j["seconds"] = {{"analysis", t.analysis_s},       {"rules", t.rules_s},
                     {"ik", t.ik_s},                   {"interpolation", t.interpolation_s},
                     {"validation", t.validation_s},   {"total", t.total_s}};
@@ -122,8 +124,8 @@ Status RunStylize(StylizeArgs& args) {
   std::printf("duration   %.3f s -> %.3f s (tempo x%.3f), %d frames at %.3f Hz\n",
               r.input_duration_s, r.output_duration_s, d.tempo, r.clip.num_frames(),
               r.clip.frame_rate_hz());
-  std::printf("edit       %d of %d keyframes, %d pass(es)\n", d.edited_keyframes, d.keyframes,
-              d.passes);
+  std::printf("edit       %d of %d keyframes, %d pass(es), %d rejected as unnatural\n",
+              d.edited_keyframes, d.keyframes, d.passes, d.rejected_passes);
   std::printf("seconds    analysis %.3f  rules %.3f  ik %.3f  interpolation %.3f  validation "
               "%.3f  total %.3f\n",
               t.analysis_s, t.rules_s, t.ik_s, t.interpolation_s, t.validation_s, t.total_s);
@@ -153,6 +155,10 @@ void AddStylizeCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--pass-tolerance", args->options.pass_tolerance,
                   "Distance to the target that ends the passes")
+      ->capture_default_str();
+  cmd->add_option("--max-new-step-deg", args->options.max_new_step_deg,
+                  "A further pass adding a joint rotation step above this (degrees) is "
+                  "discarded and ends the passes")
       ->capture_default_str();
   cmd->add_flag("--keep-tempo", [args](int64_t) { args->options.edit_tempo = false; },
                 "Do not change the tempo (keep the duration)");

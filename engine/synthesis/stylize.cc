@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <string>
 #include <utility>
 #include <vector>
@@ -11,6 +12,7 @@
 #include "engine/model/clip_analysis.h"
 #include "engine/motion/forward_kinematics.h"
 #include "engine/motion/resample.h"
+#include "engine/motion/rotation.h"
 #include "engine/synthesis/foot_contacts.h"
 #include "engine/synthesis/ik.h"
 #include "engine/synthesis/joint_limits.h"
@@ -95,6 +97,16 @@ void DesiredFeatures(const FeatureNormalization& normalization, const Eigen::Vec
   }
 }
 
+// Marks the frames next to every planted frame planted too.
+void DilateContacts(std::vector<uint8_t>* planted) {
+  const std::vector<uint8_t> in = *planted;
+  const int n = static_cast<int>(in.size());
+  for (int f = 0; f < n; ++f) {
+    if (in[f] != 0) continue;
+    if ((f > 0 && in[f - 1] != 0) || (f + 1 < n && in[f + 1] != 0)) (*planted)[f] = 1;
+  }
+}
+
 }  // namespace
 
 Status StylizeOptions::Validate() const {
@@ -129,6 +141,10 @@ Status StylizeOptions::Validate() const {
   if (!std::isfinite(pass_tolerance) || pass_tolerance < 0.0 || pass_tolerance > 2.0) {
     return InvalidArgumentError("StylizeOptions.pass_tolerance must lie in [0, 2], got " +
                                 std::to_string(pass_tolerance));
+  }
+  if (!std::isfinite(max_new_step_deg) || !(max_new_step_deg > 0.0) || max_new_step_deg > 180.0) {
+    return InvalidArgumentError("StylizeOptions.max_new_step_deg must lie in (0, 180], got " +
+                                std::to_string(max_new_step_deg));
   }
   if (max_solver_iterations < 1 || max_solver_iterations > 1000) {
     return InvalidArgumentError("StylizeOptions.max_solver_iterations must lie in [1, 1000], got " +
@@ -355,10 +371,31 @@ Result<StylizeResult> StylizePass(const Model& model, const RcmFunctions& rcm, c
                                                                      : DeltaInterpolation::kSlerp));
     if (options.pin_feet) {
       const std::vector<Eigen::Vector3d> input_world = WorldPositions(clip);
+      // Contacts as the input shows them and as it plays at the new tempo:
+      // slowed down, a foot that barely moved counts as planted in the
+      // output's time (speeds scale by c4), so it is held there too. A held
+      // foot follows the input's own path, so holding more frames never
+      // adds sliding.
       CIRCUMPLEX_ASSIGN_OR_RETURN(
-          const FootContacts contacts,
+          FootContacts contacts,
           DetectFootContacts(Span<const Eigen::Vector3d>(input_world), clip.num_joints(),
                              features.map, features.body, clip.frame_time_s()));
+      if (diag.tempo != 1.0) {
+        CIRCUMPLEX_ASSIGN_OR_RETURN(
+            const FootContacts at_tempo,
+            DetectFootContacts(Span<const Eigen::Vector3d>(input_world), clip.num_joints(),
+                               features.map, features.body, clip.frame_time_s() / diag.tempo));
+        for (int f = 0; f < contacts.num_frames(); ++f) {
+          contacts.left[f] |= at_tempo.left[f];
+          contacts.right[f] |= at_tempo.right[f];
+        }
+      }
+      // One frame more on either side of each contact: a foot's speed on
+      // the first and last contact frames is a central difference that
+      // reaches the frames beside them, and short stances (a dash) are
+      // mostly such frames.
+      DilateContacts(&contacts.left);
+      DilateContacts(&contacts.right);
       diag.planted_left_frames = contacts.CountLeft();
       diag.planted_right_frames = contacts.CountRight();
       CIRCUMPLEX_RETURN_IF_ERROR(LockFeet(clip, contacts, rig, &result.clip));
@@ -396,6 +433,25 @@ void Accumulate(const StylizeTimings& t, StylizeTimings* sum) {
   sum->validation_s += t.validation_s;
 }
 
+// True when `output` has a frame-to-frame joint rotation step above
+// limit_rad at a frame and joint where `reference` (the input at the same
+// tempo, same frame count) has none.
+bool AddsRotationJump(const Clip& reference, const Clip& output, double limit_rad) {
+  if (reference.num_frames() != output.num_frames()) return true;
+  const int joints = output.num_joints();
+  for (int f = 1; f < output.num_frames(); ++f) {
+    for (int j = 0; j < joints; ++j) {
+      const double step = QuaternionAngleRad(output.local_rotation(f - 1, j).conjugate() *
+                                             output.local_rotation(f, j));
+      if (step <= limit_rad) continue;
+      const double ref = QuaternionAngleRad(reference.local_rotation(f - 1, j).conjugate() *
+                                            reference.local_rotation(f, j));
+      if (ref <= limit_rad) return true;
+    }
+  }
+  return false;
+}
+
 }  // namespace
 
 Result<StylizeResult> Stylize(const Model& model, const Clip& clip, const StylizeOptions& options,
@@ -421,18 +477,47 @@ Result<StylizeResult> Stylize(const Model& model, const Clip& clip, const Styliz
   StylizeTimings timings;
   timings.analysis_s = analysis_s;
   int passes = 0;
+  std::vector<double> pass_tempos;
+  Clip reference = clip.Copy();  // the input through the warps of the passes so far
+  int diag_rejected = 0;
   for (int pass = 0; pass < options.max_passes; ++pass) {
     const Clip& pass_input = pass == 0 ? clip : *previous;
+    // The tempo bounds hold for the whole edit, not per pass: a pass gets
+    // what the earlier passes' warps left of [tempo_min, tempo_max].
+    StylizeOptions pass_options = options;
+    double tempo_so_far = 1.0;
+    for (double t : pass_tempos) tempo_so_far *= t;
+    pass_options.tempo_min = std::min(1.0, options.tempo_min / tempo_so_far);
+    pass_options.tempo_max = std::max(1.0, options.tempo_max / tempo_so_far);
     Analysis output;
     CIRCUMPLEX_ASSIGN_OR_RETURN(
         StylizeResult r,
-        StylizePass(model, rcm, pass_input, analysis, options, extraction, control,
+        StylizePass(model, rcm, pass_input, analysis, pass_options, extraction, control,
                     PassProgress{control, pass, options.max_passes}, &output));
     Accumulate(r.timings, &timings);
     ++passes;
     const double distance = Distance(r.achieved, options.target);
     // A pass that changed nothing would be repeated exactly: stop.
     const bool unchanged = r.diagnostics.edited_keyframes == 0 && r.diagnostics.tempo == 1.0;
+    // Each pass warps its own input, so the returned clip is the input
+    // played through every warp so far: report them and their product.
+    pass_tempos.push_back(r.diagnostics.tempo);
+    r.diagnostics.pass_tempos = pass_tempos;
+    r.diagnostics.tempo = 1.0;
+    for (double t : pass_tempos) r.diagnostics.tempo *= t;
+    if (pass > 0) {
+      // The input through the same warps: what the output is without the
+      // spatial edits, frame for frame.
+      CIRCUMPLEX_ASSIGN_OR_RETURN(const TimeWarp warp, TimeWarp::Uniform(pass_tempos.back()));
+      CIRCUMPLEX_ASSIGN_OR_RETURN(reference, ApplyTimeWarp(reference, warp));
+      if (AddsRotationJump(reference, r.clip, options.max_new_step_deg * M_PI / 180.0)) {
+        ++diag_rejected;
+        break;
+      }
+    } else if (pass_tempos.back() != 1.0) {
+      CIRCUMPLEX_ASSIGN_OR_RETURN(const TimeWarp warp, TimeWarp::Uniform(pass_tempos.back()));
+      CIRCUMPLEX_ASSIGN_OR_RETURN(reference, ApplyTimeWarp(clip, warp));
+    }
     const bool done =
         distance <= options.pass_tolerance || unchanged || pass + 1 == options.max_passes;
     if (!done) previous = r.clip.Copy();
@@ -444,6 +529,7 @@ Result<StylizeResult> Stylize(const Model& model, const Clip& clip, const Styliz
   best->input_duration_s = clip.duration_s();
   best->output_duration_s = best->clip.duration_s();
   best->diagnostics.passes = passes;
+  best->diagnostics.rejected_passes = diag_rejected;
   timings.total_s = Seconds(start, Clock::now());
   best->timings = timings;
   Progress(control, StylizeStage::kValidation, 1.0);

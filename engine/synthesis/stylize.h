@@ -22,6 +22,7 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "engine/common/status.h"
 #include "engine/model/emotion_space.h"
@@ -55,9 +56,20 @@ struct StylizeOptions {
   // pass_tolerance from the target, the next pass edits that output again
   // relative to its own analysed point (as a user repeating the edit would),
   // up to max_passes in all; the pass closest to the target is returned.
-  // 1 is the paper's single pass.
-  int max_passes = 1;           // [1, 10]
-  double pass_tolerance = 0.3;  // distance in the disk, [0, 2]
+  // 1 is the paper's single pass. The default is the closed loop: on the
+  // 44 edits of the issue (11 Bandai `normal` clips x happy, sad, angry,
+  // tired; models/default.bundle) one pass brings 25 closer with a mean
+  // distance reduction of 11%; 3 passes (tolerance 0.3) 33 and 30%; 5
+  // passes (0.1) 36 and 42%; 10 passes 37 and 49% at about twice the cost
+  // of 5 (all with the naturalness guard below). A pass that lands within
+  // the tolerance ends the loop.
+  int max_passes = 5;           // [1, 10]
+  double pass_tolerance = 0.1;  // distance in the disk, [0, 2]
+  // Naturalness guard of the closed loop: a further pass whose output has a
+  // frame-to-frame joint rotation step above this many degrees where the
+  // input played at the same tempo has none is discarded and ends the loop
+  // (passes compound the edit; the first pass is always kept). (0, 180].
+  double max_new_step_deg = 30.0;
 
   Status Validate() const;  // the message names the option and its range
 };
@@ -83,7 +95,12 @@ struct StylizeTimings {
 struct StylizeDiagnostics {
   int keyframes = 0;         // 30 Hz keyframes (every keyframe_stride-th frame and the last)
   int edited_keyframes = 0;  // keyframes whose coefficients are not all 1 (IK solved)
-  double tempo = 1.0;        // c4: > 1 plays faster; output duration = input / c4
+  // c4: > 1 plays faster; output duration ~ input / c4. With several passes
+  // the product of theirs: the output is the input played through each
+  // pass's uniform warp in turn (pass_tempos, in order; ApplyTimeWarp of
+  // each reproduces the output's frame count exactly).
+  double tempo = 1.0;
+  std::vector<double> pass_tempos;
   // Means over keyframes of g1, g2 and the eight g3 coefficients.
   double mean_pelvis = 1.0, mean_torso = 1.0, mean_hands = 1.0;
   int rule_solves = 0, rule_iterations = 0;
@@ -93,6 +110,7 @@ struct StylizeDiagnostics {
   double ik_max_target_error_units = 0.0, ik_max_pin_error_units = 0.0;
   int planted_left_frames = 0, planted_right_frames = 0;  // input frames with feet locked
   int passes = 1;  // passes run (StylizeOptions::max_passes); the rest describes the returned one
+  int rejected_passes = 0;  // passes discarded by the naturalness guard (max_new_step_deg)
 };
 
 struct StylizeResult {

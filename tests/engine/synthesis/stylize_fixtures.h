@@ -89,11 +89,25 @@ inline Naturalness MeasureNaturalness(const Clip& input, const StylizeResult& re
   const Skeleton& skeleton = input.skeleton();
 
   // The input at the output's tempo: frame for frame what the output would
-  // be without the spatial edit.
-  Result<TimeWarp> warp = TimeWarp::Uniform(result.diagnostics.tempo);
-  Result<Clip> reference = ApplyTimeWarp(input, *warp);
-  if (!reference.ok() || reference->num_frames() != output.num_frames()) {
-    return n.error = "reference frames differ", n;
+  // be without the spatial edit (played through each pass's warp in turn,
+  // as the stylizer did).
+  std::vector<double> tempos = result.diagnostics.pass_tempos;
+  if (tempos.empty()) tempos.push_back(result.diagnostics.tempo);
+  double product = 1.0;
+  for (double t : tempos) product *= t;
+  if (std::abs(product - result.diagnostics.tempo) > 1e-12 * product) {
+    return n.error = "diagnostics.tempo is not the product of pass_tempos", n;
+  }
+  Result<Clip> reference = input.Copy();
+  for (double t : tempos) {
+    Result<TimeWarp> warp = TimeWarp::Uniform(t);
+    if (!warp.ok()) return n.error = warp.status().ToString(), n;
+    reference = ApplyTimeWarp(*reference, *warp);
+    if (!reference.ok()) return n.error = reference.status().ToString(), n;
+  }
+  if (reference->num_frames() != output.num_frames()) {
+    return n.error = "reference frames differ: " + std::to_string(reference->num_frames()) +
+                     " vs " + std::to_string(output.num_frames()), n;
   }
   const std::vector<Eigen::Vector3d> world_ref = WorldPositions(*reference);
   const std::vector<Eigen::Vector3d> world_out = WorldPositions(output);

@@ -4,6 +4,7 @@
 // asserted.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -22,17 +23,25 @@ namespace {
 
 const char* const kTargets[] = {"happy", "sad", "angry", "tired"};
 
-// Pinned effectiveness (see EffectivenessOnTheNormalClips).
-constexpr int kSinglePassCloser = 0;
-constexpr double kSinglePassReduction = 0.0;
-constexpr int kLoopCloser = 0;
-constexpr double kLoopReduction = 0.0;
-constexpr int kCmuCloser = 0;
+// Pinned effectiveness (see EffectivenessOnTheNormalClips): what the
+// implementation reaches with models/default.bundle, less a small margin,
+// so that a regression fails. Closer counts are of 44 (Bandai) or 12 (CMU)
+// edits; reductions are the mean of (d_input - d_output) / d_input.
+constexpr int kSinglePassCloser = 23;  // reaches 25
+constexpr double kSinglePassReduction = 0.08;  // reaches 0.11
+constexpr int kLoopCloser = 34;  // reaches 36
+constexpr double kLoopReduction = 0.38;  // reaches 0.42
+constexpr int kCmuSinglePassCloser = 6;  // reaches 7
+constexpr int kCmuCloser = 8;  // reaches 9
+constexpr double kCmuReduction = -0.08;  // reaches -0.03 (see CmuClips)
 
 struct Effectiveness {
   int edits = 0;
   int closer = 0;              // re-analysed distance to the target shrank
   double mean_reduction = 0.0;  // mean of (d_input - d_output) / d_input
+  // Naturalness maxima over the edits (for the report).
+  double max_bone_error = 0.0, max_sliding_excess = -1.0, max_step_deg = 0.0;
+  double lowest_foot_cm = 1e300;
 };
 
 // Stylizes every clip towards every target with `options` (target filled
@@ -57,6 +66,12 @@ Effectiveness RunEdits(const Model& model, const std::vector<std::string>& files
       e.mean_reduction += (before - after) / before;
       const testing::Naturalness n = testing::MeasureNaturalness(*clip, *r);
       testing::ExpectNatural(n, name + " " + word);
+      e.max_bone_error = std::max(e.max_bone_error, n.max_bone_error);
+      if (n.sliding_input > 0.0) {
+        e.max_sliding_excess = std::max(e.max_sliding_excess, n.sliding_output / n.sliding_input - 1.0);
+      }
+      e.max_step_deg = std::max(e.max_step_deg, n.max_step_deg);
+      e.lowest_foot_cm = std::min(e.lowest_foot_cm, n.min_foot_output_cm);
       std::printf("[%s] %-36s %-6s d %.2f -> %.2f  tempo %.2f passes %d  bones %.1e slide %.4f/%.4f "
                   "step %.1f deg foot %.1f/%.1f cm\n",
                   label, name.c_str(), word, before, after, r->diagnostics.tempo,
@@ -68,6 +83,9 @@ Effectiveness RunEdits(const Model& model, const std::vector<std::string>& files
   std::printf("[%s] %d edits: %d closer to the target (%.0f%%), mean distance reduction %.0f%%\n",
               label, e.edits, e.closer, 100.0 * e.closer / std::max(e.edits, 1),
               100.0 * e.mean_reduction);
+  std::printf("[%s] naturalness maxima: bone error %.1e, sliding %+.0f%% vs input, largest step "
+              "%.1f deg, lowest foot %.1f cm\n",
+              label, e.max_bone_error, 100.0 * e.max_sliding_excess, e.max_step_deg, e.lowest_foot_cm);
   return e;
 }
 
@@ -82,14 +100,15 @@ class StylizeRealDataTest : public ::testing::Test {
 };
 
 // The 44 edits of the issue (11 `normal` clips x happy, sad, angry, tired)
-// with the default options, then with the closed loop (max_passes 3).
+// with the paper's single pass, then with the default options (the closed
+// loop, StylizeOptions::max_passes).
 //
-// Measured with models/default.bundle (hard nearest exemplar on clip means):
-// see the report. The issue's goal (>= 90% of edits closer, mean reduction
-// >= 40%) is out of reach of relative edits on this model: even moving
-// every window's features exactly to f* = f + RCMF(e*) - RCMF(e) gets only
-// 32 of 44 closer (mean reduction 60%). The thresholds below pin what the
-// implementation reaches so that a regression fails.
+// The issue's goal (>= 90% of edits closer, mean reduction >= 40%) meets a
+// model that analyses by (nearly) the nearest training exemplar: each
+// `normal` clip is itself an exemplar of the committed model, so it
+// analyses exactly at the origin and its analysed point moves only once
+// the edit carries its features past the midpoint to another exemplar.
+// One pass rarely gets there; the closed loop does in most edits.
 TEST_F(StylizeRealDataTest, EffectivenessOnTheNormalClips) {
   const std::vector<std::string> files = testing::NormalClips();
   ASSERT_EQ(files.size(), 11u);
@@ -99,23 +118,30 @@ TEST_F(StylizeRealDataTest, EffectivenessOnTheNormalClips) {
   EXPECT_EQ(one.edits, 44);
   EXPECT_GE(one.closer, kSinglePassCloser);
   EXPECT_GE(one.mean_reduction, kSinglePassReduction);
-  StylizeOptions loop;
-  loop.max_passes = 3;
-  const Effectiveness three = RunEdits(*model_, files, loop, "3 passes");
-  EXPECT_GE(three.closer, kLoopCloser);
-  EXPECT_GE(three.mean_reduction, kLoopReduction);
+  const Effectiveness loop = RunEdits(*model_, files, StylizeOptions{}, "default");
+  EXPECT_EQ(loop.edits, 44);
+  EXPECT_GE(loop.closer, kLoopCloser);
+  EXPECT_GE(loop.mean_reduction, kLoopReduction);
 }
 
 // The three CMU clips (another skeleton, 120 Hz, one in metres): every edit
-// natural; effectiveness reported.
+// natural, with one pass and with the default options. Most edits get
+// closer, but the mean reduction stays near zero: these clips analyse at
+// (or next to) a training exemplar's labelled point, and the edits that
+// miss overshoot into a farther exemplar (e.g. 131_01 towards sad, 0.26
+// from it before, 0.55 after). The bound pins that, so it cannot worsen.
 TEST_F(StylizeRealDataTest, CmuClips) {
   const std::vector<std::string> files = testing::ListBvh("cmu-131");
   ASSERT_EQ(files.size(), 3u);
-  StylizeOptions loop;
-  loop.max_passes = 3;
-  const Effectiveness e = RunEdits(*model_, files, loop, "cmu");
+  StylizeOptions single;
+  single.max_passes = 1;
+  const Effectiveness one = RunEdits(*model_, files, single, "cmu 1 pass");
+  EXPECT_EQ(one.edits, 12);
+  EXPECT_GE(one.closer, kCmuSinglePassCloser);
+  const Effectiveness e = RunEdits(*model_, files, StylizeOptions{}, "cmu default");
   EXPECT_EQ(e.edits, 12);
   EXPECT_GE(e.closer, kCmuCloser);
+  EXPECT_GE(e.mean_reduction, kCmuReduction);
 }
 
 // What the edits do to the body, averaged over the 11 `normal` clips:

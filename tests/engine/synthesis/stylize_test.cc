@@ -78,6 +78,8 @@ TEST(StylizeOptionsTest, ValidateNamesTheOption) {
   refused([](StylizeOptions& o) { o.max_solver_iterations = 0; }, "max_solver_iterations");
   refused([](StylizeOptions& o) { o.max_passes = 0; }, "max_passes");
   refused([](StylizeOptions& o) { o.pass_tolerance = -1; }, "pass_tolerance");
+  refused([](StylizeOptions& o) { o.max_new_step_deg = 0; }, "max_new_step_deg");
+  refused([](StylizeOptions& o) { o.max_new_step_deg = 181; }, "max_new_step_deg");
   refused([](StylizeOptions& o) { o.coefficient_smoothing_keyframes = -1; }, "smoothing");
   EXPECT_STREQ(StylizeStageName(StylizeStage::kIk), "ik");
 }
@@ -107,6 +109,39 @@ TEST_F(StylizeTest, TargetAtTheInputPointReturnsTheInput) {
   const Result<StylizeResult> r = Stylize(*model_, clip, o);
   ASSERT_TRUE(r.ok()) << r.status().ToString();
   ExpectSameClip(r->clip, clip, 1e-5);
+}
+
+// With several passes each warps its own input: the diagnostics list every
+// pass's rate, their product is the reported tempo and stays within the
+// tempo bounds, and the input played through those warps in turn has the
+// output's frame count.
+TEST_F(StylizeTest, SeveralPassesReportTheirCompoundTempo) {
+  const Clip clip = Load(Bandai("walk_normal_001"));
+  StylizeOptions o;
+  o.target = WordPoint(*FindWord("angry"));
+  o.max_passes = 5;
+  o.pass_tolerance = 0.0;  // run every pass the guard allows
+  const Result<StylizeResult> r = Stylize(*model_, clip, o);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  const StylizeDiagnostics& d = r->diagnostics;
+  EXPECT_GE(d.passes, 2);
+  ASSERT_FALSE(d.pass_tempos.empty());
+  EXPECT_LE(static_cast<int>(d.pass_tempos.size()), d.passes);
+  double product = 1.0;
+  Clip reference = clip.Copy();
+  for (double t : d.pass_tempos) {
+    product *= t;
+    const Result<TimeWarp> warp = TimeWarp::Uniform(t);
+    ASSERT_TRUE(warp.ok());
+    Result<Clip> warped = ApplyTimeWarp(reference, *warp);
+    ASSERT_TRUE(warped.ok());
+    reference = std::move(warped).value();
+  }
+  EXPECT_NEAR(d.tempo, product, 1e-12);
+  EXPECT_GE(d.tempo, o.tempo_min - 1e-9);
+  EXPECT_LE(d.tempo, o.tempo_max + 1e-9);
+  EXPECT_EQ(reference.num_frames(), r->clip.num_frames());
+  EXPECT_NEAR(r->output_duration_s, r->clip.duration_s(), 1e-12);
 }
 
 TEST_F(StylizeTest, OutputKeepsSkeletonRateAndBvhLayout) {
