@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/common/allocator_tuning.h"
 #include "engine/model/bundle.h"
 #include "engine/motion/bvh.h"
 #include "engine/synthesis/stylize.h"
@@ -118,4 +119,13 @@ BENCHMARK(BM_Stylize)
 }  // namespace
 }  // namespace circumplex
 
-BENCHMARK_MAIN();
+// The allocator is tuned as in the server and the CLIs (allocator_tuning.h);
+// CIRCUMPLEX_DEFAULT_MALLOC=1 measures glibc's defaults instead.
+int main(int argc, char** argv) {
+  circumplex::TuneAllocatorForEngine();
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -88,6 +88,25 @@ void DirectStats(const S* x, int n, unsigned stats, S* result) {
   }
 }
 
+// Scratch of the evaluations of one thread, reused from call to call: a
+// stylization evaluates windows tens of thousands of times (the rules'
+// solves), and fresh buffers each time cost more in malloc, free and first
+// touches than the arithmetic of a short window. One evaluation per thread
+// and scalar type uses them at a time (evaluations never nest).
+template <typename T>
+struct EvaluationBuffers {
+  std::vector<Eigen::Vector3d> value_positions;
+  std::vector<double> xd;
+  std::vector<T> xt;
+  std::vector<std::array<double, 3>> box;
+  std::vector<int> next;  // EvaluateWindowFeatures' request lists
+};
+template <typename T>
+EvaluationBuffers<T>& ThreadEvaluationBuffers() {
+  thread_local EvaluationBuffers<T> buffers;
+  return buffers;
+}
+
 // One call's state: the views in T and in values, the window, scratch.
 template <typename T>
 class WindowEvaluation {
@@ -112,7 +131,7 @@ class WindowEvaluation {
     values_.positions = base.positions.data();
     const auto& displaced = w.displaced_positions();
     if (!displaced.empty()) {
-      value_positions_ = base.positions;
+      value_positions_.assign(base.positions.begin(), base.positions.end());
       for (int p = 0; p < kNumBodyParts; ++p) {
         const int slot = w.slots()[p];
         if (slot < 0) continue;
@@ -136,6 +155,7 @@ class WindowEvaluation {
     length_ = end_ - begin_;
     xd_.resize(length_);
     if constexpr (!kIsDouble) xt_.resize(length_);
+    box_.clear();
   }
 
   // Fills result[slot] for every slot bit in `stats` of series key `key`.
@@ -408,17 +428,19 @@ class WindowEvaluation {
   }
 
   const WindowTrackT<T>& w_;
+  EvaluationBuffers<T>& buffers_ = ThreadEvaluationBuffers<T>();
   int n_ = 0;
   MixedViewT<T> view_;
   TrackViewT<double> values_;
-  std::vector<Eigen::Vector3d> value_positions_;  // values_'s storage when parts are displaced
+  // values_'s storage when parts are displaced.
+  std::vector<Eigen::Vector3d>& value_positions_ = buffers_.value_positions;
   double dt_ = 0.0;
   bool time_differentiated_ = false;
   uint32_t displaced_parts_ = 0;
   int begin_ = 0, end_ = 0, length_ = 0;
-  std::vector<double> xd_;
-  std::vector<T> xt_;
-  std::vector<std::array<double, 3>> box_;  // see EnsureBoxCoordinates
+  std::vector<double>& xd_ = buffers_.xd;
+  std::vector<T>& xt_ = buffers_.xt;
+  std::vector<std::array<double, 3>>& box_ = buffers_.box;  // see EnsureBoxCoordinates
 };
 
 }  // namespace features_internal
@@ -449,7 +471,8 @@ void EvaluateWindowFeatures(const WindowTrackT<T>& w, Span<const int> columns, T
   unsigned stats[fi::kNumSeriesKeys] = {};
   int first[fi::kNumSeriesKeys];
   for (int& f : first) f = -1;
-  std::vector<int> next(count);
+  std::vector<int>& next = fi::ThreadEvaluationBuffers<T>().next;
+  next.resize(count);
   for (int i = count - 1; i >= 0; --i) {
     const fi::ColumnPlan& plan = fi::PlanOfColumn(columns[i]);
     stats[plan.key] |= 1u << plan.slot;

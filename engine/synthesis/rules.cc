@@ -78,6 +78,14 @@ ceres::Solver::Options SolverOptions(const RuleSolveOptions& options) {
   o.function_tolerance = 1e-3;
   o.parameter_tolerance = 1e-3;
   o.gradient_tolerance = 1e-10;
+  // Bounded problems run Ceres' projected Armijo line search on every
+  // step, each trial a Jet evaluation of the window. When a step runs into
+  // a bound the trials shrink it many times over (on average 7 trials per
+  // iteration with the default 20, three quarters of all evaluations); past
+  // 5 the line search gives up and the trust region shrinks the step
+  // instead: on the real-data tests 2 of 112 edits move by at most 0.04
+  // in distance to the target, and the rules cost half as much.
+  o.max_num_line_search_step_size_iterations = 5;
   o.logging_type = ceres::SILENT;
   o.minimizer_progress_to_stdout = false;
   return o;

@@ -19,16 +19,18 @@
 // and writing their Jacobians by hand for 121 columns would be a second
 // copy of the feature code to keep in step. Only the parts the rule moves
 // carry Jets (WindowTrackT), so series that read none stay in double.
-// Not thread-safe (a scratch vector), like the single-threaded solve it
-// serves.
+// Not thread-safe (scratch vectors, the last Jet evaluation), like the
+// single-threaded solve it serves.
 #ifndef CIRCUMPLEX_ENGINE_SYNTHESIS_COSTS_RULE_WINDOW_COST_H_
 #define CIRCUMPLEX_ENGINE_SYNTHESIS_COSTS_RULE_WINDOW_COST_H_
 
 #include <ceres/autodiff_cost_function.h>
 #include <ceres/jet.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <optional>
 #include <type_traits>
 #include <utility>
@@ -75,6 +77,44 @@ class RuleWindowCost final {
 
   template <typename T>
   bool operator()(const T* const c, T* residuals) const {
+    const int total = columns_.size() + kNumCoefficients;
+    if constexpr (!std::is_same_v<T, double>) {
+      // Ceres evaluates every accepted step's point with derivatives twice:
+      // in the bounds' projected line search and again for the next step.
+      // The second is the first's copy (the evaluation is a pure function
+      // of c), so it is replayed bit for bit.
+      if (SameJetInput(c)) {
+        std::copy(last_jet_residuals_.begin(), last_jet_residuals_.end(), residuals);
+        return true;
+      }
+    }
+    EvaluateResiduals(c, residuals);
+    if constexpr (!std::is_same_v<T, double>) {
+      std::copy(c, c + kNumCoefficients, last_jet_input_.begin());
+      last_jet_residuals_.assign(residuals, residuals + total);
+      have_last_jet_ = true;
+    }
+    return true;
+  }
+
+ private:
+  using Jet = ceres::Jet<double, kNumCoefficients>;
+
+  // Is c bit for bit the input of the last Jet evaluation?
+  bool SameJetInput(const Jet* c) const {
+    if (!have_last_jet_) return false;
+    for (int i = 0; i < kNumCoefficients; ++i) {
+      const Jet& last = last_jet_input_[i];
+      if (std::memcmp(&c[i].a, &last.a, sizeof(double)) != 0) return false;
+      for (int k = 0; k < kNumCoefficients; ++k) {
+        if (std::memcmp(&c[i].v[k], &last.v[k], sizeof(double)) != 0) return false;
+      }
+    }
+    return true;
+  }
+
+  template <typename T>
+  void EvaluateResiduals(const T* const c, T* residuals) const {
     WindowTrackT<T>& w = Scratch<T>();
     std::array<Eigen::Matrix<T, 3, 1>, kNumBodyParts> moved;  // displaced parts only
     T scaled[kNumCoefficients];  // g3: (c - 1) / 4, once per evaluation
@@ -101,11 +141,7 @@ class RuleWindowCost final {
     }
     const double prior = std::sqrt(kCoefficientPrior);
     for (int j = 0; j < kNumCoefficients; ++j) residuals[m + j] = prior * (c[j] - 1.0);
-    return true;
   }
-
- private:
-  using Jet = ceres::Jet<double, kNumCoefficients>;
 
   // The window view with the displaced parts, built once per scalar type
   // (Displace allocates); each evaluation only overwrites their positions.
@@ -142,6 +178,10 @@ class RuleWindowCost final {
   mutable std::optional<WindowTrackT<Jet>> scratch_jet_;
   mutable std::vector<double> values_double_;
   mutable std::vector<Jet> values_jet_;
+  // The last Jet evaluation (see operator()).
+  mutable bool have_last_jet_ = false;
+  mutable std::array<Jet, kNumCoefficients> last_jet_input_;
+  mutable std::vector<Jet> last_jet_residuals_;
 };
 
 }  // namespace circumplex

@@ -316,6 +316,47 @@ TEST_F(RulesRealDataTest, HandCostJacobianMatchesFiniteDifferences) {
   EXPECT_TRUE(checker.Probe(parameters, 1e-5, &results)) << results.error_log;
 }
 
+// The cost replays its last derivative evaluation when Ceres asks for the
+// same point again (rule_window_cost.h): the replay must equal a fresh
+// evaluation bit for bit, and a new point must never get the old answer.
+TEST_F(RulesRealDataTest, HandCostReplayEqualsAFreshEvaluation) {
+  const Result<WindowTrack> base = MakeWindowTrack(*track_, 40, 75, 0);
+  ASSERT_TRUE(base.ok());
+  RuleResidualColumns columns;
+  for (const char* name : {"hand_hand_distance.mean", "hand_chest_distance_left.max",
+                           "hand_head_distance_left.std"}) {
+    const int c = FindFeature(name);
+    columns.columns.push_back(c);
+    columns.desired.push_back(0.5);
+    columns.min.push_back(norm_.min[c]);
+    columns.inv_range.push_back(1.0 / (norm_.max[c] - norm_.min[c]));
+  }
+  const int m = columns.size() + kNumHandCoefficients;
+  // Residuals then the Jacobian, of `cost` at c.
+  auto evaluate = [&](const ceres::CostFunction& cost, const double* c) {
+    std::vector<double> out(static_cast<size_t>(m) * (1 + kNumHandCoefficients));
+    const double* parameters[1] = {c};
+    double* jacobians[1] = {out.data() + m};
+    EXPECT_TRUE(cost.Evaluate(parameters, out.data(), jacobians));
+    return out;
+  };
+  const double a[kNumHandCoefficients] = {1.05, 0.93, 1.1, 0.97, 0.9, 1.02, 1.04, 1.08};
+  const double b[kNumHandCoefficients] = {1.2, 0.8, 1.0, 1.0, 1.1, 0.95, 1.0, 1.3};
+  std::unique_ptr<ceres::CostFunction> reused(
+      RuleWindowCost<RuleId::kHands>::Create(&body_, &*base, columns));
+  const std::vector<double> first = evaluate(*reused, a);
+  const std::vector<double> replayed = evaluate(*reused, a);
+  const std::vector<double> moved = evaluate(*reused, b);
+  std::unique_ptr<ceres::CostFunction> fresh_a(
+      RuleWindowCost<RuleId::kHands>::Create(&body_, &*base, columns));
+  std::unique_ptr<ceres::CostFunction> fresh_b(
+      RuleWindowCost<RuleId::kHands>::Create(&body_, &*base, columns));
+  EXPECT_EQ(replayed, first);
+  EXPECT_EQ(first, evaluate(*fresh_a, a));
+  EXPECT_EQ(moved, evaluate(*fresh_b, b));
+  EXPECT_NE(moved, first);
+}
+
 // The reach clamp's derivative: a hand pushed past the arm's length moves
 // on the sphere of that radius, and the Jet follows it.
 TEST(RuleGeometryTest, ReachClampIsDifferentiated) {
