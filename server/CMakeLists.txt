@@ -3,16 +3,28 @@
 # binary is main.cc on top of it. Only this folder sees gRPC.
 find_package(gRPC CONFIG REQUIRED)
 find_package(spdlog REQUIRED)
+# cpp-httplib (Debian's libcpp-httplib-dev) serves /metrics. Its header is
+# the split build's: the compile definitions must match the library's, so
+# they come from its pkg-config file.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 
 add_library(circumplex_server_lib
   analyze_reactor.cc
+  bearer_auth.cc
+  bundle_watcher.cc
   call_env.cc
   circumplex_service.cc
   convert.cc
+  idle_watchdog.cc
+  metrics.cc
+  metrics_http.cc
   request_log.cc
+  request_stream.cc
   server.cc
   status.cc
   stylize_reactor.cc
+  tls_credentials.cc
   work_pool.cc
 )
 target_include_directories(circumplex_server_lib PUBLIC ${PROJECT_SOURCE_DIR})
@@ -27,7 +39,8 @@ target_link_libraries(circumplex_server_lib PUBLIC
   gRPC::grpc++_reflection
   spdlog::spdlog
   nlohmann_json::nlohmann_json
-  Threads::Threads)
+  Threads::Threads
+  PRIVATE PkgConfig::HTTPLIB)
 
 add_executable(circumplex-server main.cc)
 target_link_libraries(circumplex-server PRIVATE circumplex_server_lib CLI11::CLI11)

@@ -12,7 +12,7 @@ AnalyzeReactor::AnalyzeReactor(grpc::CallbackServerContext* context, pb::Emotion
       reply_(reply),
       env_(std::move(env)),
       start_(std::chrono::steady_clock::now()),
-      receiver_(env_.options->limits) {
+      upload_(env_.options->limits) {
   record_.id = NextRequestId();
   record_.peer = context_->peer();
   record_.method = "AnalyzeEmotion";
@@ -20,47 +20,42 @@ AnalyzeReactor::AnalyzeReactor(grpc::CallbackServerContext* context, pb::Emotion
     FinishWith(ModelLoadingError());
     return;
   }
+  if (env_.watchdog != nullptr) watch_ = env_.watchdog->Watch([this] { OnIdle(); });
+  std::lock_guard<std::mutex> lock(mu_);
   StartRead(&request_);
 }
 
+void AnalyzeReactor::OnIdle() {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (!uploading_ || finished_) return;
+  uploading_ = false;
+  // gRPC runs neither OnReadDone nor OnDone inside Finish, so holding mu_
+  // here is safe; the pending read then completes with ok == false.
+  FinishWith(StreamIdleError(env_.options->stream_idle_timeout_ms, upload_.receiver().frames_received()));
+}
+
 Status AnalyzeReactor::HandleMessage() {
-  if (!receiver_.has_header()) {
-    if (request_.kind_case() != pb::AnalyzeRequest::kHeader) {
-      return InvalidArgumentError(
-          request_.kind_case() == pb::AnalyzeRequest::kFrames
-              ? "the first message must be the header (AnalyzeRequest.header), got frames"
-              : "the first message must be the header (AnalyzeRequest.header), got an empty "
-                "message");
-    }
-    const pb::AnalyzeHeader& header = request_.header();
-    CIRCUMPLEX_RETURN_IF_ERROR(receiver_.AcceptHeader(header.clip(), "header.clip"));
-    record_.clip_id = receiver_.clip_id();
-    // Options need the overrides, which the receiver checked against the
-    // skeleton; it hands them over with the clip, so check the rest now.
-    CIRCUMPLEX_ASSIGN_OR_RETURN(options_, AnalyzeOptionsFromProto(header, {}));
-    // Claim the worker place now, before the clip is uploaded, so a busy
-    // server refuses at once and never buffers clips it cannot serve.
-    slot_ = env_.pool->TryReserve();
-    if (!slot_.valid()) return PoolFullError(*env_.pool);
-    return Status::Ok();
-  }
-  switch (request_.kind_case()) {
-    case pb::AnalyzeRequest::kFrames:
-      CIRCUMPLEX_RETURN_IF_ERROR(receiver_.AcceptBatch(request_.frames()));
-      record_.frames_in = receiver_.frames_received();
-      return Status::Ok();
-    case pb::AnalyzeRequest::kHeader:
-      return InvalidArgumentError("a second header after " +
-                                  std::to_string(receiver_.frames_received()) +
-                                  " frames; send the header only first");
-    default:
-      return InvalidArgumentError("a message with neither header nor frames after " +
-                                  std::to_string(receiver_.frames_received()) + " frames");
-  }
+  bool was_header = false;
+  const Status accepted = upload_.Accept(request_, &was_header);
+  record_.clip_id = upload_.receiver().clip_id();
+  record_.frames_in = upload_.receiver().frames_received();
+  CIRCUMPLEX_RETURN_IF_ERROR(accepted);
+  if (!was_header) return Status::Ok();
+  // Claim the worker place now, before the clip is uploaded, so a busy
+  // server refuses at once and never buffers clips it cannot serve.
+  slot_ = env_.pool->TryReserve();
+  if (!slot_.valid()) return PoolFullError(*env_.pool);
+  return Status::Ok();
 }
 
 void AnalyzeReactor::OnReadDone(bool ok) {
+  if (watch_ != nullptr) watch_->Touch();
+  // Held across StartRead and Post: gRPC never runs a reaction inline, and
+  // the job does not take mu_.
+  std::lock_guard<std::mutex> lock(mu_);
+  if (!uploading_ || finished_) return;  // the idle limit already ended the call
   if (!ok) {
+    uploading_ = false;
     // Half-close (or a broken call): the clip is complete or never will be.
     if (cancelled_ || context_->IsCancelled()) {
       FinishWith(CancelledError("cancelled by the client"));
@@ -71,6 +66,7 @@ void AnalyzeReactor::OnReadDone(bool ok) {
   }
   const Status status = HandleMessage();
   if (!status.ok()) {
+    uploading_ = false;
     FinishWith(status);
     return;
   }
@@ -78,13 +74,13 @@ void AnalyzeReactor::OnReadDone(bool ok) {
 }
 
 void AnalyzeReactor::StartJob() {
-  Result<ReceivedClip> clip = receiver_.Finish();
+  Result<ReceivedClip> clip = upload_.Finish();
   if (!clip.ok()) {
     FinishWith(clip.status());
     return;
   }
   record_.frames_in = clip->raw.num_frames;
-  options_.overrides = clip->overrides;
+  options_ = upload_.options();
   clip_.emplace(std::move(clip).value());
   posted_ = std::chrono::steady_clock::now();
   env_.pool->Post(std::move(slot_), [this] { RunJob(); });
@@ -92,6 +88,8 @@ void AnalyzeReactor::StartJob() {
 
 void AnalyzeReactor::RunJob() {
   record_.queue_ms = MillisecondsSince(posted_);
+  record_.stages.emplace_back("queue", record_.queue_ms / 1000.0);
+  const auto engine_start = std::chrono::steady_clock::now();
   const auto deadline = EngineDeadline(*context_, env_.options->default_deadline_ms);
   Status status;
   if (cancelled_) {
@@ -100,6 +98,7 @@ void AnalyzeReactor::RunJob() {
     status = DeadlineExceededError("the deadline passed while the call waited for a worker");
   } else {
     Result<AnalysisReport> report = AnalyzeClip(*env_.model->model, clip_->clip, options_);
+    record_.stages.emplace_back("analysis", MillisecondsSince(engine_start) / 1000.0);
     if (report.ok()) {
       ReportToProto(*report, clip_->clip_id, reply_);
     } else {
@@ -123,8 +122,9 @@ void AnalyzeReactor::FinishWith(const Status& status) {
 void AnalyzeReactor::OnCancel() { cancelled_ = true; }
 
 void AnalyzeReactor::OnDone() {
+  if (watch_ != nullptr) watch_->Stop();  // after this the watchdog never calls OnIdle
   record_.duration_ms = MillisecondsSince(start_);
-  LogRequest(record_);
+  ReportCall(env_, record_);
   delete this;
 }
 

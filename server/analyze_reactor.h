@@ -8,11 +8,18 @@
 // upload (refused at once with RESOURCE_EXHAUSTED when none is free), so a
 // busy server never buffers clips it cannot serve and the post at the end
 // cannot fail. The reactor deletes itself in OnDone, after logging the request.
+//
+// The upload has an idle limit (idle_watchdog.h): the watchdog's callback
+// and the read callbacks serialise on mu_, and whichever sees the upload
+// still open first decides the call's fate; the other then does nothing
+// (in particular no read is started after the watchdog's Finish).
 #ifndef CIRCUMPLEX_SERVER_ANALYZE_REACTOR_H_
 #define CIRCUMPLEX_SERVER_ANALYZE_REACTOR_H_
 
 #include <atomic>
 #include <chrono>
+#include <memory>
+#include <mutex>
 #include <optional>
 
 #include <grpcpp/grpcpp.h>
@@ -21,6 +28,7 @@
 #include "engine/model/analyzer.h"
 #include "server/call_env.h"
 #include "server/convert.h"
+#include "server/request_stream.h"
 #include "server/request_log.h"
 
 namespace circumplex::server {
@@ -34,6 +42,7 @@ class AnalyzeReactor final : public grpc::ServerReadReactor<pb::AnalyzeRequest> 
   void OnDone() override;
 
  private:
+  void OnIdle();  // on the watchdog's thread
   Status HandleMessage();
   void StartJob();
   void RunJob();  // on a worker
@@ -46,11 +55,14 @@ class AnalyzeReactor final : public grpc::ServerReadReactor<pb::AnalyzeRequest> 
   std::chrono::steady_clock::time_point posted_;
   std::atomic<bool> cancelled_{false};
   std::atomic<bool> finished_{false};
+  std::mutex mu_;           // read callbacks vs. the idle watchdog
+  bool uploading_ = true;   // guarded by mu_: until the job is posted or the call ends
+  std::shared_ptr<IdleWatch> watch_;
 
   // Declared before the clip's buffers, so they are freed before the place.
   WorkPool::Slot slot_;
   pb::AnalyzeRequest request_;
-  ClipReceiver receiver_;
+  AnalyzeUpload upload_;  // the stream's checks (request_stream.h)
   AnalyzeOptions options_;
   std::optional<ReceivedClip> clip_;
   RequestRecord record_;

@@ -51,6 +51,18 @@ Status ModelLoadingError() {
                 "the server is still loading its model bundle; retry shortly");
 }
 
+void ReportCall(const CallEnv& env, const RequestRecord& record) {
+  LogRequest(record);
+  if (env.metrics != nullptr) env.metrics->ObserveRequest(record);
+}
+
+Status StreamIdleError(int64_t timeout_ms, int frames_received) {
+  return DeadlineExceededError(
+      "no request message for " + std::to_string(timeout_ms) + " ms (the server's stream idle "
+      "limit) after " + std::to_string(frames_received) + " frames; the stream was closed. Send "
+      "the header at once, the frame batches without pauses, then half-close");
+}
+
 double MillisecondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
       .count();

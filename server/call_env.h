@@ -18,6 +18,9 @@
 #include "engine/common/status.h"
 #include "engine/model/model.h"
 #include "server/convert.h"
+#include "server/idle_watchdog.h"
+#include "server/metrics.h"
+#include "server/request_log.h"
 #include "server/work_pool.h"
 
 namespace circumplex::server {
@@ -29,6 +32,11 @@ struct ServiceOptions {
   size_t max_message_bytes = size_t{4} << 20;
   // Engine time allowed to a call that sets no deadline.
   int64_t default_deadline_ms = 600'000;
+  // Longest pause between two messages of an upload (from the stream's
+  // start to its half-close) before the call is closed; 0: no limit.
+  int64_t stream_idle_timeout_ms = 30'000;
+  // Bearer token every Stylizer call must present; empty: no authentication.
+  std::string auth_token;
 };
 
 // A loaded, validated bundle.
@@ -41,7 +49,15 @@ struct CallEnv {
   const ServiceOptions* options = nullptr;
   WorkPool* pool = nullptr;
   std::shared_ptr<const LoadedModel> model;  // null while loading
+  IdleWatchdog* watchdog = nullptr;
+  Metrics* metrics = nullptr;  // may be null (tests of a bare service)
 };
+
+// The end of every call, from OnDone: its log line and its metrics.
+void ReportCall(const CallEnv& env, const RequestRecord& record);
+
+// DEADLINE_EXCEEDED for an upload that paused longer than the idle limit.
+Status StreamIdleError(int64_t timeout_ms, int frames_received);
 
 // The engine's deadline for a call: the client's, or now + the default when
 // it set none (gRPC reports "none" as the far future).

@@ -4,6 +4,8 @@
 #include <utility>
 
 #include "server/analyze_reactor.h"
+#include "server/bearer_auth.h"
+#include "server/refused_call.h"
 #include "server/request_log.h"
 #include "server/status.h"
 #include "server/stylize_reactor.h"
@@ -16,8 +18,11 @@ namespace circumplex::server {
 
 const char* ServerVersion() { return "circumplex-server " CIRCUMPLEX_VERSION; }
 
-CircumplexService::CircumplexService(ServiceOptions options, WorkPool* pool)
-    : options_(std::move(options)), pool_(pool) {}
+CircumplexService::CircumplexService(ServiceOptions options, WorkPool* pool, Metrics* metrics)
+    : options_(std::move(options)),
+      pool_(pool),
+      metrics_(metrics),
+      watchdog_(std::chrono::milliseconds(options_.stream_idle_timeout_ms)) {}
 
 void CircumplexService::SetModel(std::shared_ptr<const LoadedModel> model) {
   std::atomic_store(&model_, std::move(model));
@@ -27,15 +32,27 @@ std::shared_ptr<const LoadedModel> CircumplexService::model() const {
   return std::atomic_load(&model_);
 }
 
-CallEnv CircumplexService::Env() const { return CallEnv{&options_, pool_, model()}; }
+CallEnv CircumplexService::Env() {
+  return CallEnv{&options_, pool_, model(), &watchdog_, metrics_};
+}
 
 grpc::ServerReadReactor<pb::AnalyzeRequest>* CircumplexService::AnalyzeEmotion(
     grpc::CallbackServerContext* context, pb::EmotionReport* reply) {
+  grpc::Status auth = CheckBearerToken(context->client_metadata(), options_.auth_token);
+  if (!auth.ok()) {
+    return new RefusedCall<grpc::ServerReadReactor<pb::AnalyzeRequest>>(
+        context, "AnalyzeEmotion", std::move(auth), Env());
+  }
   return new AnalyzeReactor(context, reply, Env());
 }
 
 grpc::ServerBidiReactor<pb::StylizeRequest, pb::StylizeResponse>* CircumplexService::Stylize(
     grpc::CallbackServerContext* context) {
+  grpc::Status auth = CheckBearerToken(context->client_metadata(), options_.auth_token);
+  if (!auth.ok()) {
+    return new RefusedCall<grpc::ServerBidiReactor<pb::StylizeRequest, pb::StylizeResponse>>(
+        context, "Stylize", std::move(auth), Env());
+  }
   return new StylizeReactor(context, Env());
 }
 
@@ -61,8 +78,10 @@ grpc::ServerUnaryReactor* CircumplexService::GetModelInfo(grpc::CallbackServerCo
   record.peer = context->peer();
   record.method = "GetModelInfo";
   const std::shared_ptr<const LoadedModel> loaded = model();
-  grpc::Status status;
-  if (loaded == nullptr) {
+  grpc::Status status = CheckBearerToken(context->client_metadata(), options_.auth_token);
+  if (!status.ok()) {
+    // refused before anything is read
+  } else if (loaded == nullptr) {
     status = ToGrpcStatus(ModelLoadingError());
   } else {
     ModelInfoToProto(*loaded->model, loaded->bundle, reply);
@@ -72,7 +91,7 @@ grpc::ServerUnaryReactor* CircumplexService::GetModelInfo(grpc::CallbackServerCo
   record.code = status.error_code();
   record.message = status.error_message();
   record.duration_ms = MillisecondsSince(start);
-  LogRequest(record);
+  ReportCall(CallEnv{&options_, pool_, nullptr, nullptr, metrics_}, record);
   context->AddTrailingMetadata(kRequestIdMetadataKey, record.id);
   grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
   reactor->Finish(status);

@@ -8,6 +8,10 @@
 // Until a model is set, every RPC answers UNAVAILABLE. The streaming RPCs
 // get one reactor each (analyze_reactor.h, stylize_reactor.h); none of them
 // runs engine work on a gRPC thread.
+//
+// With a bearer token configured (bearer_auth.h) every method checks it
+// first and answers UNAUTHENTICATED without reading a message; the health
+// and reflection services are not this class and stay open.
 #ifndef CIRCUMPLEX_SERVER_CIRCUMPLEX_SERVICE_H_
 #define CIRCUMPLEX_SERVER_CIRCUMPLEX_SERVICE_H_
 
@@ -17,14 +21,17 @@
 
 #include "circumplex/v1/stylizer.grpc.pb.h"
 #include "server/call_env.h"
+#include "server/idle_watchdog.h"
+#include "server/metrics.h"
 #include "server/work_pool.h"
 
 namespace circumplex::server {
 
 class CircumplexService final : public pb::Stylizer::CallbackService {
  public:
-  // `pool` must outlive the service and every call it started.
-  CircumplexService(ServiceOptions options, WorkPool* pool);
+  // `pool` (and `metrics`, which may be null) must outlive the service and
+  // every call it started.
+  CircumplexService(ServiceOptions options, WorkPool* pool, Metrics* metrics = nullptr);
 
   void SetModel(std::shared_ptr<const LoadedModel> model);
   std::shared_ptr<const LoadedModel> model() const;
@@ -39,10 +46,12 @@ class CircumplexService final : public pb::Stylizer::CallbackService {
                                          pb::ModelInfo* reply) override;
 
  private:
-  CallEnv Env() const;
+  CallEnv Env();
 
   const ServiceOptions options_;
   WorkPool* const pool_;
+  Metrics* const metrics_;
+  IdleWatchdog watchdog_;
   // Read and written with std::atomic_load/store (C++17's atomic shared_ptr).
   std::shared_ptr<const LoadedModel> model_;
 };

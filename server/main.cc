@@ -1,15 +1,22 @@
 // circumplex-server: flags (each with an environment variable, for
-// containers) -> Server::Options -> BuildAndStart; SIGINT/SIGTERM shut down.
-// Prints "listening on <host>:<port>" on stdout once serving (scripts and
-// tests read the port from it when listening on port 0); logs go to stderr.
+// containers) -> Server::Options -> BuildAndStart; SIGINT/SIGTERM shut down
+// gracefully (exit 0), SIGHUP reloads the bundle (as --watch does when the
+// file changes). Prints "listening on <host>:<port>" on stdout once serving
+// (scripts and tests read the port from it when listening on port 0), then
+// "metrics on <host>:<port>" when --metrics-port is set; logs go to stderr.
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
+#include <memory>
 #include <string>
 
 #include <pthread.h>
 
 #include <CLI/CLI.hpp>
 
+#include "engine/common/allocator_tuning.h"
+#include "server/bearer_auth.h"
+#include "server/bundle_watcher.h"
 #include "server/request_log.h"
 #include "server/server.h"
 
@@ -21,6 +28,9 @@ int Run(int argc, char** argv) {
   Server::Options options;
   std::string log_format = "text";
   std::string log_level = "info";
+  std::string auth_token_file;
+  bool watch = false;
+  int watch_interval_ms = 1000;
   CLI::App app{"circumplex-server: the gRPC service (AnalyzeEmotion, Stylize, GetModelInfo)"};
   app.add_option("--listen", options.listen_address, "host:port to listen on (port 0: any)")
       ->envname("CIRCUMPLEX_LISTEN")->capture_default_str();
@@ -48,6 +58,33 @@ int Run(int argc, char** argv) {
   app.add_option("--shutdown-grace-ms", options.shutdown_grace_ms,
                  "On SIGTERM, time given to calls in flight before they are cancelled, ms")
       ->envname("CIRCUMPLEX_SHUTDOWN_GRACE_MS")->capture_default_str();
+  app.add_option("--stream-idle-timeout-ms", options.stream_idle_timeout_ms,
+                 "Longest pause in a request stream before the call is closed, ms (0: none)")
+      ->envname("CIRCUMPLEX_STREAM_IDLE_TIMEOUT_MS")->capture_default_str();
+  app.add_option("--max-concurrent-streams", options.max_concurrent_streams,
+                 "Calls one connection may have open at once (HTTP/2 streams)")
+      ->envname("CIRCUMPLEX_MAX_CONCURRENT_STREAMS")->capture_default_str();
+  app.add_option("--tls-cert", options.tls.cert_file, "PEM certificate chain: serve TLS")
+      ->envname("CIRCUMPLEX_TLS_CERT");
+  app.add_option("--tls-key", options.tls.key_file, "PEM private key of --tls-cert")
+      ->envname("CIRCUMPLEX_TLS_KEY");
+  app.add_option("--tls-client-ca", options.tls.client_ca_file,
+                 "PEM CA certificates: require client certificates signed by them (mTLS)")
+      ->envname("CIRCUMPLEX_TLS_CLIENT_CA");
+  app.add_option("--auth-token-file", auth_token_file,
+                 "File holding the bearer token Stylizer calls must present "
+                 "(or the token itself in CIRCUMPLEX_AUTH_TOKEN)")
+      ->envname("CIRCUMPLEX_AUTH_TOKEN_FILE");
+  app.add_option("--metrics-port", options.metrics_port,
+                 "Serve Prometheus metrics on http://HOST:PORT/metrics (-1: off, 0: any port)")
+      ->envname("CIRCUMPLEX_METRICS_PORT")->capture_default_str();
+  app.add_option("--metrics-host", options.metrics_host, "Address the metrics endpoint binds")
+      ->envname("CIRCUMPLEX_METRICS_HOST")->capture_default_str();
+  app.add_flag("--watch", watch, "Reload the bundle when its file changes (as SIGHUP does)")
+      ->envname("CIRCUMPLEX_WATCH");
+  app.add_option("--watch-interval-ms", watch_interval_ms, "How often --watch looks, ms")
+      ->envname("CIRCUMPLEX_WATCH_INTERVAL_MS")->check(CLI::Range(10, 3'600'000))
+      ->capture_default_str();
   app.add_option("--log-format", log_format, "text or json")
       ->envname("CIRCUMPLEX_LOG_FORMAT")->check(CLI::IsMember({"text", "json"}))
       ->capture_default_str();
@@ -63,12 +100,21 @@ int Run(int argc, char** argv) {
     return 2;
   }
 
-  // Block the shutdown signals in every thread (gRPC's and the pool's
-  // inherit this mask), and take them synchronously below.
+  auto token = circumplex::server::ResolveAuthToken(
+      auth_token_file, std::getenv("CIRCUMPLEX_AUTH_TOKEN"));
+  if (!token.ok()) {
+    std::fprintf(stderr, "circumplex-server: %s\n", token.status().message().c_str());
+    return 2;
+  }
+  options.auth_token = *token;
+
+  // Block the signals in every thread (gRPC's and the pool's inherit this
+  // mask), and take them synchronously below.
   sigset_t signals;
   sigemptyset(&signals);
   sigaddset(&signals, SIGINT);
   sigaddset(&signals, SIGTERM);
+  sigaddset(&signals, SIGHUP);
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 
   auto server = Server::BuildAndStart(options);
@@ -79,10 +125,25 @@ int Run(int argc, char** argv) {
   const std::string& address = options.listen_address;
   const std::string host = address.substr(0, address.rfind(':'));
   std::printf("listening on %s:%d\n", host.c_str(), (*server)->port());
+  if ((*server)->metrics_port() > 0) {
+    std::printf("metrics on %s:%d\n", options.metrics_host.c_str(), (*server)->metrics_port());
+  }
   std::fflush(stdout);
 
+  Server* const serving = server->get();
+  std::unique_ptr<circumplex::server::BundleWatcher> watcher;
+  if (watch) {
+    watcher = std::make_unique<circumplex::server::BundleWatcher>(
+        options.bundle_path, std::chrono::milliseconds(watch_interval_ms),
+        [serving] { (void)serving->ReloadBundle(); });
+  }
   int signal_number = 0;
-  sigwait(&signals, &signal_number);
+  for (;;) {
+    sigwait(&signals, &signal_number);
+    if (signal_number != SIGHUP) break;
+    (void)serving->ReloadBundle();  // logged and counted; a bad bundle leaves the old serving
+  }
+  watcher.reset();  // no reload during the drain
   nlohmann::ordered_json fields;
   fields["signal"] = signal_number == SIGINT ? "SIGINT" : "SIGTERM";
   circumplex::server::LogEvent(spdlog::level::info, "shutdown", fields);
@@ -92,4 +153,8 @@ int Run(int argc, char** argv) {
 
 }  // namespace
 
-int main(int argc, char** argv) { return Run(argc, argv); }
+int main(int argc, char** argv) {
+  // Engine buffers stay in the heap between calls (allocator_tuning.h).
+  circumplex::TuneAllocatorForEngine();
+  return Run(argc, argv);
+}

@@ -11,6 +11,8 @@
 
 #include <string>
 #include <string_view>
+#include <utility>
+#include <vector>
 
 #include <grpcpp/support/status.h>
 #include <nlohmann/json.hpp>
@@ -49,6 +51,8 @@ struct RequestRecord {
   std::string message;  // the status message sent, when not OK
   double queue_ms = 0;  // waiting for a worker
   double duration_ms = 0;  // from the call's start to its status
+  // (stage, seconds) for the metrics: "queue", "analysis", Stylize's stages.
+  std::vector<std::pair<std::string, double>> stages;
 };
 
 nlohmann::ordered_json RequestFields(const RequestRecord& record);

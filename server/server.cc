@@ -1,6 +1,7 @@
 #include "server/server.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <thread>
 #include <utility>
 
@@ -29,6 +30,16 @@ Status Server::Options::Validate() const {
   }
   if (default_deadline_ms < 1) return InvalidArgumentError("default deadline must be >= 1 ms");
   if (shutdown_grace_ms < 0) return InvalidArgumentError("shutdown grace must be >= 0 ms");
+  if (stream_idle_timeout_ms < 0) {
+    return InvalidArgumentError("stream idle timeout must be >= 0 ms (0: none)");
+  }
+  if (max_concurrent_streams < 1) {
+    return InvalidArgumentError("max concurrent streams per connection must be >= 1");
+  }
+  if (metrics_port < -1 || metrics_port > 65535) {
+    return InvalidArgumentError("metrics port must be -1 (off) or in [0, 65535]");
+  }
+  CIRCUMPLEX_RETURN_IF_ERROR(tls.Validate());
   return limits.Validate();
 }
 
@@ -46,20 +57,34 @@ Result<std::unique_ptr<Server>> Server::BuildAndStart(const Options& options) {
       std::min(options.limits.max_bvh_text_bytes, options.max_message_bytes);
   service_options.max_message_bytes = options.max_message_bytes;
   service_options.default_deadline_ms = options.default_deadline_ms;
-  server->service_ = std::make_unique<CircumplexService>(service_options, server->pool_.get());
+  service_options.stream_idle_timeout_ms = options.stream_idle_timeout_ms;
+  service_options.auth_token = options.auth_token;
+  server->service_ = std::make_unique<CircumplexService>(service_options, server->pool_.get(),
+                                                         &server->metrics_);
+  Result<std::shared_ptr<grpc::ServerCredentials>> credentials =
+      MakeServerCredentials(options.tls);
+  if (!credentials.ok()) return credentials.status();
 
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
-  builder.AddListeningPort(options.listen_address, grpc::InsecureServerCredentials(),
-                           &server->port_);
+  builder.AddListeningPort(options.listen_address, *credentials, &server->port_);
   builder.RegisterService(server->service_.get());
   builder.SetMaxReceiveMessageSize(static_cast<int>(options.max_message_bytes));
+  builder.AddChannelArgument(GRPC_ARG_MAX_CONCURRENT_STREAMS, options.max_concurrent_streams);
+  // gRPC sets SO_REUSEPORT by default on Linux, so a second server (an old
+  // one still running, say) could bind the same port and silently take
+  // half the connections; refuse instead.
+  builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
   server->server_ = builder.BuildAndStart();
   if (server->server_ == nullptr || server->port_ == 0) {
     server->server_.reset();
     return Status(StatusCode::kUnavailable,
-                  "cannot listen on " + options.listen_address + " (address in use or invalid)");
+                  "cannot listen on " + options.listen_address +
+                      (options.tls.enabled()
+                           ? " (address in use or invalid, or the TLS certificate and key are "
+                             "not a valid PEM pair)"
+                           : " (address in use or invalid)"));
   }
   grpc::HealthCheckServiceInterface* health = server->server_->GetHealthCheckService();
   health->SetServingStatus(false);
@@ -85,11 +110,33 @@ Result<std::unique_ptr<Server>> Server::BuildAndStart(const Options& options) {
   fields["max_clip_seconds"] = options.limits.max_clip_seconds;
   fields["max_message_bytes"] = options.max_message_bytes;
   fields["default_deadline_ms"] = options.default_deadline_ms;
+  fields["stream_idle_timeout_ms"] = options.stream_idle_timeout_ms;
+  fields["max_concurrent_streams"] = options.max_concurrent_streams;
+  fields["tls"] = !options.tls.enabled() ? "off" : options.tls.client_ca_file.empty() ? "tls" : "mtls";
+  fields["auth"] = options.auth_token.empty() ? "off" : "bearer";
+  if (options.metrics_port >= 0) {
+    auto http = MetricsHttpServer::Start(options.metrics_host, options.metrics_port,
+                                         [s = server.get()] {
+                                           return s->metrics_.Render(s->pool_.get());
+                                         });
+    if (!http.ok()) {
+      server->Shutdown();
+      return http.status();
+    }
+    server->metrics_http_ = std::move(http).value();
+    fields["metrics_port"] = server->metrics_http_->port();
+  }
+  if (!options.auth_token.empty() && !options.tls.enabled()) {
+    nlohmann::ordered_json warning;
+    warning["message"] = "a bearer token over plaintext can be read on the network; use TLS";
+    LogEvent(spdlog::level::warn, "insecure_auth", warning);
+  }
   LogEvent(spdlog::level::info, "startup", fields);
   return server;
 }
 
 Status Server::LoadBundle(const std::string& path) {
+  const auto start = std::chrono::steady_clock::now();
   Result<std::string> bytes = ReadBundleBytes(path);
   if (!bytes.ok()) return bytes.status();
   Result<std::shared_ptr<const Model>> model = ParseBundle(*bytes, path);
@@ -98,8 +145,26 @@ Status Server::LoadBundle(const std::string& path) {
   info.format_version = kBundleFormatVersion;
   info.hash = FormatHash(Fnv1a64(*bytes));
   info.bytes = static_cast<int64_t>(bytes->size());
+  metrics_.SetBundle(path, info.hash, info.format_version, MillisecondsSince(start) / 1000.0);
   SetModel(std::move(model).value(), info);
   return Status::Ok();
+}
+
+Status Server::ReloadBundle() {
+  std::lock_guard<std::mutex> lock(reload_mu_);
+  const auto start = std::chrono::steady_clock::now();
+  const Status status = LoadBundle(options_.bundle_path);
+  metrics_.CountReload(status.ok());
+  nlohmann::ordered_json fields;
+  fields["bundle"] = options_.bundle_path;
+  fields["result"] = status.ok() ? "ok" : "refused";
+  if (const auto m = service_->model()) fields["serving_hash"] = m->bundle.hash;
+  char ms[32];
+  std::snprintf(ms, sizeof(ms), "%.3f", MillisecondsSince(start));
+  fields["duration_ms"] = nlohmann::ordered_json::parse(ms);
+  if (!status.ok()) fields["error"] = status.ToString();
+  LogEvent(status.ok() ? spdlog::level::info : spdlog::level::err, "reload", fields);
+  return status;
 }
 
 void Server::SetModel(std::shared_ptr<const Model> model, BundleInfo bundle) {
@@ -115,10 +180,12 @@ void Server::SetModel(std::shared_ptr<const Model> model, BundleInfo bundle) {
 void Server::Shutdown() {
   if (shut_down_ || server_ == nullptr) return;
   shut_down_ = true;
+  // NOT_SERVING first, so probes and balancers stop sending here.
   server_->GetHealthCheckService()->Shutdown();
   server_->Shutdown(std::chrono::system_clock::now() +
                     std::chrono::milliseconds(options_.shutdown_grace_ms));
   server_->Wait();
+  if (metrics_http_ != nullptr) metrics_http_->Stop();
 }
 
 void Server::Wait() {

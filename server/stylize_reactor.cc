@@ -12,7 +12,7 @@ StylizeReactor::StylizeReactor(grpc::CallbackServerContext* context, CallEnv env
     : context_(context),
       env_(std::move(env)),
       start_(std::chrono::steady_clock::now()),
-      receiver_(env_.options->limits) {
+      upload_(env_.options->limits) {
   record_.id = NextRequestId();
   record_.peer = context_->peer();
   record_.method = "Stylize";
@@ -20,45 +20,43 @@ StylizeReactor::StylizeReactor(grpc::CallbackServerContext* context, CallEnv env
     FinishNow(ModelLoadingError());
     return;
   }
+  if (env_.watchdog != nullptr) watch_ = env_.watchdog->Watch([this] { OnIdle(); });
+  std::lock_guard<std::mutex> lock(mu_);
   StartRead(&request_);
 }
 
+void StylizeReactor::OnIdle() {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (!uploading_ || finish_called_) return;
+    uploading_ = false;
+    finish_called_ = true;
+  }
+  // The pending read completes with ok == false and finds finish_called_.
+  FinishWith(StreamIdleError(env_.options->stream_idle_timeout_ms, upload_.receiver().frames_received()));
+}
+
 Status StylizeReactor::HandleMessage() {
-  if (!receiver_.has_header()) {
-    if (request_.kind_case() != pb::StylizeRequest::kHeader) {
-      return InvalidArgumentError(
-          request_.kind_case() == pb::StylizeRequest::kFrames
-              ? "the first message must be the header (StylizeRequest.header), got frames"
-              : "the first message must be the header (StylizeRequest.header), got an empty "
-                "message");
-    }
-    const pb::StylizeHeader& header = request_.header();
-    CIRCUMPLEX_RETURN_IF_ERROR(receiver_.AcceptHeader(header.clip(), "header.clip"));
-    record_.clip_id = receiver_.clip_id();
-    CIRCUMPLEX_ASSIGN_OR_RETURN(options_, StylizeOptionsFromProto(header, {}));
-    // Claim the worker place now, before the clip is uploaded, so a busy
-    // server refuses at once and never buffers clips it cannot serve.
-    slot_ = env_.pool->TryReserve();
-    if (!slot_.valid()) return PoolFullError(*env_.pool);
-    return Status::Ok();
-  }
-  switch (request_.kind_case()) {
-    case pb::StylizeRequest::kFrames:
-      CIRCUMPLEX_RETURN_IF_ERROR(receiver_.AcceptBatch(request_.frames()));
-      record_.frames_in = receiver_.frames_received();
-      return Status::Ok();
-    case pb::StylizeRequest::kHeader:
-      return InvalidArgumentError("a second header after " +
-                                  std::to_string(receiver_.frames_received()) +
-                                  " frames; send the header only first");
-    default:
-      return InvalidArgumentError("a message with neither header nor frames after " +
-                                  std::to_string(receiver_.frames_received()) + " frames");
-  }
+  bool was_header = false;
+  const Status accepted = upload_.Accept(request_, &was_header);
+  record_.clip_id = upload_.receiver().clip_id();
+  record_.frames_in = upload_.receiver().frames_received();
+  CIRCUMPLEX_RETURN_IF_ERROR(accepted);
+  if (!was_header) return Status::Ok();
+  // Claim the worker place now, before the clip is uploaded, so a busy
+  // server refuses at once and never buffers clips it cannot serve.
+  slot_ = env_.pool->TryReserve();
+  if (!slot_.valid()) return PoolFullError(*env_.pool);
+  return Status::Ok();
 }
 
 void StylizeReactor::OnReadDone(bool ok) {
+  if (watch_ != nullptr) watch_->Touch();
+  std::unique_lock<std::mutex> lock(mu_);
+  if (finish_called_) return;  // the idle limit already ended the call
   if (!ok) {
+    uploading_ = false;
+    lock.unlock();
     if (cancel_ || context_->IsCancelled()) {
       FinishNow(CancelledError("cancelled by the client"));
       return;
@@ -68,20 +66,24 @@ void StylizeReactor::OnReadDone(bool ok) {
   }
   const Status status = HandleMessage();
   if (!status.ok()) {
+    uploading_ = false;
+    lock.unlock();
     FinishNow(status);
     return;
   }
+  // Under mu_, so OnIdle cannot finish the call between the check above and
+  // this read; gRPC never runs OnReadDone inline from StartRead.
   StartRead(&request_);
 }
 
 void StylizeReactor::StartJob() {
-  Result<ReceivedClip> clip = receiver_.Finish();
+  Result<ReceivedClip> clip = upload_.Finish();
   if (!clip.ok()) {
     FinishNow(clip.status());
     return;
   }
   record_.frames_in = clip->raw.num_frames;
-  options_.engine.overrides = clip->overrides;
+  options_ = upload_.options();
   clip_id_ = clip->clip_id;
   overrides_ = clip->overrides;
   input_.emplace(std::move(clip).value());
@@ -97,6 +99,7 @@ void StylizeReactor::StartJob() {
 void StylizeReactor::RunJob() {
   queue_s_ = MillisecondsSince(posted_) / 1000.0;
   record_.queue_ms = queue_s_ * 1000.0;
+  record_.stages.emplace_back("queue", queue_s_);
   const Status status = RunEngine();
   input_.reset();  // free the input clip before the slot
   Action action;
@@ -141,6 +144,12 @@ Status StylizeReactor::RunEngine() {
       OutputFramesPerBatch(output_raw_->skeleton.num_channels(),
                            options_.output_frames_per_batch, env_.options->max_message_bytes);
   SummaryToProto(*result, clip_id_, options_.target_word, queue_s_, &summary_);
+  const StylizeTimings& t = result->timings;
+  record_.stages.insert(record_.stages.end(), {{"analysis", t.analysis_s},
+                                               {"rules", t.rules_s},
+                                               {"ik", t.ik_s},
+                                               {"interpolation", t.interpolation_s},
+                                               {"validation", t.validation_s}});
   record_.frames_out = output_raw_->num_frames;
   return Status::Ok();
 }
@@ -272,8 +281,9 @@ void StylizeReactor::FinishNow(const Status& status) {
 void StylizeReactor::OnCancel() { cancel_ = true; }
 
 void StylizeReactor::OnDone() {
+  if (watch_ != nullptr) watch_->Stop();  // after this the watchdog never calls OnIdle
   record_.duration_ms = MillisecondsSince(start_);
-  LogRequest(record_);
+  ReportCall(env_, record_);
   delete this;
 }
 

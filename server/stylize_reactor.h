@@ -18,11 +18,16 @@
 // the reactor after OnDone deletes it. Cancellation (OnCancel, or a failed
 // write) sets the engine's cancel flag; the engine stops within
 // milliseconds and the job frees its worker.
+//
+// The upload has an idle limit (idle_watchdog.h): the read callbacks hold
+// mu_ while they decide, and the watchdog's OnIdle ends the call only if it
+// is still uploading and not yet finished, so no read starts after it.
 #ifndef CIRCUMPLEX_SERVER_STYLIZE_REACTOR_H_
 #define CIRCUMPLEX_SERVER_STYLIZE_REACTOR_H_
 
 #include <atomic>
 #include <chrono>
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -33,6 +38,7 @@
 #include "engine/synthesis/stylize.h"
 #include "server/call_env.h"
 #include "server/convert.h"
+#include "server/request_stream.h"
 #include "server/request_log.h"
 
 namespace circumplex::server {
@@ -57,6 +63,7 @@ class StylizeReactor final
   enum class Action { kNone, kWrite, kFinish };
 
   Status HandleMessage();
+  void OnIdle();  // on the watchdog's thread
   void StartJob();
   void RunJob();       // on a worker
   Status RunEngine();  // on a worker: fills output_raw_, output_text_, summary_
@@ -83,7 +90,7 @@ class StylizeReactor final
   // and declared before the clip's buffers, so they are freed before it.
   WorkPool::Slot slot_;
   pb::StylizeRequest request_;
-  ClipReceiver receiver_;
+  StylizeUpload upload_;  // the stream's checks (request_stream.h)
   StylizeRequestOptions options_;
 
   // Job phase (the worker only), then output phase (the write owner only).
@@ -108,12 +115,14 @@ class StylizeReactor final
   bool result_ready_ = false;     // guarded by mu_
   bool write_failed_ = false;     // guarded by mu_
   bool finish_called_ = false;    // guarded by mu_
+  bool uploading_ = true;         // guarded by mu_: until the half-close
   Status final_status_;           // guarded by mu_: the job's outcome
   Status finish_status_;          // guarded by mu_: what Finish will send
   std::optional<pb::Progress> mailbox_;  // guarded by mu_
   pb::StylizeResponse write_;            // owned by the write_in_flight_ claimant
 
   RequestRecord record_;
+  std::shared_ptr<IdleWatch> watch_;
 };
 
 }  // namespace circumplex::server

@@ -72,6 +72,11 @@ int WorkPool::pending() const {
   return pending_;
 }
 
+int WorkPool::busy() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return busy_;
+}
+
 void WorkPool::Run() {
   for (;;) {
     std::function<void()> task;
@@ -82,12 +87,14 @@ void WorkPool::Run() {
       if (queue_.empty()) return;
       task = std::move(queue_.front());
       queue_.pop_front();
+      ++busy_;
     }
     task();
     // Destroy the task's captures before freeing its slot, so a full pool
     // never holds more clips than its capacity.
     task = nullptr;
     std::lock_guard<std::mutex> lock(mu_);
+    --busy_;
     --pending_;
   }
 }

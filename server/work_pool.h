@@ -69,6 +69,8 @@ class WorkPool final {
   int queue_length() const { return queue_length_; }
   // Places taken: reserved, queued or running.
   int pending() const;
+  // Threads running a task now.
+  int busy() const;
 
  private:
   void Run();
@@ -79,6 +81,7 @@ class WorkPool final {
   std::condition_variable cv_;
   std::deque<std::function<void()>> queue_;  // guarded by mu_
   int pending_ = 0;                          // guarded by mu_
+  int busy_ = 0;                             // guarded by mu_
   bool stopping_ = false;                    // guarded by mu_
   std::vector<std::thread> threads_;
 };

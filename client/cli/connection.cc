@@ -2,8 +2,13 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <vector>
 
 #include <google/protobuf/util/json_util.h>
+#include <grpcpp/support/client_interceptor.h>
 
 #include "client/cli/commands.h"
 
@@ -24,6 +29,65 @@ std::string Seconds(double s) {
   return buf;
 }
 
+// Adds the bearer token to every call's initial metadata.
+class BearerTokenInterceptor final : public grpc::experimental::Interceptor {
+ public:
+  explicit BearerTokenInterceptor(const std::string* header) : header_(header) {}
+  void Intercept(grpc::experimental::InterceptorBatchMethods* methods) override {
+    if (methods->QueryInterceptionHookPoint(
+            grpc::experimental::InterceptionHookPoints::PRE_SEND_INITIAL_METADATA)) {
+      methods->GetSendInitialMetadata()->insert({"authorization", *header_});
+    }
+    methods->Proceed();
+  }
+
+ private:
+  const std::string* header_;
+};
+
+class BearerTokenInterceptorFactory final
+    : public grpc::experimental::ClientInterceptorFactoryInterface {
+ public:
+  explicit BearerTokenInterceptorFactory(std::string token) : header_("Bearer " + token) {}
+  grpc::experimental::Interceptor* CreateClientInterceptor(
+      grpc::experimental::ClientRpcInfo* /*info*/) override {
+    return new BearerTokenInterceptor(&header_);
+  }
+
+ private:
+  // Lives as long as the channel (which owns the factory).
+  const std::string header_;
+};
+
+[[noreturn]] void ExitWithLocalError(const std::string& message) {
+  std::fprintf(stderr, "error: %s\n", message.c_str());
+  std::exit(kExitRefused);
+}
+
+std::string ReadFileOrExit(const std::string& path, const std::string& what) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) ExitWithLocalError("cannot read " + what + " " + path);
+  std::stringstream text;
+  text << in.rdbuf();
+  if (text.str().empty()) ExitWithLocalError(what + " " + path + " is empty");
+  return text.str();
+}
+
+// The token from --token-file, else CIRCUMPLEX_TOKEN; empty: none.
+std::string BearerToken(const ConnectionFlags& flags) {
+  std::string token;
+  if (!flags.token_file.empty()) {
+    token = ReadFileOrExit(flags.token_file, "token file");
+  } else if (const char* env = std::getenv("CIRCUMPLEX_TOKEN")) {
+    token = env;
+  }
+  while (!token.empty() && (token.back() == '\n' || token.back() == '\r' ||
+                            token.back() == ' ' || token.back() == '\t')) {
+    token.pop_back();
+  }
+  return token;
+}
+
 }  // namespace
 
 void AddConnectionFlags(CLI::App& app, ConnectionFlags* flags) {
@@ -34,6 +98,19 @@ void AddConnectionFlags(CLI::App& app, ConnectionFlags* flags) {
                  "Seconds a call may take (0: the command's default)")
       ->check(CLI::NonNegativeNumber);
   app.add_flag("--json", flags->json, "Print the server's reply as JSON");
+  app.add_flag("--tls", flags->tls, "Connect with TLS (server verified against system roots)")
+      ->envname("CIRCUMPLEX_TLS");
+  app.add_option("--tls-ca", flags->tls_ca, "PEM CA certificates to verify the server (implies --tls)")
+      ->envname("CIRCUMPLEX_TLS_CA")->check(CLI::ExistingFile);
+  app.add_option("--tls-cert", flags->tls_cert, "PEM client certificate, for mutual TLS")
+      ->envname("CIRCUMPLEX_CLIENT_CERT")->check(CLI::ExistingFile);
+  app.add_option("--tls-key", flags->tls_key, "PEM private key of --tls-cert")
+      ->envname("CIRCUMPLEX_CLIENT_KEY")->check(CLI::ExistingFile);
+  app.add_option("--tls-server-name", flags->tls_server_name,
+                 "Name the server's certificate must carry, if not the --server host");
+  app.add_option("--token-file", flags->token_file,
+                 "File with the bearer token to send (else env CIRCUMPLEX_TOKEN)")
+      ->envname("CIRCUMPLEX_TOKEN_FILE")->check(CLI::ExistingFile);
 }
 
 std::shared_ptr<grpc::Channel> MakeChannel(const ConnectionFlags& flags) {
@@ -42,7 +119,31 @@ std::shared_ptr<grpc::Channel> MakeChannel(const ConnectionFlags& flags) {
   // Requests are split into batches well under the server's limit, but a
   // BVH-text header is one message: let the server be the one to refuse.
   args.SetMaxSendMessageSize(-1);
-  return grpc::CreateCustomChannel(flags.server, grpc::InsecureChannelCredentials(), args);
+  return MakeChannel(flags, std::move(args));
+}
+
+std::shared_ptr<grpc::Channel> MakeChannel(const ConnectionFlags& flags,
+                                           grpc::ChannelArguments args) {
+  if (flags.tls_cert.empty() != flags.tls_key.empty()) {
+    ExitWithLocalError("--tls-cert and --tls-key go together (a client certificate needs its key)");
+  }
+  std::shared_ptr<grpc::ChannelCredentials> credentials = grpc::InsecureChannelCredentials();
+  if (flags.UsesTls()) {
+    grpc::SslCredentialsOptions ssl;
+    if (!flags.tls_ca.empty()) ssl.pem_root_certs = ReadFileOrExit(flags.tls_ca, "TLS CA file");
+    if (!flags.tls_cert.empty()) {
+      ssl.pem_cert_chain = ReadFileOrExit(flags.tls_cert, "TLS certificate file");
+      ssl.pem_private_key = ReadFileOrExit(flags.tls_key, "TLS key file");
+    }
+    credentials = grpc::SslCredentials(ssl);
+    if (!flags.tls_server_name.empty()) args.SetSslTargetNameOverride(flags.tls_server_name);
+  }
+  const std::string token = BearerToken(flags);
+  if (token.empty()) return grpc::CreateCustomChannel(flags.server, credentials, args);
+  std::vector<std::unique_ptr<grpc::experimental::ClientInterceptorFactoryInterface>> factories;
+  factories.push_back(std::make_unique<BearerTokenInterceptorFactory>(token));
+  return grpc::experimental::CreateCustomChannelWithInterceptors(flags.server, credentials, args,
+                                                                 std::move(factories));
 }
 
 double DeadlineSeconds(const ConnectionFlags& flags, double default_s) {
@@ -104,6 +205,10 @@ int ReportRpcError(const std::string& rpc, const grpc::Status& status, grpc::Cha
     case grpc::StatusCode::UNIMPLEMENTED:
       exit_code = kExitUnreachable;
       line = rpc + " failed (" + code + ": " + message + ")";
+      break;
+    case grpc::StatusCode::UNAUTHENTICATED:
+      line = "the server refused " + rpc + ": " + code + ": " + message +
+             " (pass --token-file FILE or set CIRCUMPLEX_TOKEN)";
       break;
     default:
       line = "the server refused " + rpc + ": " + code + ": " + message;

@@ -7,6 +7,11 @@
 // on a channel that never became READY means the server could not be
 // reached; on a connected channel it is the server's own answer (still
 // loading its bundle), so the message can say which.
+//
+// Security: --tls (system roots) or --tls-ca FILE speaks TLS; --tls-cert
+// and --tls-key present a client certificate (mutual TLS); --token-file
+// FILE or CIRCUMPLEX_TOKEN adds "authorization: Bearer <token>" to every
+// call (by a channel interceptor, so it works with and without TLS).
 #ifndef CIRCUMPLEX_CLIENT_CLI_CONNECTION_H_
 #define CIRCUMPLEX_CLIENT_CLI_CONNECTION_H_
 
@@ -25,6 +30,14 @@ struct ConnectionFlags {
   std::string server = "localhost:50051";  // host:port
   double deadline_s = 0.0;  // per call; 0: the command's own default
   bool json = false;        // print the reply as JSON (proto field names)
+  bool tls = false;         // TLS; implied by any tls_* file
+  std::string tls_ca;       // PEM CAs to verify the server (empty: system roots)
+  std::string tls_cert;     // PEM client certificate (mutual TLS)
+  std::string tls_key;      // its private key
+  std::string tls_server_name;  // name to verify instead of the --server host
+  std::string token_file;   // bearer token file; else env CIRCUMPLEX_TOKEN
+
+  bool UsesTls() const { return tls || !tls_ca.empty() || !tls_cert.empty(); }
 };
 
 // Puts the flags on `app`; with app.fallthrough() subcommands accept them
@@ -35,7 +48,14 @@ void AddConnectionFlags(CLI::App& app, ConnectionFlags* flags);
 // ~1 MiB batches, but BVH-text replies can be larger than gRPC's 4 MiB.
 constexpr int kMaxReceiveMessageBytes = 256 << 20;
 
+// The channel the flags describe (TLS, client certificate, bearer token).
+// A TLS or token file that cannot be read prints one error line and exits
+// with kExitRefused (the flags are checked to exist at parse time, so only
+// a file that vanished or is empty gets here).
 std::shared_ptr<grpc::Channel> MakeChannel(const ConnectionFlags& flags);
+// The same with the caller's channel arguments (bench: one connection each).
+std::shared_ptr<grpc::Channel> MakeChannel(const ConnectionFlags& flags,
+                                           grpc::ChannelArguments args);
 
 // The deadline a call gets: --deadline when set, else `default_s`.
 double DeadlineSeconds(const ConnectionFlags& flags, double default_s);

@@ -3,7 +3,9 @@
 //   circumplex analyze FILE.bvh [--plot FILE.svg]
 //   circumplex stylize FILE.bvh --to happy -o OUT.bvh [--plot FILE.svg]
 //   circumplex info | health | bench FILE.bvh -c 2 -d 10
-//   (any of them with --server host:port, --deadline S, --json)
+//   (any of them with --server host:port, --deadline S, --json, and for a
+//   secured server --tls / --tls-ca FILE [--tls-cert FILE --tls-key FILE]
+//   and --token-file FILE or CIRCUMPLEX_TOKEN)
 //
 // Each subcommand lives in its own *_command.cc and registers itself here.
 #include <CLI/CLI.hpp>
