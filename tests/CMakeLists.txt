@@ -61,6 +61,12 @@ if(TARGET circumplex_server_lib)
   if(TARGET server_binary_test)
     add_dependencies(server_binary_test circumplex-server)
   endif()
+  # These run the server binary and the circumplex client.
+  foreach(t server_lifecycle_test server_security_test)
+    if(TARGET ${t})
+      add_dependencies(${t} circumplex-server circumplex)
+    endif()
+  endforeach()
 endif()
 
 # Interop: a Node.js client nobody here wrote (@grpc/grpc-js with
@@ -80,3 +86,36 @@ if(TARGET circumplex-server)
 endif()
 gtest_discover_tests(interop_reflection_test DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
                      PROPERTIES TIMEOUT 600 FIXTURES_REQUIRED interop_node_modules)
+
+# Deployment (tests/deploy). The topologies of deploy/ run natively (no
+# Docker engine here): nginx balancing two servers, a soak with mixed load,
+# a client killed mid-stream; they run the built binaries. The compose
+# files, Kubernetes manifests and Dockerfile are checked by python3 scripts
+# (exit 77: skipped, saying why).
+if(TARGET circumplex-server AND TARGET circumplex)
+  circumplex_add_tests(deploy LIBS circumplex_model circumplex_grpc_proto)
+  file(GLOB deploy_tests CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/deploy/*_test.cc")
+  foreach(src IN LISTS deploy_tests)
+    get_filename_component(name "${src}" NAME_WE)
+    add_dependencies(${name} circumplex-server circumplex)
+  endforeach()
+endif()
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  # The Dockerfile check also maps the binaries' shared libraries to the
+  # runtime packages; sanitizer builds link runtimes no image ships.
+  set(deploy_binaries "")
+  if(NOT CIRCUMPLEX_SANITIZE AND TARGET circumplex-server AND TARGET circumplex)
+    set(deploy_binaries $<TARGET_FILE:circumplex-server> $<TARGET_FILE:circumplex>)
+  endif()
+  foreach(check compose_config k8s_manifests dockerfile)
+    set(extra "")
+    if(check STREQUAL "dockerfile")
+      set(extra ${deploy_binaries})
+    endif()
+    add_test(NAME DeployFiles.${check}
+             COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/deploy/${check}_test.py
+                     ${PROJECT_SOURCE_DIR} ${extra})
+    set_tests_properties(DeployFiles.${check} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+  endforeach()
+endif()

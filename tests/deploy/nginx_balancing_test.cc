@@ -1,0 +1,287 @@
+// The scale-out topology of deploy/docker-compose.scale.yml, natively: two
+// circumplex-server processes and Debian's nginx on loopback, nginx's
+// config rendered from the repository's deploy/nginx/circumplex.conf.template
+// with the ports substituted (as the nginx image renders it from env vars).
+// Calls go through nginx with the generated stubs; each server logs one line
+// per request, which says who served what.
+//
+// Skips, saying so, without nginx (scripts/setup-deps installs it).
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <functional>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <grpcpp/grpcpp.h>
+
+#include "circumplex/v1/stylizer.grpc.pb.h"
+#include "tests/deploy/child_process.h"
+
+namespace circumplex {
+namespace {
+
+namespace pb = ::circumplex::v1;
+using Clock = std::chrono::steady_clock;
+using testing::ChildProcess;
+
+constexpr int kConcurrency = 4;
+
+std::string NginxBinary() {
+  for (const char* path : {"/usr/sbin/nginx", "/usr/bin/nginx"}) {
+    if (access(path, X_OK) == 0) return path;
+  }
+  return "";
+}
+
+std::string Replace(std::string text, const std::string& from, const std::string& to) {
+  for (size_t at; (at = text.find(from)) != std::string::npos;) text.replace(at, from.size(), to);
+  return text;
+}
+
+// nginx with the repository's template behind a minimal main config (what
+// the nginx image's own nginx.conf provides: events{}, http{} including
+// conf.d/), everything under a temporary prefix.
+class Nginx {
+ public:
+  static std::unique_ptr<Nginx> Start(const std::vector<int>& upstream_ports, std::string* error) {
+    auto n = std::unique_ptr<Nginx>(new Nginx());
+    n->prefix_ = ::testing::TempDir() + "/nginx-" + std::to_string(getpid());
+    const std::string mkdir = "mkdir -p " + n->prefix_ + "/temp " + n->prefix_ + "/logs";
+    if (std::system(mkdir.c_str()) != 0) {
+      *error = "cannot create " + n->prefix_;
+      return nullptr;
+    }
+    std::string servers;
+    for (const int port : upstream_ports) {
+      // fail_timeout 1 s (compose: 10 s) so the run sees nginx try the dead
+      // replica again, get "connection refused" and move on.
+      servers += "server 127.0.0.1:" + std::to_string(port) + " max_fails=1 fail_timeout=1s; ";
+    }
+    n->port_ = testing::UnusedPort();
+    std::string conf = testing::ReadWholeFile(testing::SourceDir() +
+                                              "/deploy/nginx/circumplex.conf.template");
+    if (conf.find("${CIRCUMPLEX_UPSTREAM_SERVERS}") == std::string::npos) {
+      *error = "the template has no ${CIRCUMPLEX_UPSTREAM_SERVERS}";
+      return nullptr;
+    }
+    conf = Replace(conf, "${CIRCUMPLEX_UPSTREAM_SERVERS}", servers);
+    conf = Replace(conf, "${CIRCUMPLEX_NGINX_LISTEN}", "127.0.0.1:" + std::to_string(n->port_));
+    if (conf.find("${CIRCUMPLEX_") != std::string::npos) {
+      *error = "the template has a placeholder this test does not know";
+      return nullptr;
+    }
+    std::ofstream(n->prefix_ + "/circumplex.conf") << conf;
+    const std::string t = n->prefix_ + "/temp/";
+    std::ofstream(n->prefix_ + "/nginx.conf")
+        << "daemon off;\n"
+        << "worker_processes 1;\n"
+        << (geteuid() == 0 ? "user root;\n" : "")  // temp dirs stay writable
+        << "pid " << n->prefix_ << "/nginx.pid;\n"
+        << "error_log stderr warn;\n"
+        << "events { worker_connections 512; }\n"
+        << "http {\n"
+        << "  log_format upstream '$request_uri $status upstream=$upstream_addr "
+           "upstream_status=$upstream_status';\n"
+        << "  access_log " << n->prefix_ << "/logs/access.log upstream;\n"
+        << "  client_body_temp_path " << t << "body;\n  proxy_temp_path " << t << "proxy;\n"
+        << "  fastcgi_temp_path " << t << "fastcgi;\n  uwsgi_temp_path " << t << "uwsgi;\n"
+        << "  scgi_temp_path " << t << "scgi;\n"
+        << "  include " << n->prefix_ << "/circumplex.conf;\n"
+        << "}\n";
+    n->process_ = ChildProcess::Start({NginxBinary(), "-p", n->prefix_ + "/", "-c",
+                                       n->prefix_ + "/nginx.conf", "-e", "stderr"},
+                                      n->prefix_ + "/logs/stderr.log", error);
+    if (n->process_ == nullptr) return nullptr;
+    if (!testing::WaitForPort(n->port_, std::chrono::seconds(20))) {
+      *error = "nginx did not listen on " + std::to_string(n->port_) + ":\n" + n->ErrorLog();
+      return nullptr;
+    }
+    return n;
+  }
+  ~Nginx() {
+    if (process_) process_->Kill(SIGQUIT);
+  }
+
+  std::string address() const { return "127.0.0.1:" + std::to_string(port_); }
+  std::string ErrorLog() const { return process_ ? process_->Stderr() : ""; }
+  std::string AccessLog() const { return testing::ReadWholeFile(prefix_ + "/logs/access.log"); }
+
+ private:
+  Nginx() = default;
+  std::string prefix_;
+  int port_ = 0;
+  std::unique_ptr<ChildProcess> process_;
+};
+
+struct Outcome {
+  Clock::time_point start, finish;
+  grpc::StatusCode code;
+  std::string message;
+};
+
+// `total` AnalyzeEmotion calls (the sample clip as one BVH-text header)
+// from kConcurrency threads, each on its own connection to `address`.
+// `after_each(n)` runs after the n-th call finishes (1-based, any thread).
+std::vector<Outcome> RunCalls(const std::string& address, int total,
+                              const std::function<void(int)>& after_each) {
+  pb::AnalyzeRequest request;
+  request.mutable_header()->mutable_clip()->set_bvh_text(
+      testing::ReadWholeFile(testing::SampleClip()));
+  request.mutable_header()->mutable_clip()->set_clip_id("nginx-test");
+  std::atomic<int> started{0}, finished{0};
+  std::mutex mu;
+  std::vector<Outcome> outcomes;
+  std::vector<std::thread> threads;
+  for (int i = 0; i < kConcurrency; ++i) {
+    threads.emplace_back([&, i]() {
+      grpc::ChannelArguments args;
+      args.SetInt("circumplex.test_client", i);  // a connection per thread
+      auto stub = pb::Stylizer::NewStub(
+          grpc::CreateCustomChannel(address, grpc::InsecureChannelCredentials(), args));
+      while (started++ < total) {
+        grpc::ClientContext context;
+        context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(60));
+        Outcome o;
+        o.start = Clock::now();
+        pb::EmotionReport report;
+        auto writer = stub->AnalyzeEmotion(&context, &report);
+        writer->Write(request);
+        writer->WritesDone();
+        const grpc::Status status = writer->Finish();
+        o.finish = Clock::now();
+        o.code = status.error_code();
+        o.message = status.error_message();
+        if (status.ok() && !report.has_point()) {
+          o.code = grpc::StatusCode::INTERNAL;
+          o.message = "OK without a point";
+        }
+        {
+          std::lock_guard<std::mutex> lock(mu);
+          outcomes.push_back(o);
+        }
+        if (after_each) after_each(++finished);
+      }
+    });
+  }
+  for (std::thread& t : threads) t.join();
+  return outcomes;
+}
+
+int Served(const ChildProcess& server) {
+  return testing::CountLines(server.Stderr(), {"method=AnalyzeEmotion", "status=OK"});
+}
+
+class NginxBalancing : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (NginxBinary().empty()) GTEST_SKIP() << "nginx is not installed (scripts/setup-deps)";
+    std::string error;
+    for (int i = 0; i < 2; ++i) {
+      const std::string log = ::testing::TempDir() + "/nginx-upstream-" + std::to_string(i) +
+                              "-" + std::to_string(getpid()) + ".log";
+      servers_.push_back(testing::StartServer({"--workers", "1"}, log, &ports_[i], &error));
+      ASSERT_NE(servers_.back(), nullptr) << error;
+    }
+    nginx_ = Nginx::Start({ports_[0], ports_[1]}, &error);
+    ASSERT_NE(nginx_, nullptr) << error;
+  }
+  void TearDown() override {
+    if (HasFailure() && nginx_) {
+      std::printf("nginx error log:\n%s\n", nginx_->ErrorLog().c_str());
+    }
+  }
+
+  std::vector<std::unique_ptr<ChildProcess>> servers_;
+  int ports_[2] = {0, 0};
+  std::unique_ptr<Nginx> nginx_;
+};
+
+TEST_F(NginxBalancing, TwoHundredCallsAreSpreadOverBothServers) {
+  const auto outcomes = RunCalls(nginx_->address(), 200, nullptr);
+  ASSERT_EQ(outcomes.size(), 200u);
+  for (const Outcome& o : outcomes) {
+    ASSERT_EQ(o.code, grpc::StatusCode::OK) << o.message;
+  }
+  // A server writes its request line just after the reply went out: give
+  // the last ones a moment to land.
+  int a = 0, b = 0;
+  for (int tries = 0; tries < 50 && a + b < 200; ++tries) {
+    if (tries > 0) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    a = Served(*servers_[0]);
+    b = Served(*servers_[1]);
+  }
+  std::printf("200 calls through nginx: server A served %d, server B served %d\n", a, b);
+  // Every call was served exactly once, and round robin used both (nginx
+  // balances calls, not connections: four client connections still spread).
+  EXPECT_EQ(a + b, 200);
+  EXPECT_GE(a, 40);
+  EXPECT_GE(b, 40);
+  EXPECT_EQ(testing::CountLines(nginx_->AccessLog(), {"/circumplex.v1.Stylizer/AnalyzeEmotion"}),
+            200);
+}
+
+TEST_F(NginxBalancing, CallsKeepSucceedingWhenAServerIsKilledMidRun) {
+  constexpr int kTotal = 120, kKillAfter = 30;
+  std::mutex mu;
+  Clock::time_point killed_at = Clock::time_point::max();
+  int served_by_a_at_kill = 0;
+  const auto outcomes = RunCalls(nginx_->address(), kTotal, [&](int n) {
+    if (n != kKillAfter) return;
+    std::lock_guard<std::mutex> lock(mu);
+    servers_[1]->Kill(SIGKILL);  // calls are in flight on both servers
+    killed_at = Clock::now();
+    served_by_a_at_kill = Served(*servers_[0]);
+  });
+  ASSERT_EQ(outcomes.size(), static_cast<size_t>(kTotal));
+  ASSERT_NE(killed_at, Clock::time_point::max());
+
+  int failed = 0, after_kill = 0;
+  for (const Outcome& o : outcomes) {
+    if (o.code == grpc::StatusCode::OK) continue;
+    ++failed;
+    // Only a call the dead server was working on may fail (nginx cannot
+    // replay a request body it already streamed). nginx ends it with a 502
+    // (the client's UNAVAILABLE) or, when it had begun the reply, with an
+    // RST_STREAM NO_ERROR, which gRPC reports as INTERNAL.
+    EXPECT_LT(o.start, killed_at) << "a call started after the kill failed: " << o.message;
+    const bool reset = o.code == grpc::StatusCode::INTERNAL &&
+                       o.message.find("RST_STREAM") != std::string::npos;
+    EXPECT_TRUE(o.code == grpc::StatusCode::UNAVAILABLE || reset)
+        << "code " << o.code << ": " << o.message;
+  }
+  for (const Outcome& o : outcomes) after_kill += o.start > killed_at ? 1 : 0;
+  int a_after = Served(*servers_[0]) - served_by_a_at_kill;
+  for (int tries = 0; tries < 50 && a_after < after_kill; ++tries) {  // log lines lag replies
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    a_after = Served(*servers_[0]) - served_by_a_at_kill;
+  }
+  std::printf("kill mid-run: %d calls, %d failed (in flight on the killed server), %d started "
+              "after the kill, all served by the survivor (%d)\n",
+              kTotal, failed, after_kill, a_after);
+  EXPECT_LE(failed, kConcurrency);
+  EXPECT_GE(after_kill, kTotal / 2);  // most of the run is after the kill
+  EXPECT_GE(a_after, after_kill);
+  EXPECT_TRUE(servers_[0]->Running());
+
+  // Once fail_timeout (1 s here) has passed nginx tries the dead replica
+  // again: the connection is refused and grpc_next_upstream sends the call
+  // to the survivor, so the caller never sees it.
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  const auto retried = RunCalls(nginx_->address(), 20, nullptr);
+  for (const Outcome& o : retried) EXPECT_EQ(o.code, grpc::StatusCode::OK) << o.message;
+  const std::string log = nginx_->ErrorLog();
+  EXPECT_NE(log.find("(111: Connection refused) while connecting to upstream"), std::string::npos)
+      << log;
+  std::printf("after fail_timeout: 20 more calls, %d refused connections retried on the "
+              "survivor, all OK\n",
+              testing::CountLines(log, {"Connection refused"}));
+}
+
+}  // namespace
+}  // namespace circumplex
