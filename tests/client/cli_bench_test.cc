@@ -97,6 +97,9 @@ TEST(CliBench, OverloadIsCountedByCode) {
 }
 
 // Opt-in: CIRCUMPLEX_PERF_TESTS=1 (needs the two cores to itself).
+// Stylize calls, so the engine's pool is what scales: analyze calls of the
+// sample take ~2.5 ms, and there the client and gRPC threads sharing the
+// same two cores dominate (measured 402 vs 442 calls/s, 1.1x).
 TEST(CliBenchScaling, TwoWorkersGiveAtLeast1Point7TimesOne) {
   const char* perf = std::getenv("CIRCUMPLEX_PERF_TESTS");
   if (perf == nullptr || std::string(perf) != "1") {
@@ -109,7 +112,7 @@ TEST(CliBenchScaling, TwoWorkersGiveAtLeast1Point7TimesOne) {
     std::string error;
     auto server = testing::ServerProcess::Start({"--workers", std::to_string(workers)}, &error);
     ASSERT_NE(server, nullptr) << error;
-    const auto j = Bench(*server, SampleClip() + " -c 2 -d 10 --warmup 2");
+    const auto j = Bench(*server, SampleClip() + " --rpc stylize -c 2 -d 10 --warmup 2");
     EXPECT_EQ(j["errors"], 0) << j.dump(2);
     throughput[workers] = j["throughput_per_s"].get<double>();
     std::printf("workers %d: %.2f calls/s, p50 %.1f ms, p90 %.1f ms, p99 %.1f ms\n", workers,
