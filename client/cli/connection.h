@@ -23,6 +23,7 @@
 #include <grpcpp/grpcpp.h>
 
 #include "engine/common/status.h"
+#include "server/request_log.h"
 
 namespace circumplex::cli {
 
@@ -61,8 +62,9 @@ std::shared_ptr<grpc::Channel> MakeChannel(const ConnectionFlags& flags,
 double DeadlineSeconds(const ConnectionFlags& flags, double default_s);
 void SetDeadline(grpc::ClientContext* context, double deadline_s);
 
-// "INVALID_ARGUMENT", ... (as grpcurl and the gRPC docs spell them).
-const char* GrpcCodeName(grpc::StatusCode code);
+// "INVALID_ARGUMENT", ...: the server's spelling, so logs and client
+// reports name codes the same way.
+using server::GrpcCodeName;
 
 // Prints one line to stderr saying why `rpc` failed, and returns the exit
 // code (commands.h). `channel` tells an unreachable server from a refusal.
