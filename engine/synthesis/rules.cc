@@ -86,6 +86,11 @@ ceres::Solver::Options SolverOptions(const RuleSolveOptions& options) {
   // instead: on the real-data tests 2 of 112 edits move by at most 0.04
   // in distance to the target, and the rules cost half as much.
   o.max_num_line_search_step_size_iterations = 5;
+  // The trials need only the cost: quadratic interpolation evaluates each
+  // in double, where the default cubic one asks for the gradient (a Jet
+  // evaluation of the window) at every trial. On the 680-frame bench the
+  // default loop gets 17% cheaper; the 44 test edits end as close.
+  o.line_search_interpolation_type = ceres::QUADRATIC;
   o.logging_type = ceres::SILENT;
   o.minimizer_progress_to_stdout = false;
   return o;
