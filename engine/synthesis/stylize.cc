@@ -107,6 +107,39 @@ void DilateContacts(std::vector<uint8_t>* planted) {
   }
 }
 
+// How far below both the floor and the input's own foot height an edited
+// foot joint may go before it is held, in body heights (~3 mm).
+constexpr double kFloorSlackBody = 0.002;
+
+// Marks planted the frames where the edit carries a foot joint (ankle or
+// toe) below the floor and below where the input had it on that frame, so
+// LockFeet returns that foot to its input position there as on a contact.
+// The interpolated changes between keyframes (and a lowered pelvis on a
+// swinging leg) can otherwise push a foot near the floor a few centimetres
+// through it; the input's position was above it, or at its own level.
+void MarkFootFloorViolations(Span<const Eigen::Vector3d> input_world,
+                             Span<const Eigen::Vector3d> output_world, int joints,
+                             const HumanoidMap& map, const BodyMetrics& body,
+                             FootContacts* contacts) {
+  const double slack = kFloorSlackBody * body.height_units;
+  const BodyPart left[2] = {BodyPart::kLeftFoot, BodyPart::kLeftToe};
+  const BodyPart right[2] = {BodyPart::kRightFoot, BodyPart::kRightToe};
+  auto violates = [&](int f, const BodyPart (&parts)[2]) {
+    for (BodyPart part : parts) {
+      const int j = map[part];
+      if (j < 0) continue;
+      const size_t i = static_cast<size_t>(f) * joints + j;
+      const double out = body.HeightAboveFloor(output_world[i]);
+      if (out < std::min(body.HeightAboveFloor(input_world[i]), 0.0) - slack) return true;
+    }
+    return false;
+  };
+  for (int f = 0; f < contacts->num_frames(); ++f) {
+    if (violates(f, left)) contacts->left[f] = 1;
+    if (violates(f, right)) contacts->right[f] = 1;
+  }
+}
+
 }  // namespace
 
 Status StylizeOptions::Validate() const {
@@ -390,6 +423,10 @@ Result<StylizeResult> StylizePass(const Model& model, const RcmFunctions& rcm, c
           contacts.right[f] |= at_tempo.right[f];
         }
       }
+      const std::vector<Eigen::Vector3d> edited_world = WorldPositions(result.clip);
+      MarkFootFloorViolations(Span<const Eigen::Vector3d>(input_world),
+                              Span<const Eigen::Vector3d>(edited_world), clip.num_joints(),
+                              features.map, features.body, &contacts);
       // One frame more on either side of each contact: a foot's speed on
       // the first and last contact frames is a central difference that
       // reaches the frames beside them, and short stances (a dash) are

@@ -1,4 +1,5 @@
 #include "engine/synthesis/stylize.h"
+#include "engine/synthesis/time_warp.h"
 
 #include <gtest/gtest.h>
 
@@ -180,8 +181,20 @@ TEST_F(StylizeTest, Keeps120HzInput) {
   ASSERT_TRUE(r.ok()) << r.status().ToString();
   EXPECT_DOUBLE_EQ(r->clip.frame_rate_hz(), clip.frame_rate_hz());
   EXPECT_EQ(r->clip.num_joints(), clip.num_joints());
+  // Each pass resamples its input to whole frames: the output has the
+  // frame count of the input played through every pass's warp in turn, and
+  // its duration is input / tempo within a frame per pass.
+  Clip warped = clip.Copy();
+  for (const double t : r->diagnostics.pass_tempos) {
+    const Result<TimeWarp> warp = TimeWarp::Uniform(t);
+    ASSERT_TRUE(warp.ok());
+    Result<Clip> next = ApplyTimeWarp(warped, *warp);
+    ASSERT_TRUE(next.ok());
+    warped = std::move(next).value();
+  }
+  EXPECT_EQ(r->clip.num_frames(), warped.num_frames());
   EXPECT_NEAR(r->output_duration_s, r->input_duration_s / r->diagnostics.tempo,
-              2 * clip.frame_time_s());
+              static_cast<double>(r->diagnostics.pass_tempos.size()) * clip.frame_time_s());
   testing::ExpectNatural(testing::MeasureNaturalness(clip, *r), "131_02 tired");
 }
 
