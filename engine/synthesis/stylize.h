@@ -58,12 +58,12 @@ struct StylizeOptions {
   // up to max_passes in all; the pass closest to the target is returned.
   // 1 is the paper's single pass. The default is the closed loop: on the
   // 44 edits of the issue (11 Bandai `normal` clips x happy, sad, angry,
-  // tired; models/default.bundle) one pass brings 25 closer with a mean
-  // distance reduction of 11%; 3 passes (tolerance 0.3) 33 and 30%; 5
-  // passes (0.1) 36 and 42%; 10 passes 37 and 49% at about twice the cost
-  // of 5 (all with the naturalness guard below). A pass that lands within
-  // the tolerance ends the loop.
-  int max_passes = 5;           // [1, 10]
+  // tired; models/default.bundle) one pass brings 27 closer with a mean
+  // distance reduction of 11%; 5 passes (tolerance 0.1) 37 and 39%; 6
+  // passes 37 and 42%; 7 passes 37 and 43% (all with the naturalness guard
+  // below). A pass that lands within the tolerance ends the loop, so the
+  // cap only costs where the edit keeps missing.
+  int max_passes = 6;           // [1, 10]
   double pass_tolerance = 0.1;  // distance in the disk, [0, 2]
   // Naturalness guard of the closed loop: a further pass whose output has a
   // frame-to-frame joint rotation step above this many degrees where the

@@ -27,13 +27,13 @@ const char* const kTargets[] = {"happy", "sad", "angry", "tired"};
 // implementation reaches with models/default.bundle, less a small margin,
 // so that a regression fails. Closer counts are of 44 (Bandai) or 12 (CMU)
 // edits; reductions are the mean of (d_input - d_output) / d_input.
-constexpr int kSinglePassCloser = 23;  // reaches 25
+constexpr int kSinglePassCloser = 25;  // reaches 27
 constexpr double kSinglePassReduction = 0.08;  // reaches 0.11
-constexpr int kLoopCloser = 34;  // reaches 36
+constexpr int kLoopCloser = 35;  // reaches 37
 constexpr double kLoopReduction = 0.38;  // reaches 0.42
 constexpr int kCmuSinglePassCloser = 6;  // reaches 7
 constexpr int kCmuCloser = 8;  // reaches 9
-constexpr double kCmuReduction = -0.08;  // reaches -0.03 (see CmuClips)
+constexpr double kCmuReduction = -0.05;  // reaches 0.00 (see CmuClips)
 
 struct Effectiveness {
   int edits = 0;
