@@ -375,6 +375,16 @@ Result<StylizeRequestOptions> StylizeOptionsFromProto(const pb::StylizeHeader& h
     o.max_solver_iterations = header.max_solver_iterations();
   }
   if (header.has_pin_feet()) o.pin_feet = header.pin_feet();
+  if (header.has_max_passes()) {
+    CIRCUMPLEX_RETURN_IF_ERROR(CheckRange(header.max_passes(), 1, 10, "header.max_passes"));
+    o.max_passes = header.max_passes();
+  }
+  if (header.has_pass_tolerance()) {
+    CIRCUMPLEX_RETURN_IF_ERROR(
+        CheckRange(header.pass_tolerance(), 0.0, 2.0, "header.pass_tolerance"));
+    o.pass_tolerance = header.pass_tolerance();
+  }
+  if (header.has_edit_tempo()) o.edit_tempo = header.edit_tempo();
   if (header.output_frames_per_batch() < 0) {
     return InvalidArgumentError("header.output_frames_per_batch must be >= 0 (0: server's "
                                 "choice), got " +
@@ -497,6 +507,8 @@ void SummaryToProto(const StylizeResult& result, const std::string& clip_id,
   out->set_keyframes(result.diagnostics.keyframes);
   out->set_edited_keyframes(result.diagnostics.edited_keyframes);
   out->set_tempo(result.diagnostics.tempo);
+  out->set_passes(result.diagnostics.passes);
+  for (const double t : result.diagnostics.pass_tempos) out->add_pass_tempos(t);
 }
 
 namespace {

@@ -31,6 +31,9 @@ struct StylizeArgs {
   double strength = 1.0;
   int keyframe_stride = 0;  // 0: the server's default
   int max_iterations = 0;   // 0: the server's default
+  int passes = 0;           // 0: the server's default
+  double pass_tolerance = NAN;  // NaN: the server's default
+  bool keep_tempo = false;
   bool no_pin_feet = false;
   bool no_progress = false;
   std::string plot;
@@ -67,6 +70,9 @@ Result<pb::StylizeHeader> BuildOptions(const StylizeArgs& args) {
   if (args.keyframe_stride > 0) h.set_keyframe_stride(args.keyframe_stride);
   if (args.max_iterations > 0) h.set_max_solver_iterations(args.max_iterations);
   if (args.no_pin_feet) h.set_pin_feet(false);
+  if (args.passes > 0) h.set_max_passes(args.passes);
+  if (!std::isnan(args.pass_tolerance)) h.set_pass_tolerance(args.pass_tolerance);
+  if (args.keep_tempo) h.set_edit_tempo(false);
   return h;
 }
 
@@ -84,7 +90,8 @@ void PrintSummary(const pb::StylizeSummary& s, const std::string& output, int fr
   const double after = std::hypot(s.target().valence() - s.achieved().valence(),
                                    s.target().arousal() - s.achieved().arousal());
   std::printf("  distance   to target %.3f -> %.3f\n", before, after);
-  std::printf("  duration   %.2f s -> %.2f s\n", s.input_duration_s(), s.output_duration_s());
+  std::printf("  duration   %.2f s -> %.2f s (tempo %.2f, %d pass%s)\n", s.input_duration_s(),
+              s.output_duration_s(), s.tempo(), s.passes(), s.passes() == 1 ? "" : "es");
   const pb::StageSeconds& t = s.seconds();
   std::printf("  seconds    analysis %.2f, rules %.2f, ik %.2f, interpolation %.2f, "
               "validation %.2f, total %.2f (queued %.2f)\n",
@@ -185,6 +192,12 @@ void AddStylizeCommand(CLI::App& app, const ConnectionFlags& connection) {
                   "30 Hz frames between optimised keyframes, 1..30 (0: server default)");
   cmd->add_option("--max-iterations", args->max_iterations,
                   "Solver iterations per rule per keyframe, 1..200 (0: server default)");
+  cmd->add_option("--passes", args->passes,
+                  "Passes at most, 1..10: repeat the edit from the output until it analyses "
+                  "within --pass-tolerance of the target (0: server default, 5)");
+  cmd->add_option("--pass-tolerance", args->pass_tolerance,
+                  "Distance to the target that ends the passes, 0..2 (server default 0.1)");
+  cmd->add_flag("--keep-tempo", args->keep_tempo, "Do not change the tempo (keep the duration)");
   cmd->add_flag("--no-pin-feet", args->no_pin_feet, "Let feet move where they touch the ground");
   cmd->add_flag("--no-progress", args->no_progress, "No progress bar");
   cmd->add_option("--plot", args->plot,

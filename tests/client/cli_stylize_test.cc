@@ -58,14 +58,14 @@ struct Offline {
   std::string bvh_text;  // as the client writes the output
 };
 
-Offline OfflineStylize(const std::string& path, const AffectPoint& target) {
+Offline OfflineStylize(const std::string& path, const AffectPoint& target,
+                       StylizeOptions options = {}) {
   const auto model = LoadBundle(testing::TestBundlePath());
   EXPECT_TRUE(model.ok()) << model.status().ToString();
   const auto raw = ReadBvhFile(path);
   EXPECT_TRUE(raw.ok()) << raw.status().ToString();
   const auto clip = BuildClip(*raw);
   EXPECT_TRUE(clip.ok());
-  StylizeOptions options;
   options.target = target;
   auto result = Stylize(**model, *clip, options);
   EXPECT_TRUE(result.ok()) << result.status().ToString();
@@ -112,6 +112,32 @@ TEST_F(CliStylize, Validity_EachFailureIsOneLineWithItsReason) {
 
   const auto usage = RunCommand(Client("stylize " + SampleClip() + " --to happy"));
   EXPECT_NE(usage.exit_code, 0);  // -o is required
+}
+
+// --passes and --keep-tempo reach the engine: the reply is the offline
+// engine's with one pass and the tempo kept, frame count and all.
+TEST_F(CliStylize, OnePassKeepingTheTempoEqualsTheOfflineEngine) {
+  StylizeOptions options;
+  options.max_passes = 1;
+  options.edit_tempo = false;
+  const Offline offline = OfflineStylize(SampleClip(), WordPoint(*FindWord("sad")), options);
+  const std::string out = ::testing::TempDir() + "/cli_sad_one_pass.bvh";
+  std::remove(out.c_str());
+  const auto r = RunCommand(
+      Client("stylize --json --passes 1 --keep-tempo " + SampleClip() + " --to sad -o " + out));
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["passes"], 1);
+  EXPECT_DOUBLE_EQ(j["tempo"].get<double>(), 1.0);
+  EXPECT_DOUBLE_EQ(j["achieved"]["valence"].get<double>(), offline.result.achieved.valence);
+  EXPECT_DOUBLE_EQ(j["achieved"]["arousal"].get<double>(), offline.result.achieved.arousal);
+  EXPECT_TRUE(testing::ReadFileOrDie(out) == offline.bvh_text)
+      << "output BVH differs from the offline engine's";
+  const auto pass_flag = RunCommand(
+      Client("stylize " + SampleClip() + " --to sad --passes 11 -o " + out + ".x"));
+  EXPECT_EQ(pass_flag.exit_code, 1);
+  EXPECT_NE(pass_flag.out.find("header.max_passes must be in [1, 10], got 11"), std::string::npos)
+      << pass_flag.out;
 }
 
 TEST_F(CliStylize, SampleClipInManyBatchesEqualsTheOfflineEngine) {

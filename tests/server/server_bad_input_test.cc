@@ -243,6 +243,10 @@ std::vector<BadCase> Cases() {
               [](pb::StylizeHeader& h) { h.set_keyframe_stride(0); });
   add_stylize("stylize iterations", "header.max_solver_iterations must be in [1, 200]",
               [](pb::StylizeHeader& h) { h.set_max_solver_iterations(1000); });
+  add_stylize("stylize passes", "header.max_passes must be in [1, 10], got 0",
+              [](pb::StylizeHeader& h) { h.set_max_passes(0); });
+  add_stylize("stylize pass tolerance", "header.pass_tolerance must be in [0, 2]",
+              [](pb::StylizeHeader& h) { h.set_pass_tolerance(-0.5); });
   add_stylize("stylize output batch", "output_frames_per_batch must be >= 0",
               [](pb::StylizeHeader& h) { h.set_output_frames_per_batch(-1); });
   return c;

@@ -150,13 +150,22 @@ TEST(StylizeOptionsFromProto, DefaultsAndWords) {
   EXPECT_EQ(o->target_word, "happy");
   EXPECT_DOUBLE_EQ(o->engine.strength, 1.0);
   EXPECT_EQ(o->engine.keyframe_stride, StylizeOptions{}.keyframe_stride);
+  EXPECT_EQ(o->engine.max_passes, StylizeOptions{}.max_passes);
+  EXPECT_EQ(o->engine.pass_tolerance, StylizeOptions{}.pass_tolerance);
+  EXPECT_TRUE(o->engine.edit_tempo);
   EXPECT_NEAR(Radius(o->engine.target), 1.0, 1e-12);
   h.set_strength(0.0);  // present, so not the default
   h.set_pin_feet(false);
+  h.set_max_passes(1);
+  h.set_pass_tolerance(0.0);
+  h.set_edit_tempo(false);
   o = StylizeOptionsFromProto(h, {});
   ASSERT_TRUE(o.ok());
   EXPECT_EQ(o->engine.strength, 0.0);
   EXPECT_FALSE(o->engine.pin_feet);
+  EXPECT_EQ(o->engine.max_passes, 1);
+  EXPECT_EQ(o->engine.pass_tolerance, 0.0);
+  EXPECT_FALSE(o->engine.edit_tempo);
 }
 
 TEST(OutputFramesPerBatch, StaysUnderTheMessageLimit) {

@@ -85,6 +85,11 @@ TEST_F(StylizeTest, StreamedResultEqualsOfflineEngine) {
   EXPECT_GT(s.seconds().total_s(), 0.0);
   EXPECT_EQ(s.keyframes(), want->diagnostics.keyframes);
   EXPECT_EQ(s.tempo(), want->diagnostics.tempo);
+  EXPECT_EQ(s.passes(), want->diagnostics.passes);
+  ASSERT_EQ(s.pass_tempos_size(), static_cast<int>(want->diagnostics.pass_tempos.size()));
+  for (int i = 0; i < s.pass_tempos_size(); ++i) {
+    EXPECT_EQ(s.pass_tempos(i), want->diagnostics.pass_tempos[i]);
+  }
   EXPECT_NEAR(s.output_duration_s(), got.headers[0].duration_s(), 1e-9);
   EXPECT_EQ(server_->pool().pending(), 0);
 }
@@ -109,6 +114,26 @@ TEST_F(StylizeTest, BvhTextReply) {
   EXPECT_EQ(got.headers[0].clip().num_frames(), 0);
   EXPECT_NEAR(got.headers[0].duration_s(), (parsed->num_frames - 1) * parsed->frame_time_s, 1e-6);
   ASSERT_EQ(got.summaries.size(), 1u);
+}
+
+// The closed-loop and tempo fields reach the engine: one pass, the
+// duration kept.
+TEST_F(StylizeTest, OnePassAndKeptTempo) {
+  CIRCUMPLEX_REQUIRE_DATA();
+  const RawBvh raw = LoadRaw(BandaiClip("dataset-1_bow_normal_001.bvh"));
+  pb::StylizeHeader header = WordTarget("sad");
+  header.set_max_passes(1);
+  header.set_edit_tempo(false);
+  grpc::ClientContext context;
+  const StylizeOutcome got = RunStylize(*stub_, StylizeRequestsFor(raw, 64, header), &context);
+  ASSERT_TRUE(got.status.ok()) << got.status.error_message();
+  ASSERT_EQ(got.summaries.size(), 1u);
+  const pb::StylizeSummary& s = got.summaries[0];
+  EXPECT_EQ(s.passes(), 1);
+  EXPECT_EQ(s.tempo(), 1.0);
+  ASSERT_EQ(s.pass_tempos_size(), 1);
+  EXPECT_EQ(got.headers[0].clip().num_frames(), raw.num_frames);
+  EXPECT_GT(s.edited_keyframes(), 0);
 }
 
 // A long job: the longest clip, a keyframe at every 30 Hz frame.
