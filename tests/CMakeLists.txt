@@ -118,4 +118,12 @@ if(Python3_Interpreter_FOUND)
                      ${PROJECT_SOURCE_DIR} ${extra})
     set_tests_properties(DeployFiles.${check} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
   endforeach()
+  # The image's HEALTHCHECK under the TLS overlay, against the real server.
+  if(TARGET circumplex-server AND TARGET circumplex)
+    add_test(NAME DeployFiles.healthcheck_tls
+             COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/deploy/healthcheck_tls_test.py
+                     ${PROJECT_SOURCE_DIR} $<TARGET_FILE:circumplex-server>
+                     $<TARGET_FILE:circumplex>)
+    set_tests_properties(DeployFiles.healthcheck_tls PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+  endif()
 endif()

@@ -107,7 +107,8 @@ void AddConnectionFlags(CLI::App& app, ConnectionFlags* flags) {
   app.add_option("--tls-key", flags->tls_key, "PEM private key of --tls-cert")
       ->envname("CIRCUMPLEX_CLIENT_KEY")->check(CLI::ExistingFile);
   app.add_option("--tls-server-name", flags->tls_server_name,
-                 "Name the server's certificate must carry, if not the --server host");
+                 "Name the server's certificate must carry, if not the --server host")
+      ->envname("CIRCUMPLEX_TLS_SERVER_NAME");
   app.add_option("--token-file", flags->token_file,
                  "File with the bearer token to send (else env CIRCUMPLEX_TOKEN)")
       ->envname("CIRCUMPLEX_TOKEN_FILE")->check(CLI::ExistingFile);
