@@ -7,6 +7,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <memory>
 #include <string>
 #include <thread>
 
@@ -85,20 +86,14 @@ TEST_F(ServerLifecycle, SigtermDrainsTheCallInFlightThenExitsZero) {
   const size_t half = requests.size() / 2;
   for (size_t i = 0; i < half; ++i) ASSERT_TRUE(writer->Write(requests[i]));
   ASSERT_EQ(ProbeHealth(channel, server::ServiceName()), 1);
+  // A watcher (a balancer or probe) sees SERVING, then NOT_SERVING as soon
+  // as the signal arrives, while the call in flight is still open.
+  auto watch = std::make_unique<HealthWatch>(channel, server::ServiceName());
+  ASSERT_EQ(watch->Next(), 1);
 
   child->Signal(SIGTERM);
-  // No longer serving: health says NOT_SERVING, or the draining server
-  // takes no new call at all (gRPC cancels calls that arrive after
-  // Shutdown: CANCELLED, or UNAVAILABLE after GOAWAY); a new connection is
-  // refused.
-  int health = 1;
-  for (int i = 0; i < 500 && health == 1; ++i) {
-    health = ProbeHealth(channel, server::ServiceName(), std::chrono::milliseconds(500));
-    if (health == 1) std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  EXPECT_TRUE(health == 2 || health == -static_cast<int>(grpc::StatusCode::UNAVAILABLE) ||
-              health == -static_cast<int>(grpc::StatusCode::CANCELLED))
-      << health;
+  EXPECT_EQ(watch->Next(std::chrono::seconds(20)), 2);
+  watch.reset();  // cancelled: the drain waits for the upload only
   const std::string fresh = BundleHash(*MakeStub(child->port()));
   EXPECT_EQ(fresh.rfind("error: ", 0), 0u) << fresh;
 
