@@ -16,6 +16,7 @@ add_library(circumplex_server_lib
   call_env.cc
   circumplex_service.cc
   convert.cc
+  idle_memory_trimmer.cc
   idle_watchdog.cc
   metrics.cc
   metrics_http.cc

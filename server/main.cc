@@ -38,6 +38,11 @@ int Run(int argc, char** argv) {
       ->envname("CIRCUMPLEX_BUNDLE")->capture_default_str();
   app.add_option("--workers", options.workers, "Engine threads (0: hardware concurrency)")
       ->envname("CIRCUMPLEX_WORKERS")->capture_default_str();
+  int malloc_arenas = 0;
+  app.add_option("--malloc-arenas", malloc_arenas,
+                 "glibc malloc arenas at most (0: glibc's default, 8 per core); fewer hold the "
+                 "resident memory lower under load at some throughput (allocator_tuning.h)")
+      ->envname("CIRCUMPLEX_MALLOC_ARENAS")->check(CLI::Range(0, 1024))->capture_default_str();
   app.add_option("--queue-length", options.queue_length,
                  "Calls that may wait for a worker; beyond: RESOURCE_EXHAUSTED")
       ->envname("CIRCUMPLEX_QUEUE_LENGTH")->capture_default_str();
@@ -58,6 +63,10 @@ int Run(int argc, char** argv) {
   app.add_option("--shutdown-grace-ms", options.shutdown_grace_ms,
                  "On SIGTERM, time given to calls in flight before they are cancelled, ms")
       ->envname("CIRCUMPLEX_SHUTDOWN_GRACE_MS")->capture_default_str();
+  app.add_option("--idle-trim-ms", options.idle_trim_ms,
+                 "Return free memory to the kernel once no call has run for this long, ms "
+                 "(0: never)")
+      ->envname("CIRCUMPLEX_IDLE_TRIM_MS")->check(CLI::NonNegativeNumber)->capture_default_str();
   app.add_option("--stream-idle-timeout-ms", options.stream_idle_timeout_ms,
                  "Longest pause in a request stream before the call is closed, ms (0: none)")
       ->envname("CIRCUMPLEX_STREAM_IDLE_TIMEOUT_MS")->capture_default_str();
@@ -107,6 +116,9 @@ int Run(int argc, char** argv) {
     return 2;
   }
   options.auth_token = *token;
+
+  // Before any thread starts (gRPC's, the pool's, the watcher's).
+  circumplex::LimitAllocatorArenas(malloc_arenas);
 
   // Block the signals in every thread (gRPC's and the pool's inherit this
   // mask), and take them synchronously below.

@@ -1,5 +1,7 @@
 #include "server/server.h"
 
+#include "engine/common/allocator_tuning.h"
+
 #include <algorithm>
 #include <cstdio>
 #include <thread>
@@ -33,6 +35,7 @@ Status Server::Options::Validate() const {
   if (stream_idle_timeout_ms < 0) {
     return InvalidArgumentError("stream idle timeout must be >= 0 ms (0: none)");
   }
+  if (idle_trim_ms < 0) return InvalidArgumentError("idle trim must be >= 0 ms (0: never)");
   if (max_concurrent_streams < 1) {
     return InvalidArgumentError("max concurrent streams per connection must be >= 1");
   }
@@ -112,6 +115,7 @@ Result<std::unique_ptr<Server>> Server::BuildAndStart(const Options& options) {
   fields["default_deadline_ms"] = options.default_deadline_ms;
   fields["stream_idle_timeout_ms"] = options.stream_idle_timeout_ms;
   fields["max_concurrent_streams"] = options.max_concurrent_streams;
+  fields["idle_trim_ms"] = options.idle_trim_ms;
   fields["tls"] = !options.tls.enabled() ? "off" : options.tls.client_ca_file.empty() ? "tls" : "mtls";
   fields["auth"] = options.auth_token.empty() ? "off" : "bearer";
   if (options.metrics_port >= 0) {
@@ -130,6 +134,13 @@ Result<std::unique_ptr<Server>> Server::BuildAndStart(const Options& options) {
     nlohmann::ordered_json warning;
     warning["message"] = "a bearer token over plaintext can be read on the network; use TLS";
     LogEvent(spdlog::level::warn, "insecure_auth", warning);
+  }
+  if (options.idle_trim_ms > 0) {
+    WorkPool* pool = server->pool_.get();
+    server->trimmer_ = std::make_unique<IdleMemoryTrimmer>(
+        std::chrono::milliseconds(options.idle_trim_ms),
+        [pool] { return IdleMemoryTrimmer::Activity{pool->pending(), pool->completed()}; },
+        [] { ReleaseFreeMemory(); });
   }
   LogEvent(spdlog::level::info, "startup", fields);
   return server;

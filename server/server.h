@@ -40,6 +40,7 @@
 #include "engine/model/model.h"
 #include "server/call_env.h"
 #include "server/circumplex_service.h"
+#include "server/idle_memory_trimmer.h"
 #include "server/metrics.h"
 #include "server/metrics_http.h"
 #include "server/tls_credentials.h"
@@ -61,6 +62,9 @@ class Server final {
     int64_t shutdown_grace_ms = 5'000;
     // Upload idle limit per stream, ms (0: none).
     int64_t stream_idle_timeout_ms = 30'000;
+    // Free memory goes back to the kernel once no call has run for this
+    // long, ms (0: never; idle_memory_trimmer.h).
+    int64_t idle_trim_ms = 1'000;
     // HTTP/2 streams one connection may have open at once.
     int max_concurrent_streams = 32;
     TlsFiles tls;
@@ -103,6 +107,8 @@ class Server final {
 
   CircumplexService& service() { return *service_; }
   WorkPool& pool() { return *pool_; }
+  // Trims done by the idle memory trimmer (0 when it is off).
+  int64_t memory_trims() const { return trimmer_ ? trimmer_->trims() : 0; }
   const Options& options() const { return options_; }
 
  private:
@@ -122,6 +128,8 @@ class Server final {
   std::unique_ptr<grpc::Server> server_;
   // Started last and stopped last, so scrapes see the drain.
   std::unique_ptr<MetricsHttpServer> metrics_http_;
+  // Reads the pool: destroyed first.
+  std::unique_ptr<IdleMemoryTrimmer> trimmer_;
   bool shut_down_ = false;
 };
 

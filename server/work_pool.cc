@@ -77,6 +77,11 @@ int WorkPool::busy() const {
   return busy_;
 }
 
+int64_t WorkPool::completed() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return completed_;
+}
+
 void WorkPool::Run() {
   for (;;) {
     std::function<void()> task;
@@ -96,6 +101,7 @@ void WorkPool::Run() {
     std::lock_guard<std::mutex> lock(mu_);
     --busy_;
     --pending_;
+    ++completed_;
   }
 }
 

@@ -20,6 +20,7 @@
 #define CIRCUMPLEX_SERVER_WORK_POOL_H_
 
 #include <condition_variable>
+#include <cstdint>
 #include <deque>
 #include <functional>
 #include <mutex>
@@ -71,6 +72,8 @@ class WorkPool final {
   int pending() const;
   // Threads running a task now.
   int busy() const;
+  // Tasks run to the end so far.
+  int64_t completed() const;
 
  private:
   void Run();
@@ -82,6 +85,7 @@ class WorkPool final {
   std::deque<std::function<void()>> queue_;  // guarded by mu_
   int pending_ = 0;                          // guarded by mu_
   int busy_ = 0;                             // guarded by mu_
+  int64_t completed_ = 0;                    // guarded by mu_
   bool stopping_ = false;                    // guarded by mu_
   std::vector<std::thread> threads_;
 };

@@ -12,6 +12,10 @@ target_compile_definitions(circumplex_test_support PRIVATE
   CIRCUMPLEX_BINARY_DIR="${PROJECT_BINARY_DIR}")
 target_link_libraries(circumplex_test_support PUBLIC circumplex_motion GTest::gtest Eigen3::Eigen)
 
+# Tests that measure the machine (resident memory under load) run alone:
+# ctest starts nothing beside them.
+set(CIRCUMPLEX_SERIAL_TESTS soak_test)
+
 # One test binary per test source, named after it (tests mirror the source
 # layout: tests/engine/motion/bvh_reader_test.cc tests engine/motion/...).
 function(circumplex_add_tests dir)
@@ -21,8 +25,12 @@ function(circumplex_add_tests dir)
     get_filename_component(name "${src}" NAME_WE)
     add_executable(${name} "${src}")
     target_link_libraries(${name} PRIVATE circumplex_test_support ${ARG_LIBS} GTest::gtest_main)
+    set(serial FALSE)
+    if(name IN_LIST CIRCUMPLEX_SERIAL_TESTS)
+      set(serial TRUE)
+    endif()
     gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
-                         PROPERTIES TIMEOUT 600)
+                         PROPERTIES TIMEOUT 600 RUN_SERIAL ${serial})
   endforeach()
 endfunction()
 

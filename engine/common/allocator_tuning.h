@@ -23,6 +23,26 @@ namespace circumplex {
 // true when it changed the settings. Elsewhere than glibc it does nothing.
 bool TuneAllocatorForEngine();
 
+// Caps the number of glibc malloc arenas at `arenas` (M_ARENA_MAX); 0
+// leaves glibc's default (8 per core). Each thread that meets contention
+// gets its own arena, and with the thresholds above every arena keeps its
+// own peak: a server whose gRPC and worker threads take turns with the
+// requests' buffers grows by arena. Measured on the soak's mixed load (8
+// streams, 2 workers, 2 cores): with the default arenas VmRSS went 116 MB
+// at 30 s to 125 MB at 125 s and still climbing; with one arena it held at
+// 91 MB (+1.2% from 10 s to 95 s); glibc's defaults without the tuning
+// above swung between 85 and 96 MB. Call before the program starts
+// threads. Skipped, returning false, when `arenas` is 0, outside glibc,
+// under CIRCUMPLEX_DEFAULT_MALLOC=1 or when GLIBC_TUNABLES sets malloc
+// parameters.
+bool LimitAllocatorArenas(int arenas);
+
+// Returns the free memory of every arena to the kernel (malloc_trim(0)):
+// resident memory drops to the live heap, and the next use of those pages
+// faults them in again. For a server that has gone idle
+// (server/idle_memory_trimmer.h). Elsewhere than glibc it does nothing.
+void ReleaseFreeMemory();
+
 }  // namespace circumplex
 
 #endif  // CIRCUMPLEX_ENGINE_COMMON_ALLOCATOR_TUNING_H_

@@ -4,22 +4,27 @@
 // default). Zero unexpected outcomes, no crash, a clean SIGTERM exit, and
 // the server's resident memory (VmRSS) at the end within 10% of its value
 // after a warm-up of the same load (CIRCUMPLEX_SOAK_WARMUP_SECONDS, default
-// 30): memory that grows with the number of calls served is a leak, even
-// one that is freed at exit and so invisible to LeakSanitizer. The warm-up
-// is long because glibc's per-thread arenas keep growing for a while: with
-// this load VmRSS went 73, 76, 80, 79, 79 MB after successive 15 s runs, so a
-// 15 s warm-up measured the allocator settling (+15%), not a leak.
+// 30), both read as the load stops: memory that grows with the number of
+// calls served is a leak, even one that is freed at exit and so invisible
+// to LeakSanitizer. The warm-up is long because glibc's per-thread arenas
+// keep growing for a while (VmRSS 97, 110, 116 MB at 5, 10, 30 s of this
+// load, then 119 MB at 85 s); the test runs alone (RUN_SERIAL), since under
+// other tests' load it once measured +10.04%. What the server holds once
+// idle, after returning its free memory, is printed beside it.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
+#include <thread>
 
 #include <nlohmann/json.hpp>
 
 #include "tests/deploy/child_process.h"
 #include "tests/support/run_command.h"
+#include "tests/support/time_scale.h"
 
 namespace circumplex {
 namespace {
@@ -40,11 +45,7 @@ double EnvSeconds(const char* name, double fallback) {
 
 // ASan's quarantine and shadow memory grow with the number of allocations
 // for a long while, so the memory bound means nothing there.
-#if defined(__SANITIZE_ADDRESS__)
-constexpr bool kUnderAsan = true;
-#else
-constexpr bool kUnderAsan = false;
-#endif
+constexpr bool kUnderAsan = testing::kUnderAsan;
 
 constexpr char kMix[] = "analyze,stylize,cancel,malformed";
 
@@ -62,13 +63,26 @@ nlohmann::json Bench(const std::string& address, double seconds, int* exit_code)
   }
 }
 
+// The server returns free memory to the kernel once idle this long
+// (--idle-trim-ms, server/idle_memory_trimmer.h); the idle figures are
+// printed, not checked: what malloc_trim can release depends on where live
+// blocks sit (73 to 87 MB over runs of this load).
+constexpr int kIdleTrimMs = 300;
+
+// VmRSS once the load has stopped and the server has trimmed.
+long IdleResidentKiB(testing::ChildProcess& server) {
+  std::this_thread::sleep_for(std::chrono::milliseconds(6 * kIdleTrimMs));
+  return server.ResidentKiB();
+}
+
 TEST(Soak, MixedLoadForMinutesWithoutErrorsCrashOrGrowth) {
   const double seconds = EnvSeconds("CIRCUMPLEX_SOAK_SECONDS", 60);
   const double warmup = EnvSeconds("CIRCUMPLEX_SOAK_WARMUP_SECONDS", 30);
   std::string error;
   int port = 0;
   const std::string log = ::testing::TempDir() + "/soak-server-" + std::to_string(getpid()) + ".log";
-  auto server = testing::StartServer({"--workers", "2"}, log, &port, &error);
+  auto server = testing::StartServer(
+      {"--workers", "2", "--idle-trim-ms", std::to_string(kIdleTrimMs)}, log, &port, &error);
   ASSERT_NE(server, nullptr) << error;
   const std::string address = "127.0.0.1:" + std::to_string(port);
   const long rss_start = server->ResidentKiB();
@@ -78,10 +92,12 @@ TEST(Soak, MixedLoadForMinutesWithoutErrorsCrashOrGrowth) {
   ASSERT_EQ(code, 0) << warm.dump(2);
   ASSERT_TRUE(server->Running()) << server->Stderr();
   const long rss_warm = server->ResidentKiB();
+  const long idle_warm = IdleResidentKiB(*server);
 
   const nlohmann::json soak = Bench(address, seconds, &code);
   ASSERT_TRUE(server->Running()) << "the server died under load:\n" << server->Stderr();
   const long rss_end = server->ResidentKiB();
+  const long idle_end = IdleResidentKiB(*server);
   EXPECT_EQ(code, 0) << soak.dump(2);
   ASSERT_TRUE(soak.contains("kinds")) << soak.dump(2);
   EXPECT_EQ(soak["unexpected_errors"], 0) << soak.dump(2);
@@ -115,6 +131,9 @@ TEST(Soak, MixedLoadForMinutesWithoutErrorsCrashOrGrowth) {
   }
   std::printf("  VmRSS: %ld KiB at start, %ld KiB after warm-up, %ld KiB at the end (%+.1f%%)\n",
               rss_start, rss_warm, rss_end, 100.0 * growth);
+  std::printf("  VmRSS once idle (free memory returned): %ld KiB after warm-up, %ld KiB at the "
+              "end\n",
+              idle_warm, idle_end);
   ASSERT_GT(rss_warm, 0);
   if (kUnderAsan) {
     std::printf("  (ASan build: the 10%% memory bound is not checked)\n");
