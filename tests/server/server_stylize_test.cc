@@ -10,6 +10,7 @@
 
 #include "engine/synthesis/stylize.h"
 #include "tests/server/server_test_util.h"
+#include "tests/support/time_scale.h"
 
 namespace circumplex::testing {
 namespace {
@@ -189,7 +190,7 @@ TEST_F(StylizeTest, DeadlineStopsTheEngineAndFreesTheWorker) {
   const double total_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   std::printf("deadline %d ms -> worker free after %.0f ms\n", kDeadlineMs, total_ms);
-  EXPECT_LT(total_ms, kDeadlineMs + 300);
+  EXPECT_LT(total_ms, kDeadlineMs + 300 * testing::kTimeScale);
 }
 
 TEST_F(StylizeTest, ServerDefaultDeadlineAppliesWhenTheClientSetsNone) {

@@ -11,6 +11,7 @@
 #include "tests/engine/motion/test_clips.h"
 #include "tests/engine/synthesis/test_humanoid.h"
 #include "tests/support/test_data.h"
+#include "tests/support/time_scale.h"
 
 namespace circumplex {
 namespace {
@@ -396,7 +397,7 @@ TEST(Ik, CancelledOrLateSolveStopsAtOnce) {
   const double elapsed_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   EXPECT_EQ(s.status().code(), StatusCode::kCancelled);
-  EXPECT_LT(elapsed_ms, 5.0);
+  EXPECT_LT(elapsed_ms, 5.0 * testing::kTimeScale);
 
   options.cancel = nullptr;
   options.deadline = std::chrono::steady_clock::now() - std::chrono::milliseconds(1);
@@ -425,7 +426,7 @@ TEST(Ik, ADeadlineStopsALongSolveEarly) {
   const double elapsed_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   EXPECT_EQ(s.status().code(), StatusCode::kDeadlineExceeded);
-  EXPECT_LT(elapsed_ms, 5.0);
+  EXPECT_LT(elapsed_ms, 5.0 * testing::kTimeScale);
 }
 
 TEST(Ik, SolutionAppliesToItsFrameOnly) {

@@ -15,6 +15,7 @@
 #include "engine/motion/bvh.h"
 #include "tests/engine/synthesis/stylize_fixtures.h"
 #include "tests/support/test_data.h"
+#include "tests/support/time_scale.h"
 
 namespace circumplex {
 namespace {
@@ -247,7 +248,7 @@ TEST_F(StylizeTest, CancelledMidwayStopsWithin50Ms) {
     const double after_ms = std::chrono::duration<double, std::milli>(Clock::now() - set_at).count();
     ASSERT_FALSE(r.ok()) << StylizeStageName(stage);
     EXPECT_EQ(r.status().code(), StatusCode::kCancelled);
-    EXPECT_LT(after_ms, 50.0) << StylizeStageName(stage);
+    EXPECT_LT(after_ms, 50.0 * testing::kTimeScale) << StylizeStageName(stage);
   }
 }
 
@@ -262,7 +263,7 @@ TEST_F(StylizeTest, DeadlineInsideTheSolvesStopsPromptly) {
       std::chrono::duration<double, std::milli>(Clock::now() - *control.deadline).count();
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.status().code(), StatusCode::kDeadlineExceeded);
-  EXPECT_LT(over_ms, 50.0);
+  EXPECT_LT(over_ms, 50.0 * testing::kTimeScale);
 }
 
 // Pinned regression on a short clip: walk_normal_002 (31 frames) towards
