@@ -1,7 +1,5 @@
 #include "server/server.h"
 
-#include "engine/common/allocator_tuning.h"
-
 #include <algorithm>
 #include <cstdio>
 #include <thread>
@@ -10,6 +8,7 @@
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
 #include <grpcpp/health_check_service_interface.h>
 
+#include "engine/common/allocator_tuning.h"
 #include "engine/model/bundle.h"
 #include "engine/model/manifest.h"
 #include "server/request_log.h"

@@ -7,6 +7,7 @@
 #include <grpcpp/grpcpp.h>
 #include <gtest/gtest.h>
 
+#include "tests/server/health_probe.h"
 #include "tests/server/server_test_util.h"
 
 namespace circumplex::testing {
@@ -29,28 +30,9 @@ std::string StringField(int number, const std::string& value) {
          std::string(1, static_cast<char>(value.size())) + value;
 }
 
-// grpc.health.v1.Health/Check; returns the ServingStatus enum
-// (1 SERVING, 2 NOT_SERVING) or -1 on a call error.
+// grpc.health.v1.Health/Check (health_probe.h): 1 SERVING, 2 NOT_SERVING.
 int HealthStatus(int port, const std::string& service) {
-  grpc::GenericStub stub(Connect(port));
-  grpc::CompletionQueue cq;
-  grpc::ClientContext context;
-  context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
-  // HealthCheckRequest { string service = 1; }
-  const grpc::ByteBuffer request = ToBuffer(service.empty() ? "" : StringField(1, service));
-  auto call = stub.PrepareUnaryCall(&context, "/grpc.health.v1.Health/Check", request, &cq);
-  call->StartCall();
-  grpc::ByteBuffer response;
-  grpc::Status status;
-  call->Finish(&response, &status, reinterpret_cast<void*>(1));
-  void* tag;
-  bool ok;
-  EXPECT_TRUE(cq.Next(&tag, &ok));
-  if (!status.ok()) return -1;
-  // HealthCheckResponse { ServingStatus status = 1; }: 0x08 <varint>.
-  const std::string bytes = FromBuffer(response);
-  if (bytes.size() != 2 || bytes[0] != 0x08) return 0;
-  return bytes[1];
+  return ProbeHealth(Connect(port), service);
 }
 
 // One ServerReflectionInfo exchange; returns the raw response bytes.
