@@ -143,12 +143,14 @@ TEST_F(AnalyzeTest, ManyConcurrentCalls) {
 
 TEST_F(AnalyzeTest, BusyPoolFailsFastWithResourceExhausted) {
   CIRCUMPLEX_REQUIRE_DATA();
+  // Declared before the server: its worker reads the flag until the
+  // server's destructor joins it, so the flag must outlive the server.
+  std::atomic<bool> release{false};
   Server::Options options = TestOptions();
   options.workers = 1;
   options.queue_length = 0;
   auto busy = StartServer(options);
   ASSERT_NE(busy, nullptr);
-  std::atomic<bool> release{false};
   ASSERT_TRUE(busy->pool().TryPost([&] {
     while (!release) std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }));
