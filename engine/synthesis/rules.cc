@@ -79,18 +79,13 @@ ceres::Solver::Options SolverOptions(const RuleSolveOptions& options) {
   o.parameter_tolerance = 1e-3;
   o.gradient_tolerance = 1e-10;
   // Bounded problems run Ceres' projected Armijo line search on every
-  // step, each trial a Jet evaluation of the window. When a step runs into
-  // a bound the trials shrink it many times over (on average 7 trials per
-  // iteration with the default 20, three quarters of all evaluations); past
-  // 5 the line search gives up and the trust region shrinks the step
-  // instead: on the real-data tests 2 of 112 edits move by at most 0.04
-  // in distance to the target, and the rules cost half as much.
-  o.max_num_line_search_step_size_iterations = 5;
-  // The trials need only the cost: quadratic interpolation evaluates each
-  // in double, where the default cubic one asks for the gradient (a Jet
-  // evaluation of the window) at every trial. On the 680-frame bench the
-  // default loop gets 17% cheaper; the 44 test edits end as close.
-  o.line_search_interpolation_type = ceres::QUADRATIC;
+  // trust-region step, each trial an evaluation of the whole window; 0
+  // trials turns it off, and the step is then only projected onto the
+  // bounds, with the trust region alone deciding its length. On the
+  // 680-frame bench the rules get twice as cheap (17.5 against 35 ms a
+  // pass, Release, 2 cores) and the 44 manifest edits end as close
+  // (37 closer, mean reduction 42.7% against 42.3%).
+  o.max_num_line_search_step_size_iterations = 0;
   o.logging_type = ceres::SILENT;
   o.minimizer_progress_to_stdout = false;
   return o;

@@ -30,7 +30,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstring>
 #include <optional>
 #include <type_traits>
 #include <utility>
@@ -77,41 +76,12 @@ class RuleWindowCost final {
 
   template <typename T>
   bool operator()(const T* const c, T* residuals) const {
-    const int total = columns_.size() + kNumCoefficients;
-    if constexpr (!std::is_same_v<T, double>) {
-      // Ceres evaluates every accepted step's point with derivatives twice:
-      // in the bounds' projected line search and again for the next step.
-      // The second is the first's copy (the evaluation is a pure function
-      // of c), so it is replayed bit for bit.
-      if (SameJetInput(c)) {
-        std::copy(last_jet_residuals_.begin(), last_jet_residuals_.end(), residuals);
-        return true;
-      }
-    }
     EvaluateResiduals(c, residuals);
-    if constexpr (!std::is_same_v<T, double>) {
-      std::copy(c, c + kNumCoefficients, last_jet_input_.begin());
-      last_jet_residuals_.assign(residuals, residuals + total);
-      have_last_jet_ = true;
-    }
     return true;
   }
 
  private:
   using Jet = ceres::Jet<double, kNumCoefficients>;
-
-  // Is c bit for bit the input of the last Jet evaluation?
-  bool SameJetInput(const Jet* c) const {
-    if (!have_last_jet_) return false;
-    for (int i = 0; i < kNumCoefficients; ++i) {
-      const Jet& last = last_jet_input_[i];
-      if (std::memcmp(&c[i].a, &last.a, sizeof(double)) != 0) return false;
-      for (int k = 0; k < kNumCoefficients; ++k) {
-        if (std::memcmp(&c[i].v[k], &last.v[k], sizeof(double)) != 0) return false;
-      }
-    }
-    return true;
-  }
 
   template <typename T>
   void EvaluateResiduals(const T* const c, T* residuals) const {
@@ -178,10 +148,6 @@ class RuleWindowCost final {
   mutable std::optional<WindowTrackT<Jet>> scratch_jet_;
   mutable std::vector<double> values_double_;
   mutable std::vector<Jet> values_jet_;
-  // The last Jet evaluation (see operator()).
-  mutable bool have_last_jet_ = false;
-  mutable std::array<Jet, kNumCoefficients> last_jet_input_;
-  mutable std::vector<Jet> last_jet_residuals_;
 };
 
 }  // namespace circumplex

@@ -316,10 +316,10 @@ TEST_F(RulesRealDataTest, HandCostJacobianMatchesFiniteDifferences) {
   EXPECT_TRUE(checker.Probe(parameters, 1e-5, &results)) << results.error_log;
 }
 
-// The cost replays its last derivative evaluation when Ceres asks for the
-// same point again (rule_window_cost.h): the replay must equal a fresh
-// evaluation bit for bit, and a new point must never get the old answer.
-TEST_F(RulesRealDataTest, HandCostReplayEqualsAFreshEvaluation) {
+// The cost keeps scratch buffers between evaluations (rule_window_cost.h):
+// evaluating the same point again, or a new one, must equal a fresh cost's
+// evaluation bit for bit, so nothing of the last evaluation leaks.
+TEST_F(RulesRealDataTest, ReusedHandCostEqualsAFreshOne) {
   const Result<WindowTrack> base = MakeWindowTrack(*track_, 40, 75, 0);
   ASSERT_TRUE(base.ok());
   RuleResidualColumns columns;
@@ -345,13 +345,13 @@ TEST_F(RulesRealDataTest, HandCostReplayEqualsAFreshEvaluation) {
   std::unique_ptr<ceres::CostFunction> reused(
       RuleWindowCost<RuleId::kHands>::Create(&body_, &*base, columns));
   const std::vector<double> first = evaluate(*reused, a);
-  const std::vector<double> replayed = evaluate(*reused, a);
+  const std::vector<double> again = evaluate(*reused, a);
   const std::vector<double> moved = evaluate(*reused, b);
   std::unique_ptr<ceres::CostFunction> fresh_a(
       RuleWindowCost<RuleId::kHands>::Create(&body_, &*base, columns));
   std::unique_ptr<ceres::CostFunction> fresh_b(
       RuleWindowCost<RuleId::kHands>::Create(&body_, &*base, columns));
-  EXPECT_EQ(replayed, first);
+  EXPECT_EQ(again, first);
   EXPECT_EQ(first, evaluate(*fresh_a, a));
   EXPECT_EQ(moved, evaluate(*fresh_b, b));
   EXPECT_NE(moved, first);
