@@ -16,6 +16,22 @@ option(CIRCUMPLEX_BUILD_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 set(CIRCUMPLEX_SANITIZE "" CACHE STRING "Sanitizers, e.g. address,undefined or thread")
 
 add_compile_options(-Wall -Wextra)
+
+# The linker. lld by default when the compiler can use it: each test binary
+# carries ~100 MB of debug information and static engine libraries, which
+# GNU ld takes 4.7 s to write for server_analyze_test against lld's 0.8 s,
+# and CI links about 90 such binaries per build tree. Empty: the
+# compiler's default linker.
+set(CIRCUMPLEX_LINKER "lld" CACHE STRING "Linker for -fuse-ld= (lld, gold, bfd; empty: the default)")
+if(CIRCUMPLEX_LINKER)
+  include(CheckLinkerFlag)
+  check_linker_flag(CXX "-fuse-ld=${CIRCUMPLEX_LINKER}" CIRCUMPLEX_LINKER_${CIRCUMPLEX_LINKER}_WORKS)
+  if(CIRCUMPLEX_LINKER_${CIRCUMPLEX_LINKER}_WORKS)
+    add_link_options("-fuse-ld=${CIRCUMPLEX_LINKER}")
+  else()
+    message(STATUS "circumplex: -fuse-ld=${CIRCUMPLEX_LINKER} does not work here; the default linker links")
+  endif()
+endif()
 if(CIRCUMPLEX_SANITIZE)
   add_compile_options(-fsanitize=${CIRCUMPLEX_SANITIZE} -fno-omit-frame-pointer
                       -fno-sanitize-recover=all)
