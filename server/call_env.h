@@ -80,6 +80,24 @@ Status ModelLoadingError();
 
 double MillisecondsSince(std::chrono::steady_clock::time_point start);
 
+// One message of an upload (request_stream.h's AnalyzeUpload or
+// StylizeUpload): checked into `upload`, the log record brought up to date,
+// and at the header the call's worker place claimed, so a busy server
+// refuses at once and never buffers clips it cannot serve.
+template <typename Upload, typename Request>
+Status AcceptUploadMessage(const Request& request, WorkPool& pool, Upload* upload,
+                           RequestRecord* record, WorkPool::Slot* slot) {
+  bool was_header = false;
+  const Status accepted = upload->Accept(request, &was_header);
+  record->clip_id = upload->receiver().clip_id();
+  record->frames_in = upload->receiver().frames_received();
+  CIRCUMPLEX_RETURN_IF_ERROR(accepted);
+  if (!was_header) return Status::Ok();
+  *slot = pool.TryReserve();
+  if (!slot->valid()) return PoolFullError(pool);
+  return Status::Ok();
+}
+
 }  // namespace circumplex::server
 
 #endif  // CIRCUMPLEX_SERVER_CALL_ENV_H_

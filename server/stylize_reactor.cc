@@ -37,17 +37,7 @@ void StylizeReactor::OnIdle() {
 }
 
 Status StylizeReactor::HandleMessage() {
-  bool was_header = false;
-  const Status accepted = upload_.Accept(request_, &was_header);
-  record_.clip_id = upload_.receiver().clip_id();
-  record_.frames_in = upload_.receiver().frames_received();
-  CIRCUMPLEX_RETURN_IF_ERROR(accepted);
-  if (!was_header) return Status::Ok();
-  // Claim the worker place now, before the clip is uploaded, so a busy
-  // server refuses at once and never buffers clips it cannot serve.
-  slot_ = env_.pool->TryReserve();
-  if (!slot_.valid()) return PoolFullError(*env_.pool);
-  return Status::Ok();
+  return AcceptUploadMessage(request_, *env_.pool, &upload_, &record_, &slot_);
 }
 
 void StylizeReactor::OnReadDone(bool ok) {
