@@ -10,11 +10,7 @@
 namespace circumplex::server {
 namespace {
 
-std::string Num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof(buf), "%g", v);
-  return buf;
-}
+std::string Num(double v) { return MessageNumber(v); }
 
 std::string Index(const std::string& field, int i) {
   return field + "[" + std::to_string(i) + "]";
@@ -327,6 +323,25 @@ Result<AnalyzeOptions> AnalyzeOptionsFromProto(const pb::AnalyzeHeader& header,
   return options;
 }
 
+namespace {
+
+// A coefficient range over the defaults in *min / *max: each set field
+// within [floor, ceiling], the minimum at most 1 and the maximum at least 1.
+Status RangeFromProto(const pb::CoefficientRange& range, double floor, double ceiling,
+                      const std::string& field, double* min, double* max) {
+  if (range.has_min()) {
+    CIRCUMPLEX_RETURN_IF_ERROR(CheckRange(range.min(), floor, 1.0, field + ".min"));
+    *min = range.min();
+  }
+  if (range.has_max()) {
+    CIRCUMPLEX_RETURN_IF_ERROR(CheckRange(range.max(), 1.0, ceiling, field + ".max"));
+    *max = range.max();
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
 Result<StylizeRequestOptions> StylizeOptionsFromProto(const pb::StylizeHeader& header,
                                                       HumanoidOverrides overrides) {
   StylizeRequestOptions out;
@@ -385,6 +400,17 @@ Result<StylizeRequestOptions> StylizeOptionsFromProto(const pb::StylizeHeader& h
     o.pass_tolerance = header.pass_tolerance();
   }
   if (header.has_edit_tempo()) o.edit_tempo = header.edit_tempo();
+  CIRCUMPLEX_RETURN_IF_ERROR(RangeFromProto(header.pelvis_range(), kMinRuleCoefficient,
+                                            kMaxRuleCoefficient, "header.pelvis_range",
+                                            &o.pelvis_min, &o.pelvis_max));
+  CIRCUMPLEX_RETURN_IF_ERROR(RangeFromProto(header.torso_range(), kMinRuleCoefficient,
+                                            kMaxRuleCoefficient, "header.torso_range",
+                                            &o.torso_min, &o.torso_max));
+  CIRCUMPLEX_RETURN_IF_ERROR(RangeFromProto(header.hand_range(), kMinRuleCoefficient,
+                                            kMaxRuleCoefficient, "header.hand_range",
+                                            &o.hand_min, &o.hand_max));
+  CIRCUMPLEX_RETURN_IF_ERROR(RangeFromProto(header.tempo_range(), kMinTempo, kMaxTempo,
+                                            "header.tempo_range", &o.tempo_min, &o.tempo_max));
   if (header.output_frames_per_batch() < 0) {
     return InvalidArgumentError("header.output_frames_per_batch must be >= 0 (0: server's "
                                 "choice), got " +

@@ -50,6 +50,10 @@ foreach(src IN LISTS client_tests)
   add_dependencies(${name} circumplex-offline)
   # circumplex (the gRPC client) tests: the plot library, the engine to
   # compare against, and the binaries they run.
+  # circumplex-offline stylize is compared with the engine it runs.
+  if(name MATCHES "^offline_stylize")
+    target_link_libraries(${name} PRIVATE circumplex_synthesis circumplex_model)
+  endif()
   if(name MATCHES "^(cli_|svg_)")
     target_link_libraries(${name} PRIVATE circumplex_plot circumplex_model ZLIB::ZLIB)
     if(name MATCHES "^cli_")

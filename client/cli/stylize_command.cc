@@ -14,6 +14,7 @@
 #include "client/cli/plots.h"
 #include "client/cli/progress_bar.h"
 #include "client/cli/rpc_calls.h"
+#include "client/common/coefficient_range_flags.h"
 
 namespace circumplex::cli {
 namespace {
@@ -34,6 +35,7 @@ struct StylizeArgs {
   int passes = 0;           // 0: the server's default
   double pass_tolerance = NAN;  // NaN: the server's default
   bool keep_tempo = false;
+  client::CoefficientRangeFlags ranges;
   bool no_pin_feet = false;
   bool no_progress = false;
   std::string plot;
@@ -73,6 +75,16 @@ Result<pb::StylizeHeader> BuildOptions(const StylizeArgs& args) {
   if (args.passes > 0) h.set_max_passes(args.passes);
   if (!std::isnan(args.pass_tolerance)) h.set_pass_tolerance(args.pass_tolerance);
   if (args.keep_tempo) h.set_edit_tempo(false);
+  // The server checks the values and names the field.
+  auto range = [](const std::vector<double>& r, pb::CoefficientRange* out) {
+    if (r.size() != 2) return;
+    out->set_min(r[0]);
+    out->set_max(r[1]);
+  };
+  range(args.ranges.pelvis, h.mutable_pelvis_range());
+  range(args.ranges.torso, h.mutable_torso_range());
+  range(args.ranges.hand, h.mutable_hand_range());
+  range(args.ranges.tempo, h.mutable_tempo_range());
   return h;
 }
 
@@ -194,10 +206,11 @@ void AddStylizeCommand(CLI::App& app, const ConnectionFlags& connection) {
                   "Solver iterations per rule per keyframe, 1..200 (0: server default)");
   cmd->add_option("--passes", args->passes,
                   "Passes at most, 1..10: repeat the edit from the output until it analyses "
-                  "within --pass-tolerance of the target (0: server default, 5)");
+                  "within --pass-tolerance of the target (0: server default, 6)");
   cmd->add_option("--pass-tolerance", args->pass_tolerance,
                   "Distance to the target that ends the passes, 0..2 (server default 0.1)");
   cmd->add_flag("--keep-tempo", args->keep_tempo, "Do not change the tempo (keep the duration)");
+  client::AddCoefficientRangeFlags(cmd, &args->ranges);
   cmd->add_flag("--no-pin-feet", args->no_pin_feet, "Let feet move where they touch the ground");
   cmd->add_flag("--no-progress", args->no_progress, "No progress bar");
   cmd->add_option("--plot", args->plot,

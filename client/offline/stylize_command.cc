@@ -13,6 +13,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "client/common/coefficient_range_flags.h"
 #include "client/offline/commands.h"
 #include "client/offline/model_flags.h"
 #include "engine/model/bundle.h"
@@ -32,7 +33,32 @@ struct StylizeArgs {
   std::string map_file;
   bool json = false;
   StylizeOptions options;
+  client::CoefficientRangeFlags ranges;
 };
+
+// The --*-range flags given, into the options; an error names the flag.
+Status ApplyRanges(const client::CoefficientRangeFlags& ranges, StylizeOptions* o) {
+  auto apply = [](const char* flag, const std::vector<double>& range, double floor,
+                  double ceiling, double* min, double* max) -> Status {
+    if (range.size() != 2) return Status::Ok();
+    if (!(range[0] >= floor && range[0] <= 1.0 && range[1] >= 1.0 && range[1] <= ceiling)) {
+      return InvalidArgumentError(std::string(flag) + " must satisfy " + MessageNumber(floor) +
+                                  " <= MIN <= 1 <= MAX <= " + MessageNumber(ceiling) + ", got " +
+                                  MessageNumber(range[0]) + " " + MessageNumber(range[1]));
+    }
+    *min = range[0];
+    *max = range[1];
+    return Status::Ok();
+  };
+  CIRCUMPLEX_RETURN_IF_ERROR(apply("--pelvis-range", ranges.pelvis, kMinRuleCoefficient,
+                                   kMaxRuleCoefficient, &o->pelvis_min, &o->pelvis_max));
+  CIRCUMPLEX_RETURN_IF_ERROR(apply("--torso-range", ranges.torso, kMinRuleCoefficient,
+                                   kMaxRuleCoefficient, &o->torso_min, &o->torso_max));
+  CIRCUMPLEX_RETURN_IF_ERROR(apply("--hand-range", ranges.hand, kMinRuleCoefficient,
+                                   kMaxRuleCoefficient, &o->hand_min, &o->hand_max));
+  return apply("--tempo-range", ranges.tempo, kMinTempo, kMaxTempo, &o->tempo_min,
+               &o->tempo_max);
+}
 
 Result<AffectPoint> Target(const StylizeArgs& args) {
   const bool by_word = !args.word.empty();
@@ -71,6 +97,7 @@ double Distance(const AffectPoint& a, const AffectPoint& b) {
 Status RunStylize(StylizeArgs& args) {
   CIRCUMPLEX_ASSIGN_OR_RETURN(args.options.target, Target(args));
   CIRCUMPLEX_ASSIGN_OR_RETURN(args.options.overrides, LoadOverridesFile(args.map_file));
+  CIRCUMPLEX_RETURN_IF_ERROR(ApplyRanges(args.ranges, &args.options));
   CIRCUMPLEX_RETURN_IF_ERROR(args.options.Validate());
   CIRCUMPLEX_ASSIGN_OR_RETURN(const std::shared_ptr<const Model> model, LoadBundle(args.model));
   CIRCUMPLEX_ASSIGN_OR_RETURN(const RawBvh raw, ReadBvhFile(args.input));
@@ -162,6 +189,7 @@ void AddStylizeCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_flag("--keep-tempo", [args](int64_t) { args->options.edit_tempo = false; },
                 "Do not change the tempo (keep the duration)");
+  client::AddCoefficientRangeFlags(cmd, &args->ranges);
   cmd->add_option("--map", args->map_file, "Humanoid map overrides: lines 'left_hand = JointName'");
   cmd->add_flag("--json", args->json, "Print JSON instead of text");
   cmd->callback([args]() {

@@ -1,5 +1,7 @@
 #include "engine/common/status.h"
 
+#include <cstdio>
+
 namespace circumplex {
 
 const char* StatusCodeName(StatusCode code) {
@@ -16,6 +18,12 @@ const char* StatusCodeName(StatusCode code) {
     case StatusCode::kInternal: return "internal";
   }
   return "unknown";
+}
+
+std::string MessageNumber(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%g", v);
+  return buf;
 }
 
 std::string Status::ToString() const {

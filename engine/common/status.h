@@ -80,6 +80,9 @@ inline Status InternalError(std::string m) {
   return Status(StatusCode::kInternal, std::move(m));
 }
 
+// A number as error messages print it: the shortest %g form ("0.25", "1e-05").
+std::string MessageNumber(double v);
+
 // Either a T or a non-OK Status. Accessing value() of an error is a
 // programming bug (checked by assert in debug builds), never a data error.
 template <typename T>

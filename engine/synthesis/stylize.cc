@@ -30,11 +30,15 @@ double Seconds(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double>(b - a).count();
 }
 
-Status CheckBounds(const char* name, double lo, double hi) {
-  if (!std::isfinite(lo) || !std::isfinite(hi) || !(lo > 0.0) || !(lo <= 1.0) || !(hi >= 1.0)) {
-    return InvalidArgumentError(std::string("StylizeOptions.") + name +
-                                "_min/_max must be finite with 0 < min <= 1 <= max, got [" +
-                                std::to_string(lo) + ", " + std::to_string(hi) + "]");
+// A rule coefficient's bounds: they must hold c = 1 (the identity, where
+// every solve starts) and stay within [floor, ceiling].
+Status CheckBounds(const char* name, double lo, double hi, double floor, double ceiling) {
+  if (!std::isfinite(lo) || !std::isfinite(hi) || !(lo >= floor) || !(lo <= 1.0) ||
+      !(hi >= 1.0) || !(hi <= ceiling)) {
+    return InvalidArgumentError(std::string("StylizeOptions.") + name + "_min/_max must satisfy " +
+                                MessageNumber(floor) + " <= min <= 1 <= max <= " +
+                                MessageNumber(ceiling) + ", got [" + MessageNumber(lo) + ", " +
+                                MessageNumber(hi) + "]");
   }
   return Status::Ok();
 }
@@ -157,10 +161,13 @@ Status StylizeOptions::Validate() const {
     return InvalidArgumentError("StylizeOptions.keyframe_stride must lie in [1, 1000], got " +
                                 std::to_string(keyframe_stride));
   }
-  CIRCUMPLEX_RETURN_IF_ERROR(CheckBounds("pelvis", pelvis_min, pelvis_max));
-  CIRCUMPLEX_RETURN_IF_ERROR(CheckBounds("torso", torso_min, torso_max));
-  CIRCUMPLEX_RETURN_IF_ERROR(CheckBounds("hand", hand_min, hand_max));
-  CIRCUMPLEX_RETURN_IF_ERROR(CheckBounds("tempo", tempo_min, tempo_max));
+  CIRCUMPLEX_RETURN_IF_ERROR(
+      CheckBounds("pelvis", pelvis_min, pelvis_max, kMinRuleCoefficient, kMaxRuleCoefficient));
+  CIRCUMPLEX_RETURN_IF_ERROR(
+      CheckBounds("torso", torso_min, torso_max, kMinRuleCoefficient, kMaxRuleCoefficient));
+  CIRCUMPLEX_RETURN_IF_ERROR(
+      CheckBounds("hand", hand_min, hand_max, kMinRuleCoefficient, kMaxRuleCoefficient));
+  CIRCUMPLEX_RETURN_IF_ERROR(CheckBounds("tempo", tempo_min, tempo_max, kMinTempo, kMaxTempo));
   if (!std::isfinite(coefficient_smoothing_keyframes) || coefficient_smoothing_keyframes < 0.0 ||
       coefficient_smoothing_keyframes > 100.0) {
     return InvalidArgumentError(

@@ -32,11 +32,17 @@
 
 namespace circumplex {
 
+constexpr double kMinRuleCoefficient = 0.1, kMaxRuleCoefficient = 10.0;
+constexpr double kMinTempo = 0.25, kMaxTempo = 4.0;
+
 struct StylizeOptions {
   AffectPoint target;       // in the unit disk (|target| <= 1)
   double strength = 1.0;    // s in f* = f + s * (RCMF(e*) - RCMF(e)); [0, 2]
   int keyframe_stride = 5;  // 30 Hz frames between keyframes, >= 1
-  // Rule coefficient bounds (c = 1 is the identity).
+  // Rule coefficient bounds (c = 1 is the identity): each pair must hold
+  // 1, the spatial ones within [kMinRuleCoefficient, kMaxRuleCoefficient],
+  // the tempo within [kMinTempo, kMaxTempo] (the output lasts 1 / c4 of the
+  // input, so the floor also bounds how many frames an edit can add).
   double pelvis_min = 0.7, pelvis_max = 1.5;  // g1
   double torso_min = 0.7, torso_max = 1.5;    // g2
   double hand_min = 0.5, hand_max = 1.5;      // g3, each of the 8

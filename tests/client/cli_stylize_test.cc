@@ -140,6 +140,40 @@ TEST_F(CliStylize, OnePassKeepingTheTempoEqualsTheOfflineEngine) {
       << pass_flag.out;
 }
 
+TEST_F(CliStylize, CoefficientRangesReachTheEngineAndBadOnesAreNamed) {
+  StylizeOptions options;
+  options.max_passes = 1;
+  options.tempo_min = 0.9;
+  options.tempo_max = 1.1;
+  options.hand_min = 0.8;
+  options.hand_max = 1.2;
+  options.pelvis_max = 1.2;
+  const Offline offline = OfflineStylize(SampleClip(), WordPoint(*FindWord("tired")), options);
+  const std::string out = ::testing::TempDir() + "/cli_tired_ranges.bvh";
+  std::remove(out.c_str());
+  const auto r = RunCommand(Client("stylize --json --passes 1 --tempo-range 0.9 1.1 "
+                                   "--hand-range 0.8 1.2 --pelvis-range 0.7 1.2 " +
+                                   SampleClip() + " --to tired -o " + out));
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_DOUBLE_EQ(j["tempo"].get<double>(), offline.result.diagnostics.tempo);
+  EXPECT_GE(j["tempo"].get<double>(), 0.9);
+  EXPECT_LE(j["tempo"].get<double>(), 1.1);
+  EXPECT_DOUBLE_EQ(j["achieved"]["valence"].get<double>(), offline.result.achieved.valence);
+  EXPECT_DOUBLE_EQ(j["achieved"]["arousal"].get<double>(), offline.result.achieved.arousal);
+  EXPECT_TRUE(testing::ReadFileOrDie(out) == offline.bvh_text)
+      << "output BVH differs from the offline engine's";
+  const auto bad = RunCommand(
+      Client("stylize " + SampleClip() + " --to tired --tempo-range 0.1 1.1 -o " + out + ".x"));
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_NE(bad.out.find("header.tempo_range.min must be in [0.25, 1], got 0.1"),
+            std::string::npos)
+      << bad.out;
+  const auto one_number =
+      RunCommand(Client("stylize " + SampleClip() + " --to tired -o " + out + ".x --tempo-range 0.9"));
+  EXPECT_NE(one_number.exit_code, 0) << one_number.out;
+}
+
 TEST_F(CliStylize, SampleClipInManyBatchesEqualsTheOfflineEngine) {
   const Offline offline = OfflineStylize(SampleClip(), WordPoint(*FindWord("happy")));
   const std::string out = ::testing::TempDir() + "/cli_happy.bvh";

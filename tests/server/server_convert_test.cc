@@ -168,6 +168,47 @@ TEST(StylizeOptionsFromProto, DefaultsAndWords) {
   EXPECT_FALSE(o->engine.edit_tempo);
 }
 
+TEST(StylizeOptionsFromProto, CoefficientRangesOverTheDefaults) {
+  pb::StylizeHeader h;
+  h.set_target_word("sad");
+  h.mutable_tempo_range()->set_min(0.9);  // max unset: the default stays
+  h.mutable_hand_range()->set_min(0.8);
+  h.mutable_hand_range()->set_max(1.2);
+  h.mutable_pelvis_range()->set_max(1.0);
+  h.mutable_torso_range()->set_min(1.0);
+  auto o = StylizeOptionsFromProto(h, {});
+  ASSERT_TRUE(o.ok()) << o.status().ToString();
+  const StylizeOptions defaults;
+  EXPECT_EQ(o->engine.tempo_min, 0.9);
+  EXPECT_EQ(o->engine.tempo_max, defaults.tempo_max);
+  EXPECT_EQ(o->engine.hand_min, 0.8);
+  EXPECT_EQ(o->engine.hand_max, 1.2);
+  EXPECT_EQ(o->engine.pelvis_min, defaults.pelvis_min);
+  EXPECT_EQ(o->engine.pelvis_max, 1.0);
+  EXPECT_EQ(o->engine.torso_min, 1.0);
+  EXPECT_EQ(o->engine.torso_max, defaults.torso_max);
+
+  auto refused = [](auto edit, const std::string& message) {
+    pb::StylizeHeader bad;
+    bad.set_target_word("sad");
+    edit(bad);
+    const auto r = StylizeOptionsFromProto(bad, {});
+    ASSERT_FALSE(r.ok()) << message;
+    EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument);
+    EXPECT_NE(r.status().message().find(message), std::string::npos) << r.status().message();
+  };
+  refused([](pb::StylizeHeader& b) { b.mutable_tempo_range()->set_min(0.1); },
+          "header.tempo_range.min must be in [0.25, 1], got 0.1");
+  refused([](pb::StylizeHeader& b) { b.mutable_tempo_range()->set_max(5); },
+          "header.tempo_range.max must be in [1, 4], got 5");
+  refused([](pb::StylizeHeader& b) { b.mutable_hand_range()->set_min(1.2); },
+          "header.hand_range.min must be in [0.1, 1], got 1.2");
+  refused([](pb::StylizeHeader& b) { b.mutable_pelvis_range()->set_max(0.5); },
+          "header.pelvis_range.max must be in [1, 10], got 0.5");
+  refused([](pb::StylizeHeader& b) { b.mutable_torso_range()->set_max(std::nan("")); },
+          "header.torso_range.max must be in [1, 10], got nan");
+}
+
 TEST(OutputFramesPerBatch, StaysUnderTheMessageLimit) {
   EXPECT_EQ(OutputFramesPerBatch(132, 0, 4 << 20), static_cast<int>((1 << 20) / (132 * 8)));
   EXPECT_EQ(OutputFramesPerBatch(132, 10, 4 << 20), 10);

@@ -13,6 +13,7 @@
 #include "engine/features/features.h"
 #include "engine/model/clip_analysis.h"
 #include "engine/motion/bvh.h"
+#include "engine/motion/rotation.h"
 #include "tests/engine/synthesis/stylize_fixtures.h"
 #include "tests/support/test_data.h"
 #include "tests/support/time_scale.h"
@@ -77,6 +78,12 @@ TEST(StylizeOptionsTest, ValidateNamesTheOption) {
   refused([](StylizeOptions& o) { o.torso_max = 0.9; }, "torso");
   refused([](StylizeOptions& o) { o.hand_min = 0.0; }, "hand");
   refused([](StylizeOptions& o) { o.tempo_max = std::nan(""); }, "tempo");
+  refused([](StylizeOptions& o) { o.hand_max = 10.5; }, "hand_min/_max must satisfy 0.1 <= min");
+  refused([](StylizeOptions& o) { o.pelvis_min = 0.05; }, "pelvis");
+  // A tempo floor bounds how many frames an edit can add.
+  refused([](StylizeOptions& o) { o.tempo_min = 0.2; },
+          "tempo_min/_max must satisfy 0.25 <= min <= 1 <= max <= 4, got [0.2, 1.6]");
+  refused([](StylizeOptions& o) { o.tempo_max = 4.5; }, "tempo");
   refused([](StylizeOptions& o) { o.max_solver_iterations = 0; }, "max_solver_iterations");
   refused([](StylizeOptions& o) { o.max_passes = 0; }, "max_passes");
   refused([](StylizeOptions& o) { o.pass_tolerance = -1; }, "pass_tolerance");
@@ -144,6 +151,52 @@ TEST_F(StylizeTest, SeveralPassesReportTheirCompoundTempo) {
   EXPECT_LE(d.tempo, o.tempo_max + 1e-9);
   EXPECT_EQ(reference.num_frames(), r->clip.num_frames());
   EXPECT_NEAR(r->output_duration_s, r->clip.duration_s(), 1e-12);
+}
+
+TEST_F(StylizeTest, NarrowCoefficientRangesBoundTheEdit) {
+  const Clip clip = Load(Bandai("walk_normal_001"));
+  StylizeOptions o;
+  o.target = WordPoint(*FindWord("tired"));
+  o.pelvis_min = o.torso_min = o.hand_min = 0.95;
+  o.pelvis_max = o.torso_max = o.hand_max = 1.05;
+  o.tempo_min = 0.9;
+  o.tempo_max = 1.1;
+  const Result<StylizeResult> narrow = Stylize(*model_, clip, o);
+  ASSERT_TRUE(narrow.ok()) << narrow.status().ToString();
+  // Each pass's tempo and their product stay inside the range.
+  for (double t : narrow->diagnostics.pass_tempos) {
+    EXPECT_GE(t, 0.9 - 1e-9);
+    EXPECT_LE(t, 1.1 + 1e-9);
+  }
+  EXPECT_GE(narrow->diagnostics.tempo, 0.9 - 1e-9);
+  EXPECT_LE(narrow->diagnostics.tempo, 1.1 + 1e-9);
+  // The spatial edit is smaller: the joints move less from the input.
+  auto mean_step = [&](const StylizeResult& r) {
+    if (r.clip.num_frames() != clip.num_frames()) return -1.0;
+    double sum = 0.0;
+    for (int f = 0; f < clip.num_frames(); ++f) {
+      for (int j = 0; j < clip.num_joints(); ++j) {
+        sum += QuaternionAngleRad(clip.local_rotation(f, j).conjugate() * r.clip.local_rotation(f, j));
+      }
+    }
+    return sum / (clip.num_frames() * clip.num_joints());
+  };
+  // One pass each, at the input's tempo: the rotations compare frame for
+  // frame, and no further pass compounds the narrow edit.
+  StylizeOptions keep = o;
+  keep.edit_tempo = false;
+  keep.max_passes = 1;
+  StylizeOptions keep_wide;
+  keep_wide.target = o.target;
+  keep_wide.edit_tempo = false;
+  keep_wide.max_passes = 1;
+  const Result<StylizeResult> a = Stylize(*model_, clip, keep_wide);
+  const Result<StylizeResult> b = Stylize(*model_, clip, keep);
+  ASSERT_TRUE(a.ok() && b.ok());
+  const double wide_step = mean_step(*a), narrow_step = mean_step(*b);
+  ASSERT_GT(wide_step, 0.0);
+  ASSERT_GE(narrow_step, 0.0);
+  EXPECT_LT(narrow_step, 0.5 * wide_step) << "wide " << wide_step << " narrow " << narrow_step;
 }
 
 TEST_F(StylizeTest, OutputKeepsSkeletonRateAndBvhLayout) {
