@@ -6,8 +6,8 @@
 // with the default options and the committed model. Counters give the
 // per-stage split in milliseconds per call (CPU-bound, one thread) and the
 // solver work. Run from a Release build:
-//   build-release/bench/stylize_bench --benchmark_repetitions=5 \
-//       --benchmark_report_aggregates_only=true
+//   build-release/bench/stylize_bench --benchmark_repetitions=5
+//       --benchmark_report_aggregates_only=true   (one command line)
 #include <benchmark/benchmark.h>
 
 #include <cstdlib>

@@ -400,6 +400,7 @@ Result<StylizeRequestOptions> StylizeOptionsFromProto(const pb::StylizeHeader& h
     o.pass_tolerance = header.pass_tolerance();
   }
   if (header.has_edit_tempo()) o.edit_tempo = header.edit_tempo();
+  if (header.has_exemplar_guidance()) o.exemplar_guidance = header.exemplar_guidance();
   CIRCUMPLEX_RETURN_IF_ERROR(RangeFromProto(header.pelvis_range(), kMinRuleCoefficient,
                                             kMaxRuleCoefficient, "header.pelvis_range",
                                             &o.pelvis_min, &o.pelvis_max));
@@ -535,6 +536,7 @@ void SummaryToProto(const StylizeResult& result, const std::string& clip_id,
   out->set_tempo(result.diagnostics.tempo);
   out->set_passes(result.diagnostics.passes);
   for (const double t : result.diagnostics.pass_tempos) out->add_pass_tempos(t);
+  out->set_guided_passes(result.diagnostics.guided_passes);
 }
 
 namespace {

@@ -35,6 +35,7 @@ struct StylizeArgs {
   int passes = 0;           // 0: the server's default
   double pass_tolerance = NAN;  // NaN: the server's default
   bool keep_tempo = false;
+  bool no_guidance = false;
   client::CoefficientRangeFlags ranges;
   bool no_pin_feet = false;
   bool no_progress = false;
@@ -75,6 +76,7 @@ Result<pb::StylizeHeader> BuildOptions(const StylizeArgs& args) {
   if (args.passes > 0) h.set_max_passes(args.passes);
   if (!std::isnan(args.pass_tolerance)) h.set_pass_tolerance(args.pass_tolerance);
   if (args.keep_tempo) h.set_edit_tempo(false);
+  if (args.no_guidance) h.set_exemplar_guidance(false);
   // The server checks the values and names the field.
   auto range = [](const std::vector<double>& r, pb::CoefficientRange* out) {
     if (r.size() != 2) return;
@@ -210,6 +212,9 @@ void AddStylizeCommand(CLI::App& app, const ConnectionFlags& connection) {
   cmd->add_option("--pass-tolerance", args->pass_tolerance,
                   "Distance to the target that ends the passes, 0..2 (server default 0.1)");
   cmd->add_flag("--keep-tempo", args->keep_tempo, "Do not change the tempo (keep the duration)");
+  cmd->add_flag("--no-guidance", args->no_guidance,
+                "When the passes miss, do not rerun them aimed at a training exemplar (the "
+                "paper's edit alone)");
   client::AddCoefficientRangeFlags(cmd, &args->ranges);
   cmd->add_flag("--no-pin-feet", args->no_pin_feet, "Let feet move where they touch the ground");
   cmd->add_flag("--no-progress", args->no_progress, "No progress bar");

@@ -130,6 +130,7 @@ Status RunStylize(StylizeArgs& args) {
     j["passes"] = d.passes;
     j["pass_tempos"] = d.pass_tempos;
     j["rejected_passes"] = d.rejected_passes;
+    j["guided_passes"] = d.guided_passes;
     j["seconds"] = {{"analysis", t.analysis_s},       {"rules", t.rules_s},
                     {"ik", t.ik_s},                   {"interpolation", t.interpolation_s},
                     {"validation", t.validation_s},   {"total", t.total_s}};
@@ -151,8 +152,9 @@ Status RunStylize(StylizeArgs& args) {
   std::printf("duration   %.3f s -> %.3f s (tempo x%.3f), %d frames at %.3f Hz\n",
               r.input_duration_s, r.output_duration_s, d.tempo, r.clip.num_frames(),
               r.clip.frame_rate_hz());
-  std::printf("edit       %d of %d keyframes, %d pass(es), %d rejected as unnatural\n",
-              d.edited_keyframes, d.keyframes, d.passes, d.rejected_passes);
+  std::printf("edit       %d of %d keyframes, %d pass(es) (%d exemplar-guided), %d rejected "
+              "as unnatural\n",
+              d.edited_keyframes, d.keyframes, d.passes, d.guided_passes, d.rejected_passes);
   std::printf("seconds    analysis %.3f  rules %.3f  ik %.3f  interpolation %.3f  validation "
               "%.3f  total %.3f\n",
               t.analysis_s, t.rules_s, t.ik_s, t.interpolation_s, t.validation_s, t.total_s);
@@ -189,6 +191,9 @@ void AddStylizeCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_flag("--keep-tempo", [args](int64_t) { args->options.edit_tempo = false; },
                 "Do not change the tempo (keep the duration)");
+  cmd->add_flag("--no-guidance", [args](int64_t) { args->options.exemplar_guidance = false; },
+                "When the passes miss, do not rerun them aimed at a training exemplar (the "
+                "paper's edit alone)");
   client::AddCoefficientRangeFlags(cmd, &args->ranges);
   cmd->add_option("--map", args->map_file, "Humanoid map overrides: lines 'left_hand = JointName'");
   cmd->add_flag("--json", args->json, "Print JSON instead of text");

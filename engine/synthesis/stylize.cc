@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -99,6 +101,49 @@ void DesiredFeatures(const FeatureNormalization& normalization, const Eigen::Vec
     (*current)[c] = f;
     (*desired)[c] = std::clamp(f + shift[c], std::min(0.0, f), std::max(1.0, f));
   }
+}
+
+// The exemplar-guided shift of one pose cluster (normalised columns, zero
+// outside the cluster's selected ones): the change of the clip's mean
+// features in the cluster, `mean_row`, that carries them onto the nearest
+// training exemplar whose label lies closer to `target` than the cluster's
+// own prediction does. The analyser (model.h, Predictor::kExemplars) moves
+// the point only once the mean features pass the midpoint to another
+// exemplar; the RCMF shift, a mean over every motion content, often points
+// at none. Nothing when no exemplar is closer or the model predicts with
+// the RBF regression.
+std::optional<Eigen::VectorXd> ExemplarShift(const ClusterModel& cm, Predictor predictor,
+                                             const Eigen::VectorXd& mean_row,
+                                             const AffectPoint& target) {
+  if (predictor != Predictor::kExemplars || cm.exemplars.rows() == 0) return std::nullopt;
+  const std::vector<int>& sel = cm.selection.selected;
+  Eigen::VectorXd picked(static_cast<Eigen::Index>(sel.size()));
+  for (size_t i = 0; i < sel.size(); ++i) picked[i] = mean_row[sel[i]];
+  const Eigen::VectorXd projected = cm.pca.ProjectRow(picked);
+  const Eigen::RowVectorXd query = projected.transpose().cwiseProduct(cm.exemplar_scale.transpose());
+  const AffectPoint here = cm.PredictFromExemplars(projected);
+  const double here_distance =
+      std::hypot(here.valence - target.valence, here.arousal - target.arousal);
+  Eigen::Index best = -1;
+  double best_d2 = 0.0;
+  for (Eigen::Index e = 0; e < cm.exemplars.rows(); ++e) {
+    const double label_distance = std::hypot(cm.exemplar_points(e, 0) - target.valence,
+                                             cm.exemplar_points(e, 1) - target.arousal);
+    if (!(label_distance < here_distance - 1e-9)) continue;
+    const double d2 = (cm.exemplars.row(e) - query).squaredNorm();
+    if (best < 0 || d2 < best_d2) {
+      best = e;
+      best_d2 = d2;
+    }
+  }
+  if (best < 0) return std::nullopt;
+  const Eigen::VectorXd step_projected =
+      ((cm.exemplars.row(best) - query).array() / cm.exemplar_scale.transpose().array())
+          .transpose();
+  const Eigen::VectorXd step_selected = cm.pca.components * step_projected;
+  Eigen::VectorXd shift = Eigen::VectorXd::Zero(kNumDerivedFeatures);
+  for (size_t i = 0; i < sel.size(); ++i) shift[sel[i]] = step_selected[static_cast<Eigen::Index>(i)];
+  return shift;
 }
 
 // Marks the frames next to every planted frame planted too.
@@ -236,7 +281,7 @@ Result<StylizeResult> StylizePass(const Model& model, const RcmFunctions& rcm, c
                                   const Analysis& input, const StylizeOptions& options,
                                   const ClipExtractionOptions& extraction,
                                   const StylizeControl& control, const PassProgress& progress,
-                                  Analysis* output) {
+                                  bool exemplar_guided, Analysis* output) {
   const Clock::time_point start = Clock::now();
   CIRCUMPLEX_RETURN_IF_ERROR(StopStatus(control));
   const ClipFeatures& features = input.features;
@@ -264,14 +309,38 @@ Result<StylizeResult> StylizePass(const Model& model, const RcmFunctions& rcm, c
   const std::vector<Keyframe> keyframes =
       ChooseKeyframes(track.num_frames, options.keyframe_stride, num_windows, window_frames);
 
-  // Desired features per keyframe: the RCMF shift of its window's cluster.
+  // Desired features per keyframe: the RCMF shift of its window's cluster;
+  // exemplar-guided, the selected columns aim at an exemplar instead.
   std::vector<std::optional<Eigen::VectorXd>> shifts(model.clusters.num_clusters());
+  std::vector<Eigen::VectorXd> cluster_means;
+  if (exemplar_guided) {
+    const int num_clusters = model.clusters.num_clusters();
+    cluster_means.assign(num_clusters, Eigen::VectorXd::Zero(kNumDerivedFeatures));
+    std::vector<int> counts(num_clusters, 0);
+    for (int w = 0; w < num_windows; ++w) {
+      const int c = prediction.windows[w].cluster;
+      cluster_means[c] += model.normalization.ApplyRow(features.windows.values.row(w).transpose());
+      ++counts[c];
+    }
+    for (int c = 0; c < num_clusters; ++c) {
+      if (counts[c] > 0) cluster_means[c] /= counts[c];
+    }
+  }
   std::vector<RuleKeyframe> targets(keyframes.size());
   for (size_t k = 0; k < keyframes.size(); ++k) {
     const int w = keyframes[k].window;
     const int cluster = prediction.windows[w].cluster;
     if (!shifts[cluster]) {
-      shifts[cluster] = options.strength * rcm.Shift(cluster, prediction.point, options.target);
+      Eigen::VectorXd shift = rcm.Shift(cluster, prediction.point, options.target);
+      if (exemplar_guided) {
+        const ClusterModel& cm = model.ModelForCluster(cluster);
+        const std::optional<Eigen::VectorXd> guided = ExemplarShift(
+            cm, model.options.predictor, cluster_means[cluster], options.target);
+        if (guided) {
+          for (int column : cm.selection.selected) shift[column] = (*guided)[column];
+        }
+      }
+      shifts[cluster] = options.strength * shift;
     }
     RuleKeyframe& t = targets[k];
     t.frame = keyframes[k].frame;
@@ -465,6 +534,10 @@ Result<StylizeResult> StylizePass(const Model& model, const RcmFunctions& rcm, c
   return result;
 }
 
+// Less gain than this (distance in the disk) over a pass's input is a
+// stall.
+constexpr double kMinPassGain = 0.01;
+
 double Distance(const AffectPoint& a, const AffectPoint& b) {
   return std::hypot(a.valence - b.valence, a.arousal - b.arousal);
 }
@@ -496,34 +569,32 @@ bool AddsRotationJump(const Clip& reference, const Clip& output, double limit_ra
   return false;
 }
 
-}  // namespace
 
-Result<StylizeResult> Stylize(const Model& model, const Clip& clip, const StylizeOptions& options,
-                              const StylizeControl& control) {
-  const Clock::time_point start = Clock::now();
-  CIRCUMPLEX_RETURN_IF_ERROR(options.Validate());
-  CIRCUMPLEX_RETURN_IF_ERROR(StopStatus(control));
-  Progress(control, StylizeStage::kAnalysis, 0.0);
-  ClipExtractionOptions extraction;
-  extraction.overrides = options.overrides;
-  extraction.window_stride = 1;
-  CIRCUMPLEX_ASSIGN_OR_RETURN(Analysis analysis, Analyse(model, clip, extraction));
-  CIRCUMPLEX_ASSIGN_OR_RETURN(const RcmFunctions rcm, RcmFunctions::Fit(model));
-  const double analysis_s = Seconds(start, Clock::now());
-
-  // Pass 1 edits the input; each further pass edits the previous output
-  // relative to where that output was analysed, like a user repeating the
-  // edit, until a pass lands within pass_tolerance of the target. The
-  // closest pass wins.
-  const AffectPoint input_point = analysis.prediction.point;
+// What one run of the closed loop leaves: its closest pass and its costs.
+struct PassLoop {
   std::optional<StylizeResult> best;
-  std::optional<Clip> previous;  // the last pass's output: the next pass's input
   StylizeTimings timings;
-  timings.analysis_s = analysis_s;
   int passes = 0;
+  int rejected = 0;
+  int guided = 0;
+};
+
+// The closed loop (StylizeOptions::max_passes) from the input `clip`, whose
+// analysis is `analysis`. Pass 1 edits the input; each further pass edits
+// the previous output relative to where that output was analysed, like a
+// user repeating the edit, until a pass lands within pass_tolerance of the
+// target. With `guide_after_stall`, a pass that gains less than
+// kMinPassGain on its input switches every later pass to exemplar-guided
+// desired features (ExemplarShift).
+Status RunPasses(const Model& model, const RcmFunctions& rcm, const Clip& clip,
+                 Analysis analysis, const StylizeOptions& options,
+                 const ClipExtractionOptions& extraction, const StylizeControl& control,
+                 bool guide_after_stall, PassLoop* loop) {
+  std::optional<Clip> previous;  // the last pass's output: the next pass's input
   std::vector<double> pass_tempos;
   Clip reference = clip.Copy();  // the input through the warps of the passes so far
-  int diag_rejected = 0;
+  bool guided = false;
+  double input_distance = Distance(analysis.prediction.point, options.target);
   for (int pass = 0; pass < options.max_passes; ++pass) {
     const Clip& pass_input = pass == 0 ? clip : *previous;
     // The tempo bounds hold for the whole edit, not per pass: a pass gets
@@ -537,9 +608,10 @@ Result<StylizeResult> Stylize(const Model& model, const Clip& clip, const Styliz
     CIRCUMPLEX_ASSIGN_OR_RETURN(
         StylizeResult r,
         StylizePass(model, rcm, pass_input, analysis, pass_options, extraction, control,
-                    PassProgress{control, pass, options.max_passes}, &output));
-    Accumulate(r.timings, &timings);
-    ++passes;
+                    PassProgress{control, pass, options.max_passes}, guided, &output));
+    Accumulate(r.timings, &loop->timings);
+    ++loop->passes;
+    loop->guided += guided ? 1 : 0;
     const double distance = Distance(r.achieved, options.target);
     // A pass that changed nothing would be repeated exactly: stop.
     const bool unchanged = r.diagnostics.edited_keyframes == 0 && r.diagnostics.tempo == 1.0;
@@ -555,7 +627,7 @@ Result<StylizeResult> Stylize(const Model& model, const Clip& clip, const Styliz
       CIRCUMPLEX_ASSIGN_OR_RETURN(const TimeWarp warp, TimeWarp::Uniform(pass_tempos.back()));
       CIRCUMPLEX_ASSIGN_OR_RETURN(reference, ApplyTimeWarp(reference, warp));
       if (AddsRotationJump(reference, r.clip, options.max_new_step_deg * M_PI / 180.0)) {
-        ++diag_rejected;
+        ++loop->rejected;
         break;
       }
     } else if (pass_tempos.back() != 1.0) {
@@ -565,19 +637,77 @@ Result<StylizeResult> Stylize(const Model& model, const Clip& clip, const Styliz
     const bool done =
         distance <= options.pass_tolerance || unchanged || pass + 1 == options.max_passes;
     if (!done) previous = r.clip.Copy();
-    if (!best || distance < Distance(best->achieved, options.target)) best = std::move(r);
+    if (guide_after_stall && !(distance < input_distance - kMinPassGain)) guided = true;
+    input_distance = distance;
+    if (!loop->best || distance < Distance(loop->best->achieved, options.target)) {
+      loop->best = std::move(r);
+    }
     if (done) break;
     analysis = std::move(output);
   }
-  best->input = input_point;
-  best->input_duration_s = clip.duration_s();
-  best->output_duration_s = best->clip.duration_s();
-  best->diagnostics.passes = passes;
-  best->diagnostics.rejected_passes = diag_rejected;
-  timings.total_s = Seconds(start, Clock::now());
-  best->timings = timings;
+  return Status::Ok();
+}
+
+}  // namespace
+
+Result<StylizeResult> Stylize(const Model& model, const Clip& clip, const StylizeOptions& options,
+                              const StylizeControl& caller) {
+  const Clock::time_point start = Clock::now();
+  CIRCUMPLEX_RETURN_IF_ERROR(options.Validate());
+  CIRCUMPLEX_RETURN_IF_ERROR(StopStatus(caller));
+  // Progress never goes back, also when a second loop runs.
+  StylizeControl control = caller;
+  if (caller.progress) {
+    auto highest = std::make_shared<double>(0.0);
+    control.progress = [highest, report = caller.progress](StylizeStage stage, double fraction) {
+      if (fraction < *highest) return;
+      *highest = fraction;
+      report(stage, fraction);
+    };
+  }
+  Progress(control, StylizeStage::kAnalysis, 0.0);
+  ClipExtractionOptions extraction;
+  extraction.overrides = options.overrides;
+  extraction.window_stride = 1;
+  CIRCUMPLEX_ASSIGN_OR_RETURN(Analysis analysis, Analyse(model, clip, extraction));
+  CIRCUMPLEX_ASSIGN_OR_RETURN(const RcmFunctions rcm, RcmFunctions::Fit(model));
+  const double analysis_s = Seconds(start, Clock::now());
+  const AffectPoint input_point = analysis.prediction.point;
+  const double input_distance = Distance(input_point, options.target);
+
+  // The paper's desired features (RCMF) first. When no pass of that loop
+  // ends closer than the input, the loop runs again with exemplar guidance
+  // after its first stall; the closer of the two loops' best passes wins.
+  PassLoop loop;
+  CIRCUMPLEX_RETURN_IF_ERROR(RunPasses(model, rcm, clip, analysis, options, extraction, control,
+                                       /*guide_after_stall=*/false, &loop));
+  if (options.exemplar_guidance && options.max_passes > 1 &&
+      !(Distance(loop.best->achieved, options.target) < input_distance - kMinPassGain)) {
+    PassLoop guided;
+    CIRCUMPLEX_RETURN_IF_ERROR(RunPasses(model, rcm, clip, std::move(analysis), options,
+                                         extraction, control, /*guide_after_stall=*/true,
+                                         &guided));
+    Accumulate(guided.timings, &loop.timings);
+    loop.passes += guided.passes;
+    loop.rejected += guided.rejected;
+    loop.guided += guided.guided;
+    if (Distance(guided.best->achieved, options.target) <
+        Distance(loop.best->achieved, options.target)) {
+      loop.best = std::move(guided.best);
+    }
+  }
+  StylizeResult& best = *loop.best;
+  best.input = input_point;
+  best.input_duration_s = clip.duration_s();
+  best.output_duration_s = best.clip.duration_s();
+  best.diagnostics.passes = loop.passes;
+  best.diagnostics.rejected_passes = loop.rejected;
+  best.diagnostics.guided_passes = loop.guided;
+  loop.timings.analysis_s += analysis_s;
+  loop.timings.total_s = Seconds(start, Clock::now());
+  best.timings = loop.timings;
   Progress(control, StylizeStage::kValidation, 1.0);
-  return std::move(best).value();
+  return std::move(best);
 }
 
 }  // namespace circumplex

@@ -64,13 +64,25 @@ struct StylizeOptions {
   // up to max_passes in all; the pass closest to the target is returned.
   // 1 is the paper's single pass. The default is the closed loop: on the
   // 44 edits of the issue (11 Bandai `normal` clips x happy, sad, angry,
-  // tired; models/default.bundle) one pass brings 27 closer with a mean
-  // distance reduction of 11%; 5 passes (tolerance 0.1) 37 and 39%; 6
-  // passes 37 and 42%; 7 passes 37 and 43% (all with the naturalness guard
-  // below). A pass that lands within the tolerance ends the loop, so the
-  // cap only costs where the edit keeps missing.
+  // tired; models/default.bundle) one pass brings 28 closer with a mean
+  // distance reduction of 13%; 6 passes 37 and 43% (before the exemplar
+  // guidance below; with the naturalness guard below). A pass that lands
+  // within the tolerance ends the loop, so the cap only costs where the
+  // edit keeps missing.
   int max_passes = 6;           // [1, 10]
   double pass_tolerance = 0.1;  // distance in the disk, [0, 2]
+  // When no pass of the loop ends closer to the target than the input, the
+  // loop runs once more, and after its first stalled pass (one gaining
+  // less than 0.01) every pass aims the cluster's selected features at the
+  // nearest training exemplar labelled closer to the target instead of the
+  // RCMF shift: the exemplar analyser moves the point only once the clip's
+  // mean features pass the midpoint to another exemplar, and the RCMF
+  // shift, a mean over every motion content, often points at none. The
+  // closer loop wins. Costs up to max_passes more passes, only on misses;
+  // needs max_passes >= 2. On the 44 edits: 40 closer and a mean reduction
+  // of 45%, against 37 and 43% without (CMU: 10 of 12 and 10%, against 9
+  // and 0%).
+  bool exemplar_guidance = true;
   // Naturalness guard of the closed loop: a further pass whose output has a
   // frame-to-frame joint rotation step above this many degrees where the
   // input played at the same tempo has none is discarded and ends the loop
@@ -117,6 +129,7 @@ struct StylizeDiagnostics {
   int planted_left_frames = 0, planted_right_frames = 0;  // input frames with feet locked
   int passes = 1;  // passes run (StylizeOptions::max_passes); the rest describes the returned one
   int rejected_passes = 0;  // passes discarded by the naturalness guard (max_new_step_deg)
+  int guided_passes = 0;    // passes run with exemplar guidance (exemplar_guidance)
 };
 
 struct StylizeResult {

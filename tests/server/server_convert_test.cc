@@ -153,12 +153,14 @@ TEST(StylizeOptionsFromProto, DefaultsAndWords) {
   EXPECT_EQ(o->engine.max_passes, StylizeOptions{}.max_passes);
   EXPECT_EQ(o->engine.pass_tolerance, StylizeOptions{}.pass_tolerance);
   EXPECT_TRUE(o->engine.edit_tempo);
+  EXPECT_TRUE(o->engine.exemplar_guidance);
   EXPECT_NEAR(Radius(o->engine.target), 1.0, 1e-12);
   h.set_strength(0.0);  // present, so not the default
   h.set_pin_feet(false);
   h.set_max_passes(1);
   h.set_pass_tolerance(0.0);
   h.set_edit_tempo(false);
+  h.set_exemplar_guidance(false);
   o = StylizeOptionsFromProto(h, {});
   ASSERT_TRUE(o.ok());
   EXPECT_EQ(o->engine.strength, 0.0);
@@ -166,6 +168,7 @@ TEST(StylizeOptionsFromProto, DefaultsAndWords) {
   EXPECT_EQ(o->engine.max_passes, 1);
   EXPECT_EQ(o->engine.pass_tolerance, 0.0);
   EXPECT_FALSE(o->engine.edit_tempo);
+  EXPECT_FALSE(o->engine.exemplar_guidance);
 }
 
 TEST(StylizeOptionsFromProto, CoefficientRangesOverTheDefaults) {

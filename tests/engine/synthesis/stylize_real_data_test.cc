@@ -27,13 +27,13 @@ const char* const kTargets[] = {"happy", "sad", "angry", "tired"};
 // implementation reaches with models/default.bundle, less a small margin,
 // so that a regression fails. Closer counts are of 44 (Bandai) or 12 (CMU)
 // edits; reductions are the mean of (d_input - d_output) / d_input.
-constexpr int kSinglePassCloser = 25;  // reaches 27
-constexpr double kSinglePassReduction = 0.08;  // reaches 0.11
-constexpr int kLoopCloser = 35;  // reaches 37
-constexpr double kLoopReduction = 0.38;  // reaches 0.42
+constexpr int kSinglePassCloser = 25;  // reaches 28
+constexpr double kSinglePassReduction = 0.08;  // reaches 0.13
+constexpr int kLoopCloser = 38;  // reaches 40 (91%)
+constexpr double kLoopReduction = 0.40;  // reaches 0.45
 constexpr int kCmuSinglePassCloser = 6;  // reaches 7
-constexpr int kCmuCloser = 8;  // reaches 9
-constexpr double kCmuReduction = -0.05;  // reaches 0.00 (see CmuClips)
+constexpr int kCmuCloser = 9;  // reaches 10
+constexpr double kCmuReduction = 0.05;  // reaches 0.10 (see CmuClips)
 
 struct Effectiveness {
   int edits = 0;
@@ -108,7 +108,9 @@ class StylizeRealDataTest : public ::testing::Test {
 // `normal` clip is itself an exemplar of the committed model, so it
 // analyses exactly at the origin and its analysed point moves only once
 // the edit carries its features past the midpoint to another exemplar.
-// One pass rarely gets there; the closed loop does in most edits.
+// One pass rarely gets there; the closed loop does in most edits, and its
+// exemplar-guided rerun (StylizeOptions::exemplar_guidance) in 6 of the 10
+// that the RCMF passes alone leave where they were (37 closer without it).
 TEST_F(StylizeRealDataTest, EffectivenessOnTheNormalClips) {
   const std::vector<std::string> files = testing::NormalClips();
   ASSERT_EQ(files.size(), 11u);
@@ -126,10 +128,11 @@ TEST_F(StylizeRealDataTest, EffectivenessOnTheNormalClips) {
 
 // The three CMU clips (another skeleton, 120 Hz, one in metres): every edit
 // natural, with one pass and with the default options. Most edits get
-// closer, but the mean reduction stays near zero: these clips analyse at
+// closer, but the mean reduction stays small: these clips analyse at
 // (or next to) a training exemplar's labelled point, and the edits that
-// miss overshoot into a farther exemplar (e.g. 131_01 towards sad, 0.26
-// from it before, 0.55 after). The bound pins that, so it cannot worsen.
+// miss overshoot into a farther exemplar (e.g. 131_03 towards tired, 0.62
+// from it before, 0.92 after). With the exemplar-guided rerun the mean
+// reduction is 10% (0% without).
 TEST_F(StylizeRealDataTest, CmuClips) {
   const std::vector<std::string> files = testing::ListBvh("cmu-131");
   ASSERT_EQ(files.size(), 3u);

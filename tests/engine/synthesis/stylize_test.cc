@@ -153,6 +153,45 @@ TEST_F(StylizeTest, SeveralPassesReportTheirCompoundTempo) {
   EXPECT_NEAR(r->output_duration_s, r->clip.duration_s(), 1e-12);
 }
 
+// walk_normal_001 is a training clip, so it analyses on its own `normal`
+// exemplar; the RCMF passes towards tired leave it there. The guided rerun
+// aims at an exemplar labelled closer to tired and gets there.
+TEST_F(StylizeTest, ExemplarGuidanceRescuesAnEditTheRcmfPassesMiss) {
+  const Clip clip = Load(Bandai("walk_normal_001"));
+  StylizeOptions o;
+  o.target = WordPoint(*FindWord("tired"));
+  o.exemplar_guidance = false;
+  const Result<StylizeResult> plain = Stylize(*model_, clip, o);
+  ASSERT_TRUE(plain.ok()) << plain.status().ToString();
+  const auto distance = [&](const StylizeResult& r) {
+    return std::hypot(r.achieved.valence - o.target.valence, r.achieved.arousal - o.target.arousal);
+  };
+  const double before = std::hypot(plain->input.valence - o.target.valence,
+                                   plain->input.arousal - o.target.arousal);
+  EXPECT_EQ(plain->diagnostics.guided_passes, 0);
+  EXPECT_GT(distance(*plain), before - 0.01) << "the RCMF passes alone now land: pick another edit";
+
+  o.exemplar_guidance = true;
+  const Result<StylizeResult> guided = Stylize(*model_, clip, o);
+  ASSERT_TRUE(guided.ok()) << guided.status().ToString();
+  EXPECT_GT(guided->diagnostics.guided_passes, 0);
+  EXPECT_GT(guided->diagnostics.passes, plain->diagnostics.passes);
+  EXPECT_LE(guided->diagnostics.passes, 2 * o.max_passes);
+  EXPECT_LT(distance(*guided), before - 0.1);
+
+  // An edit the RCMF passes land runs no second loop: the same result.
+  StylizeOptions happy;
+  happy.target = WordPoint(*FindWord("happy"));
+  const Result<StylizeResult> a = Stylize(*model_, clip, happy);
+  happy.exemplar_guidance = false;
+  const Result<StylizeResult> b = Stylize(*model_, clip, happy);
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_EQ(a->diagnostics.guided_passes, 0);
+  EXPECT_EQ(a->diagnostics.passes, b->diagnostics.passes);
+  EXPECT_EQ(a->achieved.valence, b->achieved.valence);
+  EXPECT_EQ(a->achieved.arousal, b->achieved.arousal);
+}
+
 TEST_F(StylizeTest, NarrowCoefficientRangesBoundTheEdit) {
   const Clip clip = Load(Bandai("walk_normal_001"));
   StylizeOptions o;
