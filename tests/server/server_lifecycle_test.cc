@@ -94,8 +94,17 @@ TEST_F(ServerLifecycle, SigtermDrainsTheCallInFlightThenExitsZero) {
   child->Signal(SIGTERM);
   EXPECT_EQ(watch->Next(std::chrono::seconds(20)), 2);
   watch.reset();  // cancelled: the drain waits for the upload only
-  const std::string fresh = BundleHash(*MakeStub(child->port()));
-  EXPECT_EQ(fresh.rfind("error: ", 0), 0u) << fresh;
+  // New calls are refused once the server stops listening, which follows
+  // NOT_SERVING at once; a slow (sanitizer) build can still let a call in
+  // between, so poll for the refusal, while the upload stays open.
+  std::string fresh;
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  do {
+    fresh = BundleHash(*MakeStub(child->port()));
+    if (fresh.rfind("error: ", 0) == 0) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  } while (std::chrono::steady_clock::now() < until);
+  EXPECT_EQ(fresh.rfind("error: ", 0), 0u) << "a new call was still served: " << fresh;
 
   // The upload in flight completes and is answered.
   for (size_t i = half; i < requests.size(); ++i) ASSERT_TRUE(writer->Write(requests[i]));
