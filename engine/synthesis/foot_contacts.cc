@@ -80,6 +80,10 @@ void FilterRuns(std::vector<uint8_t>* flags, uint8_t value, int max_len, bool in
   }
 }
 
+// How far below both the floor and the input's own foot height an edited
+// foot joint may go before it is held, in body heights (~3 mm).
+constexpr double kFloorSlackBody = 0.002;
+
 std::vector<uint8_t> DetectFoot(Span<const Eigen::Vector3d> positions, int num_joints,
                                 const FootJoints& foot, const BodyMetrics& body,
                                 double frame_time_s, const FootContactOptions& options) {
@@ -215,6 +219,41 @@ Result<FootSliding> MeasureFootSliding(Span<const Eigen::Vector3d> world_positio
     out.mean_speed_body_per_s = out.mean_speed_units_per_s / body.height_units;
   }
   return out;
+}
+
+void DilateContacts(std::vector<uint8_t>* planted) {
+  const std::vector<uint8_t> in = *planted;
+  const int n = static_cast<int>(in.size());
+  for (int f = 0; f < n; ++f) {
+    if (in[f] != 0) continue;
+    if ((f > 0 && in[f - 1] != 0) || (f + 1 < n && in[f + 1] != 0)) (*planted)[f] = 1;
+  }
+}
+
+// The interpolated changes between keyframes (and a lowered pelvis on a
+// swinging leg) can push a foot near the floor a few centimetres through
+// it; the input's position was above it, or at its own level.
+void MarkFootFloorViolations(Span<const Eigen::Vector3d> input_world,
+                             Span<const Eigen::Vector3d> output_world, int joints,
+                             const HumanoidMap& map, const BodyMetrics& body,
+                             FootContacts* contacts) {
+  const double slack = kFloorSlackBody * body.height_units;
+  const BodyPart left[2] = {BodyPart::kLeftFoot, BodyPart::kLeftToe};
+  const BodyPart right[2] = {BodyPart::kRightFoot, BodyPart::kRightToe};
+  auto violates = [&](int f, const BodyPart (&parts)[2]) {
+    for (BodyPart part : parts) {
+      const int j = map[part];
+      if (j < 0) continue;
+      const size_t i = static_cast<size_t>(f) * joints + j;
+      const double out = body.HeightAboveFloor(output_world[i]);
+      if (out < std::min(body.HeightAboveFloor(input_world[i]), 0.0) - slack) return true;
+    }
+    return false;
+  };
+  for (int f = 0; f < contacts->num_frames(); ++f) {
+    if (violates(f, left)) contacts->left[f] = 1;
+    if (violates(f, right)) contacts->right[f] = 1;
+  }
 }
 
 }  // namespace circumplex

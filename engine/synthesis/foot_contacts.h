@@ -82,6 +82,26 @@ Result<FootSliding> MeasureFootSliding(Span<const Eigen::Vector3d> world_positio
                                        const HumanoidMap& map, const BodyMetrics& body,
                                        double frame_time_s, const FootContacts& contacts);
 
+// Post-processing of contacts for holding the feet of an edited clip
+// (stylize's LockFeet step); generic, so here rather than in the editor.
+
+// Marks the frames next to every planted frame planted too: a foot's speed
+// on a contact's first and last frames is a central difference reaching the
+// frames beside them.
+void DilateContacts(std::vector<uint8_t>* planted);
+
+// Marks planted (in *contacts) the frames where `output_world` carries a
+// foot joint (ankle or toe) below the floor and below where `input_world`
+// had it on that frame, by more than 0.002 body heights (~3 mm), so that
+// holding the foot at its input position there, as on a contact, keeps it
+// out of the floor. Both are frames x `joints` world positions
+// (ComputeWorldPositions) of clips with the same frames as *contacts; body:
+// MeasureBody of the input.
+void MarkFootFloorViolations(Span<const Eigen::Vector3d> input_world,
+                             Span<const Eigen::Vector3d> output_world, int joints,
+                             const HumanoidMap& map, const BodyMetrics& body,
+                             FootContacts* contacts);
+
 }  // namespace circumplex
 
 #endif  // CIRCUMPLEX_ENGINE_SYNTHESIS_FOOT_CONTACTS_H_

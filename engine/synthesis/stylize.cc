@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdint>
 #include <memory>
 #include <optional>
 #include <string>
@@ -146,49 +145,6 @@ std::optional<Eigen::VectorXd> ExemplarShift(const ClusterModel& cm, Predictor p
   return shift;
 }
 
-// Marks the frames next to every planted frame planted too.
-void DilateContacts(std::vector<uint8_t>* planted) {
-  const std::vector<uint8_t> in = *planted;
-  const int n = static_cast<int>(in.size());
-  for (int f = 0; f < n; ++f) {
-    if (in[f] != 0) continue;
-    if ((f > 0 && in[f - 1] != 0) || (f + 1 < n && in[f + 1] != 0)) (*planted)[f] = 1;
-  }
-}
-
-// How far below both the floor and the input's own foot height an edited
-// foot joint may go before it is held, in body heights (~3 mm).
-constexpr double kFloorSlackBody = 0.002;
-
-// Marks planted the frames where the edit carries a foot joint (ankle or
-// toe) below the floor and below where the input had it on that frame, so
-// LockFeet returns that foot to its input position there as on a contact.
-// The interpolated changes between keyframes (and a lowered pelvis on a
-// swinging leg) can otherwise push a foot near the floor a few centimetres
-// through it; the input's position was above it, or at its own level.
-void MarkFootFloorViolations(Span<const Eigen::Vector3d> input_world,
-                             Span<const Eigen::Vector3d> output_world, int joints,
-                             const HumanoidMap& map, const BodyMetrics& body,
-                             FootContacts* contacts) {
-  const double slack = kFloorSlackBody * body.height_units;
-  const BodyPart left[2] = {BodyPart::kLeftFoot, BodyPart::kLeftToe};
-  const BodyPart right[2] = {BodyPart::kRightFoot, BodyPart::kRightToe};
-  auto violates = [&](int f, const BodyPart (&parts)[2]) {
-    for (BodyPart part : parts) {
-      const int j = map[part];
-      if (j < 0) continue;
-      const size_t i = static_cast<size_t>(f) * joints + j;
-      const double out = body.HeightAboveFloor(output_world[i]);
-      if (out < std::min(body.HeightAboveFloor(input_world[i]), 0.0) - slack) return true;
-    }
-    return false;
-  };
-  for (int f = 0; f < contacts->num_frames(); ++f) {
-    if (violates(f, left)) contacts->left[f] = 1;
-    if (violates(f, right)) contacts->right[f] = 1;
-  }
-}
-
 }  // namespace
 
 Status StylizeOptions::Validate() const {
@@ -274,9 +230,338 @@ struct PassProgress {
   }
 };
 
+// One pass's state: what it works on (the caller's, not owned) and what
+// each stage leaves for the later ones, in stage order.
+struct PassContext {
+  PassContext(const Model& model, const RcmFunctions& rcm, const Clip& clip,
+              const Analysis& input, const StylizeOptions& options,
+              const ClipExtractionOptions& extraction, const StylizeControl& control,
+              const PassProgress& progress, bool exemplar_guided)
+      : model(model), rcm(rcm), clip(clip), input(input), options(options),
+        extraction(extraction), control(control), progress(progress),
+        exemplar_guided(exemplar_guided) {}
+  PassContext(const PassContext&) = delete;
+  PassContext& operator=(const PassContext&) = delete;
+
+  const Model& model;
+  const RcmFunctions& rcm;
+  const Clip& clip;       // the pass's input, at its own rate
+  const Analysis& input;  // its analysis
+  const StylizeOptions& options;
+  const ClipExtractionOptions& extraction;
+  const StylizeControl& control;
+  const PassProgress& progress;
+  const bool exemplar_guided;  // desired features aim at exemplars (ExemplarShift)
+
+  // PrepareClip30: the clip the features saw (30 Hz), its track and body.
+  std::optional<Clip> resampled;  // when `clip` is not at 30 Hz already
+  const Clip* clip30 = nullptr;   // `clip` or *resampled
+  BodyTrack track;
+  RuleBody rule_body;
+  // ChooseTargets: the keyframes and each one's rule problem.
+  std::vector<Keyframe> keyframes;
+  std::vector<RuleKeyframe> targets;
+  // SolveRules: g1..g3 per keyframe.
+  std::vector<KeyframeCoefficients> coefficients;
+  // SolveKeyframeIk: the rig (LockFeet uses it too) and each keyframe's change.
+  std::optional<IkRig> rig;
+  std::vector<KeyframeDelta> deltas;
+};
+
+// The clip the features saw (30 Hz); the rules and the IK work on it.
+// ExtractClipFeatures analyses a clip already at about 30 Hz in place
+// (same frame count) and resamples any other; do the same.
+Status PrepareClip30(PassContext* p) {
+  const ClipFeatures& features = p->input.features;
+  p->clip30 = &p->clip;
+  if (features.analysed_frames != p->clip.num_frames() ||
+      std::abs(p->clip.frame_rate_hz() - kAnalysisRateHz) > 0.01 * kAnalysisRateHz) {
+    CIRCUMPLEX_ASSIGN_OR_RETURN(p->resampled, ResampleClip(p->clip, kAnalysisRateHz));
+    p->clip30 = &*p->resampled;
+  }
+  if (p->clip30->num_frames() != features.analysed_frames) {
+    return InternalError("stylize: the 30 Hz clip has " + std::to_string(p->clip30->num_frames()) +
+                         " frames, the analysis " + std::to_string(features.analysed_frames));
+  }
+  CIRCUMPLEX_ASSIGN_OR_RETURN(p->track, BuildBodyTrack(*p->clip30, features.map, features.body));
+  CIRCUMPLEX_ASSIGN_OR_RETURN(p->rule_body,
+                              MeasureRuleBody(*p->clip30, features.map, features.body, p->track));
+  return Status::Ok();
+}
+
+// The mean normalised features of the input's windows in each pose cluster
+// (by their predicted cluster; zero for a cluster without windows): the
+// `mean_row` of ExemplarShift.
+std::vector<Eigen::VectorXd> ClusterMeans(const Model& model, const Analysis& input) {
+  const int num_clusters = model.clusters.num_clusters();
+  std::vector<Eigen::VectorXd> means(num_clusters, Eigen::VectorXd::Zero(kNumDerivedFeatures));
+  std::vector<int> counts(num_clusters, 0);
+  for (int w = 0; w < input.features.windows.num_windows(); ++w) {
+    const int c = input.prediction.windows[w].cluster;
+    means[c] += model.normalization.ApplyRow(input.features.windows.values.row(w).transpose());
+    ++counts[c];
+  }
+  for (int c = 0; c < num_clusters; ++c) {
+    if (counts[c] > 0) means[c] /= counts[c];
+  }
+  return means;
+}
+
+// The keyframes and their desired features: the RCMF shift of each
+// keyframe's window's cluster (scaled by the strength); exemplar-guided,
+// the cluster's selected columns aim at an exemplar instead.
+void ChooseTargets(PassContext* p) {
+  const Model& model = p->model;
+  const ClipFeatures& features = p->input.features;
+  const ClipPrediction& prediction = p->input.prediction;
+  const int window_frames = std::min(kWindowFrames, p->track.num_frames);
+  p->keyframes = ChooseKeyframes(p->track.num_frames, p->options.keyframe_stride,
+                                features.windows.num_windows(), window_frames);
+  std::vector<std::optional<Eigen::VectorXd>> shifts(model.clusters.num_clusters());
+  std::vector<Eigen::VectorXd> cluster_means;
+  if (p->exemplar_guided) cluster_means = ClusterMeans(model, p->input);
+  p->targets.resize(p->keyframes.size());
+  for (size_t k = 0; k < p->keyframes.size(); ++k) {
+    const int w = p->keyframes[k].window;
+    const int cluster = prediction.windows[w].cluster;
+    if (!shifts[cluster]) {
+      Eigen::VectorXd shift = p->rcm.Shift(cluster, prediction.point, p->options.target);
+      if (p->exemplar_guided) {
+        const ClusterModel& cm = model.ModelForCluster(cluster);
+        const std::optional<Eigen::VectorXd> guided = ExemplarShift(
+            cm, model.options.predictor, cluster_means[cluster], p->options.target);
+        if (guided) {
+          for (int column : cm.selection.selected) shift[column] = (*guided)[column];
+        }
+      }
+      shifts[cluster] = p->options.strength * shift;
+    }
+    RuleKeyframe& t = p->targets[k];
+    t.frame = p->keyframes[k].frame;
+    t.window_begin = w;  // window stride 1: window w starts at frame w
+    t.window_end = w + window_frames;
+    DesiredFeatures(model.normalization, features.windows.values.row(w).transpose(),
+                    *shifts[cluster], &t.current, &t.desired);
+    t.selected = &model.ModelForCluster(cluster).selection.selected;
+  }
+}
+
+// The Ceres statistics and the keyframes' mean coefficients (the eight
+// hand ones averaged per keyframe) into the diagnostics.
+void RecordRuleDiagnostics(const RuleStats& stats,
+                           const std::vector<KeyframeCoefficients>& coefficients,
+                           StylizeDiagnostics* diag) {
+  diag->rule_solves = stats.solves;
+  diag->rule_iterations = stats.iterations;
+  diag->rule_initial_cost = stats.initial_cost;
+  diag->rule_final_cost = stats.final_cost;
+  double sum_pelvis = 0.0, sum_torso = 0.0, sum_hands = 0.0;
+  for (const KeyframeCoefficients& c : coefficients) {
+    sum_pelvis += c.pelvis;
+    sum_torso += c.torso;
+    for (double h : c.hands) sum_hands += h / kNumHandCoefficients;
+    diag->edited_keyframes += c.IsIdentity() ? 0 : 1;
+  }
+  diag->mean_pelvis = sum_pelvis / coefficients.size();
+  diag->mean_torso = sum_torso / coefficients.size();
+  diag->mean_hands = sum_hands / coefficients.size();
+}
+
+// Rules g1 -> g2 -> g3 per keyframe (warm-started from the previous
+// keyframe when both lie in the same cluster), smoothed over keyframes,
+// then g4 (the tempo, into diag->tempo) over all of them.
+Status SolveRules(PassContext* p, StylizeDiagnostics* diag) {
+  const StylizeOptions& options = p->options;
+  const ClipPrediction& prediction = p->input.prediction;
+  RuleSolveOptions rule_options;
+  rule_options.bounds = {options.pelvis_min, options.pelvis_max, options.torso_min,
+                         options.torso_max,  options.hand_min,   options.hand_max,
+                         options.tempo_min,  options.tempo_max};
+  rule_options.max_iterations = options.max_solver_iterations;
+  rule_options.tempo = options.edit_tempo;
+  rule_options.cancel = p->control.cancel;
+  rule_options.deadline = p->control.deadline;
+  RuleStats stats;
+  std::vector<KeyframeCoefficients>& coefficients = p->coefficients;
+  coefficients.reserve(p->keyframes.size());
+  for (size_t k = 0; k < p->keyframes.size(); ++k) {
+    CIRCUMPLEX_RETURN_IF_ERROR(StopStatus(p->control));
+    p->progress(StylizeStage::kRules,
+                kStageStart[1] + (kStageStart[2] - kStageStart[1]) * k / p->keyframes.size());
+    const bool same_cluster =
+        k > 0 && prediction.windows[p->keyframes[k].window].cluster ==
+                     prediction.windows[p->keyframes[k - 1].window].cluster;
+    CIRCUMPLEX_ASSIGN_OR_RETURN(
+        KeyframeCoefficients c,
+        SolveSpatialRules(p->track, p->rule_body, p->model.normalization, p->targets[k],
+                          rule_options, same_cluster ? &coefficients.back() : nullptr, &stats));
+    coefficients.push_back(c);
+  }
+  SmoothCoefficients(options.coefficient_smoothing_keyframes,
+                     Span<KeyframeCoefficients>(coefficients));
+  CIRCUMPLEX_ASSIGN_OR_RETURN(
+      diag->tempo,
+      SolveTempoRule(p->track, p->rule_body, Span<const KeyframeCoefficients>(coefficients),
+                     Span<const RuleKeyframe>(p->targets), p->model.normalization, rule_options,
+                     &stats));
+  RecordRuleDiagnostics(stats, coefficients, diag);
+  return Status::Ok();
+}
+
+// The body parts the rules move and the IK effectors placing them.
+constexpr BodyPart kGoalParts[4] = {BodyPart::kPelvis, BodyPart::kHead, BodyPart::kLeftHand,
+                                    BodyPart::kRightHand};
+constexpr IkEffector kGoalEffectors[4] = {IkEffector::kPelvis, IkEffector::kHead,
+                                          IkEffector::kLeftHand, IkEffector::kRightHand};
+
+// The IK goals of one edited keyframe: the pelvis, head and hands moved as
+// the rules' edited frame moves them (body frame, carried into the world
+// frame). Fills *world with the input's pose on that frame.
+IkTargets KeyframeGoals(const PassContext& p, int frame, const KeyframeCoefficients& coefficients,
+                        std::vector<Eigen::Vector3d>* world) {
+  const ClipFeatures& features = p.input.features;
+  ComputeFramePose(*p.clip30, frame, Span<Eigen::Vector3d>(*world), {});
+  const std::array<Eigen::Vector3d, kNumBodyParts> edited =
+      EditFrame(p.track, p.rule_body, frame, coefficients);
+  IkTargets goals;
+  for (int g = 0; g < 4; ++g) {
+    const int joint = features.map[kGoalParts[g]];
+    const Eigen::Vector3d move_body =
+        edited[static_cast<int>(kGoalParts[g])] - p.track.at(frame, kGoalParts[g]);
+    goals[kGoalEffectors[g]] = (*world)[joint] + BodyToWorldDelta(features.body, move_body);
+  }
+  // Both feet stay where they were: a planted one must not slide, a
+  // swinging one keeps its path (lowering the pelvis bends the knees
+  // rather than pushing a foot through the floor).
+  if (p.options.pin_feet) PinFeet(*p.rig, Span<const Eigen::Vector3d>(*world), true, true, &goals);
+  return goals;
+}
+
+// Full-body IK on the edited keyframes (warm-started from the previous
+// keyframe when it was edited too): one KeyframeDelta per keyframe, the
+// identity where the coefficients are.
+Status SolveKeyframeIk(PassContext* p, StylizeDiagnostics* diag) {
+  const Clip& clip30 = *p->clip30;
+  CIRCUMPLEX_ASSIGN_OR_RETURN(p->rig, IkRig::Create(clip30.skeleton(), p->input.features.map));
+  const JointLimits limits = DefaultJointLimits(clip30.skeleton(), p->input.features.map);
+  IkOptions ik_options;
+  ik_options.cancel = p->control.cancel;
+  ik_options.deadline = p->control.deadline;
+  const int slots = clip30.skeleton().num_translated_joints();
+  std::vector<Eigen::Vector3d> world(clip30.num_joints());
+  std::vector<Eigen::Vector3d> edited_translations(slots);
+  p->deltas.reserve(p->keyframes.size());
+  std::optional<IkSolution> previous;
+  for (size_t k = 0; k < p->keyframes.size(); ++k) {
+    const int frame = p->keyframes[k].frame;
+    const double time_s = frame * clip30.frame_time_s();
+    if (p->coefficients[k].IsIdentity()) {
+      p->deltas.push_back(KeyframeDelta::Identity(clip30.skeleton(), time_s));
+      previous.reset();
+      continue;
+    }
+    CIRCUMPLEX_RETURN_IF_ERROR(StopStatus(p->control));
+    p->progress(StylizeStage::kIk,
+                kStageStart[2] + (kStageStart[3] - kStageStart[2]) * k / p->keyframes.size());
+    const IkTargets goals = KeyframeGoals(*p, frame, p->coefficients[k], &world);
+    CIRCUMPLEX_ASSIGN_OR_RETURN(
+        IkSolution solution, SolveFrameIk(*p->rig, clip30, frame, goals, limits, ik_options,
+                                          previous ? &*previous : nullptr));
+    diag->ik_max_target_error_units =
+        std::max(diag->ik_max_target_error_units, solution.report.max_target_error_units);
+    diag->ik_max_pin_error_units =
+        std::max(diag->ik_max_pin_error_units, solution.report.max_pin_error_units);
+    const Eigen::Vector3d* in_translations =
+        clip30.translations().data() + static_cast<size_t>(frame) * slots;
+    std::copy_n(in_translations, slots, edited_translations.begin());
+    if (solution.translation_joint >= 0) {
+      edited_translations[clip30.skeleton().translation_slot(solution.translation_joint)] =
+          solution.local_translation;
+    }
+    p->deltas.push_back(DeltaFromPoses(clip30, frame,
+                                       Span<const Eigen::Quaterniond>(solution.local_rotations),
+                                       Span<const Eigen::Vector3d>(edited_translations), time_s));
+    previous = std::move(solution);
+  }
+  return Status::Ok();
+}
+
+// The input frames on which LockFeet holds each foot of `edited` (the
+// interpolated output, at the input's tempo; the pass plays it at `tempo`).
+Result<FootContacts> FeetToHold(const PassContext& p, double tempo, const Clip& edited) {
+  const Clip& clip = p.clip;
+  const ClipFeatures& features = p.input.features;
+  const std::vector<Eigen::Vector3d> input_world = WorldPositions(clip);
+  // Contacts as the input shows them and as it plays at the new tempo:
+  // slowed down, a foot that barely moved counts as planted in the
+  // output's time (speeds scale by c4), so it is held there too. A held
+  // foot follows the input's own path, so holding more frames never
+  // adds sliding.
+  CIRCUMPLEX_ASSIGN_OR_RETURN(
+      FootContacts contacts,
+      DetectFootContacts(Span<const Eigen::Vector3d>(input_world), clip.num_joints(),
+                         features.map, features.body, clip.frame_time_s()));
+  if (tempo != 1.0) {
+    CIRCUMPLEX_ASSIGN_OR_RETURN(
+        const FootContacts at_tempo,
+        DetectFootContacts(Span<const Eigen::Vector3d>(input_world), clip.num_joints(),
+                           features.map, features.body, clip.frame_time_s() / tempo));
+    for (int f = 0; f < contacts.num_frames(); ++f) {
+      contacts.left[f] |= at_tempo.left[f];
+      contacts.right[f] |= at_tempo.right[f];
+    }
+  }
+  const std::vector<Eigen::Vector3d> edited_world = WorldPositions(edited);
+  MarkFootFloorViolations(Span<const Eigen::Vector3d>(input_world),
+                          Span<const Eigen::Vector3d>(edited_world), clip.num_joints(),
+                          features.map, features.body, &contacts);
+  // One frame more on either side of each contact: a foot's speed on
+  // the first and last contact frames is a central difference that
+  // reaches the frames beside them, and short stances (a dash) are
+  // mostly such frames.
+  DilateContacts(&contacts.left);
+  DilateContacts(&contacts.right);
+  return contacts;
+}
+
+// The keyframes' changes interpolated to every input frame, the feet
+// locked, then the tempo applied: result->clip and its duration.
+Status InterpolateAndLockFeet(const PassContext& p, StylizeResult* result) {
+  StylizeDiagnostics& diag = result->diagnostics;
+  if (diag.edited_keyframes > 0) {
+    CIRCUMPLEX_ASSIGN_OR_RETURN(
+        result->clip,
+        ApplyKeyframeDeltas(p.clip, Span<const KeyframeDelta>(p.deltas),
+                            p.options.cubic_interpolation ? DeltaInterpolation::kCubic
+                                                          : DeltaInterpolation::kSlerp));
+    if (p.options.pin_feet) {
+      CIRCUMPLEX_ASSIGN_OR_RETURN(const FootContacts contacts,
+                                  FeetToHold(p, diag.tempo, result->clip));
+      diag.planted_left_frames = contacts.CountLeft();
+      diag.planted_right_frames = contacts.CountRight();
+      CIRCUMPLEX_RETURN_IF_ERROR(LockFeet(p.clip, contacts, *p.rig, &result->clip));
+    }
+  }
+  if (diag.tempo != 1.0) {
+    CIRCUMPLEX_ASSIGN_OR_RETURN(const TimeWarp warp, TimeWarp::Uniform(diag.tempo));
+    CIRCUMPLEX_ASSIGN_OR_RETURN(result->clip, ApplyTimeWarp(result->clip, warp));
+  }
+  result->output_duration_s = result->clip.duration_s();
+  return Status::Ok();
+}
+
+// Validation: the output analysed like any clip, into *output and
+// result->achieved.
+Status ValidateOutput(const PassContext& p, StylizeResult* result, Analysis* output) {
+  CIRCUMPLEX_ASSIGN_OR_RETURN(*output, Analyse(p.model, result->clip, p.extraction));
+  result->achieved = output->prediction.point;
+  return Status::Ok();
+}
+
 // One pass of the pipeline (the paper's synthesis) on `clip`, whose
-// analysis is `input`. Fills the result except `input` (the caller's) and
-// leaves the output's analysis in *output.
+// analysis is `input`: targets, rules, IK, interpolation and feet,
+// validation, each stage timed. Fills the result except `input` (the
+// caller's) and leaves the output's analysis in *output.
 Result<StylizeResult> StylizePass(const Model& model, const RcmFunctions& rcm, const Clip& clip,
                                   const Analysis& input, const StylizeOptions& options,
                                   const ClipExtractionOptions& extraction,
@@ -284,249 +569,40 @@ Result<StylizeResult> StylizePass(const Model& model, const RcmFunctions& rcm, c
                                   bool exemplar_guided, Analysis* output) {
   const Clock::time_point start = Clock::now();
   CIRCUMPLEX_RETURN_IF_ERROR(StopStatus(control));
-  const ClipFeatures& features = input.features;
-  const ClipPrediction& prediction = input.prediction;
-  // The clip the features saw (30 Hz); the rules and the IK work on it.
-  // ExtractClipFeatures analyses a clip already at about 30 Hz in place
-  // (same frame count) and resamples any other; do the same.
-  std::optional<Clip> resampled;
-  const Clip* clip30 = &clip;
-  if (features.analysed_frames != clip.num_frames() ||
-      std::abs(clip.frame_rate_hz() - kAnalysisRateHz) > 0.01 * kAnalysisRateHz) {
-    CIRCUMPLEX_ASSIGN_OR_RETURN(resampled, ResampleClip(clip, kAnalysisRateHz));
-    clip30 = &*resampled;
-  }
-  if (clip30->num_frames() != features.analysed_frames) {
-    return InternalError("stylize: the 30 Hz clip has " + std::to_string(clip30->num_frames()) +
-                         " frames, the analysis " + std::to_string(features.analysed_frames));
-  }
-  CIRCUMPLEX_ASSIGN_OR_RETURN(const BodyTrack track,
-                              BuildBodyTrack(*clip30, features.map, features.body));
-  CIRCUMPLEX_ASSIGN_OR_RETURN(const RuleBody rule_body,
-                              MeasureRuleBody(*clip30, features.map, features.body, track));
-  const int num_windows = features.windows.num_windows();
-  const int window_frames = std::min(kWindowFrames, track.num_frames);
-  const std::vector<Keyframe> keyframes =
-      ChooseKeyframes(track.num_frames, options.keyframe_stride, num_windows, window_frames);
+  PassContext p(model, rcm, clip, input, options, extraction, control, progress, exemplar_guided);
 
-  // Desired features per keyframe: the RCMF shift of its window's cluster;
-  // exemplar-guided, the selected columns aim at an exemplar instead.
-  std::vector<std::optional<Eigen::VectorXd>> shifts(model.clusters.num_clusters());
-  std::vector<Eigen::VectorXd> cluster_means;
-  if (exemplar_guided) {
-    const int num_clusters = model.clusters.num_clusters();
-    cluster_means.assign(num_clusters, Eigen::VectorXd::Zero(kNumDerivedFeatures));
-    std::vector<int> counts(num_clusters, 0);
-    for (int w = 0; w < num_windows; ++w) {
-      const int c = prediction.windows[w].cluster;
-      cluster_means[c] += model.normalization.ApplyRow(features.windows.values.row(w).transpose());
-      ++counts[c];
-    }
-    for (int c = 0; c < num_clusters; ++c) {
-      if (counts[c] > 0) cluster_means[c] /= counts[c];
-    }
-  }
-  std::vector<RuleKeyframe> targets(keyframes.size());
-  for (size_t k = 0; k < keyframes.size(); ++k) {
-    const int w = keyframes[k].window;
-    const int cluster = prediction.windows[w].cluster;
-    if (!shifts[cluster]) {
-      Eigen::VectorXd shift = rcm.Shift(cluster, prediction.point, options.target);
-      if (exemplar_guided) {
-        const ClusterModel& cm = model.ModelForCluster(cluster);
-        const std::optional<Eigen::VectorXd> guided = ExemplarShift(
-            cm, model.options.predictor, cluster_means[cluster], options.target);
-        if (guided) {
-          for (int column : cm.selection.selected) shift[column] = (*guided)[column];
-        }
-      }
-      shifts[cluster] = options.strength * shift;
-    }
-    RuleKeyframe& t = targets[k];
-    t.frame = keyframes[k].frame;
-    t.window_begin = w;  // window stride 1: window w starts at frame w
-    t.window_end = w + window_frames;
-    DesiredFeatures(model.normalization, features.windows.values.row(w).transpose(),
-                    *shifts[cluster], &t.current, &t.desired);
-    t.selected = &model.ModelForCluster(cluster).selection.selected;
-  }
-  StylizeResult result{clip.Copy(),     prediction.point, options.target,   AffectPoint{},
-                       clip.duration_s(), 0.0,              StylizeTimings{}, StylizeDiagnostics{}};
-  StylizeDiagnostics& diag = result.diagnostics;
-  diag.keyframes = static_cast<int>(keyframes.size());
+  //--- Targets: keyframes and their desired features (timed as analysis).
+  CIRCUMPLEX_RETURN_IF_ERROR(PrepareClip30(&p));
+  ChooseTargets(&p);
+  StylizeResult result{clip.Copy(),       input.prediction.point, options.target,
+                       AffectPoint{},     clip.duration_s(),      0.0,
+                       StylizeTimings{},  StylizeDiagnostics{}};
+  result.diagnostics.keyframes = static_cast<int>(p.keyframes.size());
   const Clock::time_point analysed = Clock::now();
   result.timings.analysis_s = Seconds(start, analysed);
 
   //--- Rules g1 -> g2 -> g3 per keyframe, then g4 over all of them.
-  RuleSolveOptions rule_options;
-  rule_options.bounds = {options.pelvis_min, options.pelvis_max, options.torso_min,
-                         options.torso_max,  options.hand_min,   options.hand_max,
-                         options.tempo_min,  options.tempo_max};
-  rule_options.max_iterations = options.max_solver_iterations;
-  rule_options.tempo = options.edit_tempo;
-  rule_options.cancel = control.cancel;
-  rule_options.deadline = control.deadline;
-  RuleStats stats;
-  std::vector<KeyframeCoefficients> coefficients;
-  coefficients.reserve(keyframes.size());
-  for (size_t k = 0; k < keyframes.size(); ++k) {
-    CIRCUMPLEX_RETURN_IF_ERROR(StopStatus(control));
-    progress(StylizeStage::kRules,
-             kStageStart[1] + (kStageStart[2] - kStageStart[1]) * k / keyframes.size());
-    const bool same_cluster =
-        k > 0 && prediction.windows[keyframes[k].window].cluster ==
-                     prediction.windows[keyframes[k - 1].window].cluster;
-    CIRCUMPLEX_ASSIGN_OR_RETURN(
-        KeyframeCoefficients c,
-        SolveSpatialRules(track, rule_body, model.normalization, targets[k], rule_options,
-                          same_cluster ? &coefficients.back() : nullptr, &stats));
-    coefficients.push_back(c);
-  }
-  SmoothCoefficients(options.coefficient_smoothing_keyframes,
-                     Span<KeyframeCoefficients>(coefficients));
-  CIRCUMPLEX_ASSIGN_OR_RETURN(
-      diag.tempo, SolveTempoRule(track, rule_body, Span<const KeyframeCoefficients>(coefficients),
-                                 Span<const RuleKeyframe>(targets), model.normalization,
-                                 rule_options, &stats));
-  diag.rule_solves = stats.solves;
-  diag.rule_iterations = stats.iterations;
-  diag.rule_initial_cost = stats.initial_cost;
-  diag.rule_final_cost = stats.final_cost;
-  double sum_pelvis = 0.0, sum_torso = 0.0, sum_hands = 0.0;
-  for (const KeyframeCoefficients& c : coefficients) {
-    sum_pelvis += c.pelvis;
-    sum_torso += c.torso;
-    for (double h : c.hands) sum_hands += h / kNumHandCoefficients;
-    diag.edited_keyframes += c.IsIdentity() ? 0 : 1;
-  }
-  diag.mean_pelvis = sum_pelvis / coefficients.size();
-  diag.mean_torso = sum_torso / coefficients.size();
-  diag.mean_hands = sum_hands / coefficients.size();
+  CIRCUMPLEX_RETURN_IF_ERROR(SolveRules(&p, &result.diagnostics));
   const Clock::time_point ruled = Clock::now();
   result.timings.rules_s = Seconds(analysed, ruled);
 
   //--- Full-body IK on the edited keyframes.
   progress(StylizeStage::kIk, kStageStart[2]);
-  CIRCUMPLEX_ASSIGN_OR_RETURN(const IkRig rig, IkRig::Create(clip30->skeleton(), features.map));
-  const JointLimits limits = DefaultJointLimits(clip30->skeleton(), features.map);
-  IkOptions ik_options;
-  ik_options.cancel = control.cancel;
-  ik_options.deadline = control.deadline;
-  const int num_joints = clip30->num_joints();
-  const int slots = clip30->skeleton().num_translated_joints();
-  std::vector<Eigen::Vector3d> world(num_joints);
-  std::vector<Eigen::Vector3d> edited_translations(slots);
-  std::vector<KeyframeDelta> deltas;
-  deltas.reserve(keyframes.size());
-  std::optional<IkSolution> previous;
-  constexpr BodyPart kGoalParts[4] = {BodyPart::kPelvis, BodyPart::kHead, BodyPart::kLeftHand,
-                                      BodyPart::kRightHand};
-  constexpr IkEffector kGoalEffectors[4] = {IkEffector::kPelvis, IkEffector::kHead,
-                                            IkEffector::kLeftHand, IkEffector::kRightHand};
-  for (size_t k = 0; k < keyframes.size(); ++k) {
-    const int frame = keyframes[k].frame;
-    const double time_s = frame * clip30->frame_time_s();
-    if (coefficients[k].IsIdentity()) {
-      deltas.push_back(KeyframeDelta::Identity(clip30->skeleton(), time_s));
-      previous.reset();
-      continue;
-    }
-    CIRCUMPLEX_RETURN_IF_ERROR(StopStatus(control));
-    progress(StylizeStage::kIk,
-             kStageStart[2] + (kStageStart[3] - kStageStart[2]) * k / keyframes.size());
-    ComputeFramePose(*clip30, frame, Span<Eigen::Vector3d>(world), {});
-    const std::array<Eigen::Vector3d, kNumBodyParts> edited =
-        EditFrame(track, rule_body, frame, coefficients[k]);
-    IkTargets goals;
-    for (int g = 0; g < 4; ++g) {
-      const int joint = features.map[kGoalParts[g]];
-      const Eigen::Vector3d move_body =
-          edited[static_cast<int>(kGoalParts[g])] - track.at(frame, kGoalParts[g]);
-      goals[kGoalEffectors[g]] = world[joint] + BodyToWorldDelta(features.body, move_body);
-    }
-    // Both feet stay where they were: a planted one must not slide, a
-    // swinging one keeps its path (lowering the pelvis bends the knees
-    // rather than pushing a foot through the floor).
-    if (options.pin_feet) PinFeet(rig, Span<const Eigen::Vector3d>(world), true, true, &goals);
-    CIRCUMPLEX_ASSIGN_OR_RETURN(
-        IkSolution solution, SolveFrameIk(rig, *clip30, frame, goals, limits, ik_options,
-                                          previous ? &*previous : nullptr));
-    diag.ik_max_target_error_units =
-        std::max(diag.ik_max_target_error_units, solution.report.max_target_error_units);
-    diag.ik_max_pin_error_units =
-        std::max(diag.ik_max_pin_error_units, solution.report.max_pin_error_units);
-    const Eigen::Vector3d* in_translations =
-        clip30->translations().data() + static_cast<size_t>(frame) * slots;
-    std::copy_n(in_translations, slots, edited_translations.begin());
-    if (solution.translation_joint >= 0) {
-      edited_translations[clip30->skeleton().translation_slot(solution.translation_joint)] =
-          solution.local_translation;
-    }
-    deltas.push_back(DeltaFromPoses(*clip30, frame,
-                                    Span<const Eigen::Quaterniond>(solution.local_rotations),
-                                    Span<const Eigen::Vector3d>(edited_translations), time_s));
-    previous = std::move(solution);
-  }
+  CIRCUMPLEX_RETURN_IF_ERROR(SolveKeyframeIk(&p, &result.diagnostics));
   const Clock::time_point iked = Clock::now();
   result.timings.ik_s = Seconds(ruled, iked);
 
   //--- Interpolation to every input frame, feet locked, tempo.
   CIRCUMPLEX_RETURN_IF_ERROR(StopStatus(control));
   progress(StylizeStage::kInterpolation, kStageStart[3]);
-  if (diag.edited_keyframes > 0) {
-    CIRCUMPLEX_ASSIGN_OR_RETURN(
-        result.clip, ApplyKeyframeDeltas(clip, Span<const KeyframeDelta>(deltas),
-                                         options.cubic_interpolation ? DeltaInterpolation::kCubic
-                                                                     : DeltaInterpolation::kSlerp));
-    if (options.pin_feet) {
-      const std::vector<Eigen::Vector3d> input_world = WorldPositions(clip);
-      // Contacts as the input shows them and as it plays at the new tempo:
-      // slowed down, a foot that barely moved counts as planted in the
-      // output's time (speeds scale by c4), so it is held there too. A held
-      // foot follows the input's own path, so holding more frames never
-      // adds sliding.
-      CIRCUMPLEX_ASSIGN_OR_RETURN(
-          FootContacts contacts,
-          DetectFootContacts(Span<const Eigen::Vector3d>(input_world), clip.num_joints(),
-                             features.map, features.body, clip.frame_time_s()));
-      if (diag.tempo != 1.0) {
-        CIRCUMPLEX_ASSIGN_OR_RETURN(
-            const FootContacts at_tempo,
-            DetectFootContacts(Span<const Eigen::Vector3d>(input_world), clip.num_joints(),
-                               features.map, features.body, clip.frame_time_s() / diag.tempo));
-        for (int f = 0; f < contacts.num_frames(); ++f) {
-          contacts.left[f] |= at_tempo.left[f];
-          contacts.right[f] |= at_tempo.right[f];
-        }
-      }
-      const std::vector<Eigen::Vector3d> edited_world = WorldPositions(result.clip);
-      MarkFootFloorViolations(Span<const Eigen::Vector3d>(input_world),
-                              Span<const Eigen::Vector3d>(edited_world), clip.num_joints(),
-                              features.map, features.body, &contacts);
-      // One frame more on either side of each contact: a foot's speed on
-      // the first and last contact frames is a central difference that
-      // reaches the frames beside them, and short stances (a dash) are
-      // mostly such frames.
-      DilateContacts(&contacts.left);
-      DilateContacts(&contacts.right);
-      diag.planted_left_frames = contacts.CountLeft();
-      diag.planted_right_frames = contacts.CountRight();
-      CIRCUMPLEX_RETURN_IF_ERROR(LockFeet(clip, contacts, rig, &result.clip));
-    }
-  }
-  if (diag.tempo != 1.0) {
-    CIRCUMPLEX_ASSIGN_OR_RETURN(const TimeWarp warp, TimeWarp::Uniform(diag.tempo));
-    CIRCUMPLEX_ASSIGN_OR_RETURN(result.clip, ApplyTimeWarp(result.clip, warp));
-  }
-  result.output_duration_s = result.clip.duration_s();
+  CIRCUMPLEX_RETURN_IF_ERROR(InterpolateAndLockFeet(p, &result));
   const Clock::time_point interpolated = Clock::now();
   result.timings.interpolation_s = Seconds(iked, interpolated);
 
   //--- Validation: the output analysed like any clip.
   CIRCUMPLEX_RETURN_IF_ERROR(StopStatus(control));
   progress(StylizeStage::kValidation, kStageStart[4]);
-  CIRCUMPLEX_ASSIGN_OR_RETURN(*output, Analyse(model, result.clip, extraction));
-  result.achieved = output->prediction.point;
+  CIRCUMPLEX_RETURN_IF_ERROR(ValidateOutput(p, &result, output));
   const Clock::time_point end = Clock::now();
   result.timings.validation_s = Seconds(interpolated, end);
   result.timings.total_s = Seconds(start, end);

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <vector>
 
 #include "engine/motion/bvh.h"
@@ -288,6 +289,70 @@ TEST(FootContactsBandai, WalkHasAlternatingContacts) {
   ASSERT_TRUE(sliding.ok());
   EXPECT_LT(sliding->mean_speed_body_per_s, 0.1);
   EXPECT_GT(sliding->contact_frames, 0);
+}
+
+TEST(DilateContacts, AddsOneFrameEitherSideOfEachContact) {
+  std::vector<uint8_t> planted = {0, 0, 1, 0, 0, 0, 1, 1, 0, 0, 0, 0};
+  DilateContacts(&planted);
+  EXPECT_EQ(planted, (std::vector<uint8_t>{0, 1, 1, 1, 0, 1, 1, 1, 1, 0, 0, 0}));
+  // Contacts at the clip's ends grow inwards only; one frame only grows.
+  std::vector<uint8_t> ends = {1, 0, 0, 0, 1};
+  DilateContacts(&ends);
+  EXPECT_EQ(ends, (std::vector<uint8_t>{1, 1, 0, 1, 1}));
+  std::vector<uint8_t> empty;
+  DilateContacts(&empty);
+  EXPECT_TRUE(empty.empty());
+}
+
+TEST(MarkFootFloorViolations, HoldsOnlyFeetPushedThroughTheFloor) {
+  // Three frames, both feet with the ankle 8 cm and the toe 2 cm above the
+  // floor in the input; the slack is 0.002 * 170 cm = 0.34 cm.
+  const int frames = 3;
+  std::vector<Eigen::Vector3d> input(static_cast<size_t>(frames) * kJoints);
+  for (int f = 0; f < frames; ++f) {
+    PlaceFoot(&input, f, 0, Eigen::Vector3d(0, 8, 10));
+    PlaceFoot(&input, f, 1, Eigen::Vector3d(0, 8, -10));
+  }
+  std::vector<Eigen::Vector3d> output = input;
+  // Frame 0: the left toe 0.3 cm below the floor (within the slack).
+  output[0 * kJoints + 1].y() = -0.3;
+  // Frame 1: the left toe 1 cm below it; the right foot lifted.
+  output[1 * kJoints + 1].y() = -1.0;
+  output[1 * kJoints + 2].y() += 5.0;
+  output[1 * kJoints + 3].y() += 5.0;
+  // Frame 2: the right ankle 2 cm below the floor.
+  output[2 * kJoints + 2].y() = -2.0;
+  FootContacts contacts;
+  contacts.left = {0, 0, 0};
+  contacts.right = {1, 0, 0};
+  MarkFootFloorViolations(input, output, kJoints, FeetMap(), Body(), &contacts);
+  EXPECT_EQ(contacts.left, (std::vector<uint8_t>{0, 1, 0}));
+  EXPECT_EQ(contacts.right, (std::vector<uint8_t>{1, 0, 1}));  // existing contacts stay
+
+  // A foot the input already had below the floor is held only when the
+  // edit lowers it further than the slack.
+  std::vector<Eigen::Vector3d> sunk = input;
+  for (int f = 0; f < frames; ++f) sunk[f * kJoints + 1].y() = -2.0;
+  std::vector<Eigen::Vector3d> edited = sunk;
+  edited[0 * kJoints + 1].y() = -2.2;
+  edited[1 * kJoints + 1].y() = -3.0;
+  FootContacts held;
+  held.left = {0, 0, 0};
+  held.right = {0, 0, 0};
+  MarkFootFloorViolations(sunk, edited, kJoints, FeetMap(), Body(), &held);
+  EXPECT_EQ(held.left, (std::vector<uint8_t>{0, 1, 0}));
+  EXPECT_EQ(held.right, (std::vector<uint8_t>{0, 0, 0}));
+
+  // Without toes only the ankles count.
+  HumanoidMap no_toes = FeetMap();
+  no_toes.joint[static_cast<int>(BodyPart::kLeftToe)] = -1;
+  no_toes.joint[static_cast<int>(BodyPart::kRightToe)] = -1;
+  FootContacts ankles;
+  ankles.left = {0, 0, 0};
+  ankles.right = {0, 0, 0};
+  MarkFootFloorViolations(input, output, kJoints, no_toes, Body(), &ankles);
+  EXPECT_EQ(ankles.left, (std::vector<uint8_t>{0, 0, 0}));
+  EXPECT_EQ(ankles.right, (std::vector<uint8_t>{0, 0, 1}));
 }
 
 }  // namespace
