@@ -9,6 +9,7 @@ add_executable(circumplex-offline
   offline/evaluate_command.cc
   offline/analyze_command.cc
   offline/model_info_command.cc
+  offline/features_command.cc
   offline/stylize_command.cc
 )
 target_link_libraries(circumplex-offline PRIVATE circumplex_motion circumplex_model CLI11::CLI11

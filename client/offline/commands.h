@@ -19,6 +19,7 @@ void AddTrainCommand(CLI::App& app);
 void AddEvaluateCommand(CLI::App& app);
 void AddAnalyzeCommand(CLI::App& app);
 void AddModelInfoCommand(CLI::App& app);
+void AddFeaturesCommand(CLI::App& app);
 // Synthesis: stylize_command.cc.
 void AddStylizeCommand(CLI::App& app);
 

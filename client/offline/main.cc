@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   circumplex::offline::AddEvaluateCommand(app);
   circumplex::offline::AddAnalyzeCommand(app);
   circumplex::offline::AddModelInfoCommand(app);
+  circumplex::offline::AddFeaturesCommand(app);
   circumplex::offline::AddStylizeCommand(app);
   try {
     app.parse(argc, argv);

@@ -25,6 +25,15 @@ void SampleClipAt(const Clip& clip, double time_s, Eigen::Quaterniond* rotations
   for (int s = 0; s < translated; ++s) translations[s] = (1.0 - t) * a[s] + t * b[s];
 }
 
+Result<Clip> PlayedAtSpeed(const Clip& clip, double speed) {
+  if (!std::isfinite(speed) || speed <= 0.0) {
+    return InvalidArgumentError("playback speed must be a positive number, got " +
+                                std::to_string(speed));
+  }
+  return Clip::Create(clip.skeleton(), clip.frame_time_s() / speed, clip.num_frames(),
+                      clip.local_rotations(), clip.translations());
+}
+
 Result<Clip> ResampleClip(const Clip& clip, double rate_hz, int max_frames) {
   if (!std::isfinite(rate_hz) || rate_hz <= 0.0) {
     return InvalidArgumentError("resample rate must be a positive number of Hz, got " +

@@ -15,6 +15,11 @@ namespace circumplex {
 // non-positive or non-finite rate, or if the output would exceed max_frames.
 Result<Clip> ResampleClip(const Clip& clip, double rate_hz, int max_frames = 10'000'000);
 
+// The same frames played `speed` times as fast (frame time / speed): the
+// graded input of the analyser's tempo checks. Fails on a speed that is not
+// finite and positive.
+Result<Clip> PlayedAtSpeed(const Clip& clip, double speed);
+
 // Samples the clip at an arbitrary time (seconds, clamped to the clip) into
 // rotations (num_joints) and translations (num_translated_joints).
 void SampleClipAt(const Clip& clip, double time_s, Eigen::Quaterniond* rotations,
