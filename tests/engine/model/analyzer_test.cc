@@ -12,27 +12,13 @@
 #include "engine/motion/bvh.h"
 #include "engine/motion/resample.h"
 #include "tests/engine/model/tiny_model.h"
+#include "tests/support/rescaled_clip.h"
 #include "tests/support/test_data.h"
 
 namespace circumplex {
 namespace {
 
-// A copy of `clip` with every length multiplied by `scale` (another unit).
-Clip Rescaled(const Clip& clip, double scale) {
-  std::vector<JointDesc> joints = clip.skeleton().joints();
-  for (JointDesc& j : joints) {
-    j.offset *= scale;
-    if (j.end_site) *j.end_site *= scale;
-  }
-  auto skeleton = Skeleton::Create(std::move(joints));
-  EXPECT_TRUE(skeleton.ok());
-  std::vector<Eigen::Vector3d> translations = clip.translations();
-  for (Eigen::Vector3d& t : translations) t *= scale;
-  auto out = Clip::Create(std::move(skeleton).value(), clip.frame_time_s(), clip.num_frames(),
-                          clip.local_rotations(), std::move(translations));
-  EXPECT_TRUE(out.ok());
-  return std::move(out).value();
-}
+using testing::Rescaled;
 
 Clip LoadOrDie(const std::string& path) {
   auto clip = LoadBvhClip(path);
