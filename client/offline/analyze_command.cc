@@ -5,6 +5,7 @@
 // JSON carries every window. Any source works (Bandai-Namco, CMU, ...).
 // A clip that fails is reported and the others are still analysed; the exit
 // code is then 1.
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -39,6 +40,10 @@ nlohmann::ordered_json ReportToJson(const std::string& file, const AnalysisRepor
   j["quadrant"] = static_cast<int>(r.quadrant);
   j["quadrant_name"] = QuadrantName(r.quadrant);
   j["nearest_word"] = r.nearest_word;
+  if (std::isfinite(r.novelty)) {
+    j["novelty"] = r.novelty;
+    j["confidence"] = r.confidence;
+  }
   j["cluster_occupancy"] = r.cluster_occupancy;
   j["source_rate_hz"] = r.source_rate_hz;
   j["source_frames"] = r.source_frames;
@@ -65,6 +70,11 @@ void PrintReport(const std::string& file, const AnalysisReport& r, double step_s
   std::printf("  emotion    valence %+.3f, arousal %+.3f: Q%d %s, nearest word '%s'\n",
               r.point.valence, r.point.arousal, static_cast<int>(r.quadrant),
               QuadrantName(r.quadrant), r.nearest_word.c_str());
+  if (std::isfinite(r.novelty)) {
+    std::printf("  confidence %.2f (novelty %.2f: distance to the nearest training clip, %s)\n",
+                r.confidence, r.novelty,
+                r.novelty <= 1.5 ? "like the training data" : "unlike the training data");
+  }
   std::printf("  clusters  ");
   for (size_t c = 0; c < r.cluster_occupancy.size(); ++c) {
     std::printf(" %zu:%.0f%%", c, 100 * r.cluster_occupancy[c]);

@@ -50,7 +50,10 @@ void AddTrainingFlags(CLI::App* cmd, TrainingFlags* flags) {
       ->capture_default_str();
   flags->predictor = PredictorName(o.predictor);
   cmd->add_option("--predictor", flags->predictor,
-                  "Analysis predictor: exemplars (soft nearest) or rbf (paper Eq. 1)")
+                  "Analysis predictor: cue-ridge (cues, ridge), exemplars (soft nearest) "
+                  "or rbf (paper Eq. 1)")
+      ->capture_default_str();
+  cmd->add_option("--cue-ridge", o.cue.ridge, "Ridge of the cue-ridge predictor")
       ->capture_default_str();
   cmd->add_option("--exemplar-bandwidth", o.exemplar_bandwidth_scale,
                   "Exemplar kernel width / mean nearest-exemplar distance (0: hard nearest)")
@@ -68,16 +71,23 @@ const char* FitTargetName(FitTarget target) {
 }
 
 const char* PredictorName(Predictor predictor) {
-  return predictor == Predictor::kRbf ? "rbf" : "exemplars";
+  switch (predictor) {
+    case Predictor::kRbf: return "rbf";
+    case Predictor::kExemplars: return "exemplars";
+    case Predictor::kCueRidge: return "cue-ridge";
+  }
+  return "unknown";
 }
 
 Status FinishTrainingFlags(TrainingFlags* flags) {
-  if (flags->predictor == "exemplars") {
+  if (flags->predictor == "cue-ridge") {
+    flags->options.predictor = Predictor::kCueRidge;
+  } else if (flags->predictor == "exemplars") {
     flags->options.predictor = Predictor::kExemplars;
   } else if (flags->predictor == "rbf") {
     flags->options.predictor = Predictor::kRbf;
   } else {
-    return InvalidArgumentError("--predictor must be 'exemplars' or 'rbf', got '" +
+    return InvalidArgumentError("--predictor must be 'cue-ridge', 'exemplars' or 'rbf', got '" +
                                 flags->predictor + "'");
   }
   if (flags->fit == "windows") {

@@ -24,6 +24,8 @@ Result<AnalysisReport> AnalyzeClip(const Model& model, const Clip& clip,
   report.point = prediction.point;
   report.quadrant = QuadrantOf(prediction.point);
   report.nearest_word = DescribeAffect(prediction.point);
+  report.novelty = prediction.novelty;
+  report.confidence = prediction.confidence;
   report.cluster_occupancy = std::move(prediction.occupancy);
   report.timeline = std::move(prediction.windows);
   report.source_rate_hz = features.source_rate_hz;

@@ -89,6 +89,18 @@ void ToProto(const ClusterModel& m, pb::ClusterModel* out) {
   ToProto(m.exemplar_scale, out->mutable_exemplar_scale());
 }
 
+void ToProto(const CueRidge& m, pb::CueRidge* out) {
+  for (const int c : m.columns) out->add_columns(static_cast<uint32_t>(c));
+  ToProto(m.log_offset, out->mutable_log_offset());
+  ToProto(m.mean, out->mutable_mean());
+  ToProto(m.scale, out->mutable_scale());
+  out->set_bias_valence(m.bias[0]);
+  out->set_bias_arousal(m.bias[1]);
+  ToProto(m.weights, out->mutable_weights());
+  ToProto(m.training_rows, out->mutable_training_rows());
+  out->set_novelty_reference(m.novelty_reference);
+}
+
 void ToProto(const EvaluationFigures& f, pb::EvaluationFigures* out) {
   out->set_label(f.label);
   out->set_valence(f.point.valence);
@@ -153,6 +165,9 @@ void ToProto(const Model& model, pb::ModelBundle* b) {
   po->set_predictor(static_cast<uint32_t>(o.predictor));
   po->set_exemplar_bandwidth_scale(o.exemplar_bandwidth_scale);
   po->set_exemplar_standardize(o.exemplar_standardize);
+  po->set_cue_ridge(o.cue.ridge);
+  po->set_cue_log_offset_fraction(o.cue.log_offset_fraction);
+  if (!model.cue_ridge.empty()) ToProto(model.cue_ridge, b->mutable_cue_ridge());
 
   const TrainingDataInfo& d = model.training_data;
   pb::TrainingData* pd = b->mutable_training_data();
@@ -293,6 +308,27 @@ Status ToModel(const pb::ClusterModel& p, ClusterModel* out) {
   return Status::Ok();
 }
 
+Status ToModel(const pb::CueRidge& p, CueRidge* out) {
+  if (p.columns_size() > kNumDerivedFeatures) {
+    return InvalidArgumentError("more cue columns than the schema has");
+  }
+  for (const uint32_t c : p.columns()) {
+    if (c >= static_cast<uint32_t>(kNumDerivedFeatures)) {
+      return InvalidArgumentError("cue column " + std::to_string(c) + " out of range");
+    }
+    out->columns.push_back(static_cast<int>(c));
+  }
+  out->log_offset = ToVector(p.log_offset());
+  out->mean = ToVector(p.mean());
+  out->scale = ToVector(p.scale());
+  out->bias = Eigen::Vector2d(p.bias_valence(), p.bias_arousal());
+  CIRCUMPLEX_RETURN_IF_ERROR(ToModel(p.weights(), &out->weights).WithContext("weights"));
+  CIRCUMPLEX_RETURN_IF_ERROR(
+      ToModel(p.training_rows(), &out->training_rows).WithContext("training rows"));
+  out->novelty_reference = p.novelty_reference();
+  return Status::Ok();
+}
+
 Status ToModel(const pb::EvaluationFigures& p, EvaluationFigures* out) {
   out->label = p.label();
   out->point = {p.valence(), p.arousal()};
@@ -394,12 +430,21 @@ Status ToModel(const pb::ModelBundle& b, Model* model) {
     return InvalidArgumentError("unknown fit target " + std::to_string(po.fit_target()));
   }
   o.fit_target = static_cast<FitTarget>(po.fit_target());
-  if (po.predictor() > static_cast<uint32_t>(Predictor::kExemplars)) {
+  if (po.predictor() > static_cast<uint32_t>(Predictor::kCueRidge)) {
     return InvalidArgumentError("unknown predictor " + std::to_string(po.predictor()));
   }
   o.predictor = static_cast<Predictor>(po.predictor());
   o.exemplar_bandwidth_scale = po.exemplar_bandwidth_scale();
   o.exemplar_standardize = po.exemplar_standardize();
+  // A zero offset marks a bundle older than the cue ridge (no valid bundle
+  // has one): its options keep the defaults.
+  if (po.cue_log_offset_fraction() != 0.0) {
+    o.cue.ridge = po.cue_ridge();
+    o.cue.log_offset_fraction = po.cue_log_offset_fraction();
+  }
+  if (b.has_cue_ridge()) {
+    CIRCUMPLEX_RETURN_IF_ERROR(ToModel(b.cue_ridge(), &model->cue_ridge).WithContext("cue ridge"));
+  }
 
   const pb::TrainingData& pd = b.training_data();
   TrainingDataInfo& d = model->training_data;

@@ -1,6 +1,7 @@
 #include "engine/model/clip_analysis.h"
 
 #include <cmath>
+#include <limits>
 #include <optional>
 
 #include "engine/motion/forward_kinematics.h"
@@ -74,6 +75,7 @@ ClipPrediction PredictClip(const Model& model, const ClipFeatures& features) {
       num_clusters, Eigen::VectorXd::Zero(features.windows.values.cols()));
   std::vector<int> cluster_counts(num_clusters, 0);
   double sum_v = 0.0, sum_a = 0.0;
+  const bool cue_ridge = model.options.predictor == Predictor::kCueRidge;
   for (int w = 0; w < num_windows; ++w) {
     const int c = AssignCluster(model.clusters, features.window_poses[w]);
     // Row by row rather than one normalised copy of the whole matrix: a big
@@ -83,7 +85,8 @@ ClipPrediction PredictClip(const Model& model, const ClipFeatures& features) {
     WindowPrediction& wp = out.windows[w];
     wp.time_s = features.windows.center_frames[w] / kAnalysisRateHz;
     wp.cluster = c;
-    wp.point = model.ModelForCluster(c).Predict(row, model.options.predictor);
+    wp.point = cue_ridge ? model.cue_ridge.Predict(features.windows.values.row(w).transpose())
+                         : model.ModelForCluster(c).Predict(row, model.options.predictor);
     sum_v += wp.point.valence;
     sum_a += wp.point.arousal;
     cluster_sums[c] += row;
@@ -93,6 +96,17 @@ ClipPrediction PredictClip(const Model& model, const ClipFeatures& features) {
     out.occupancy[c] = static_cast<double>(cluster_counts[c]) / num_windows;
   }
 
+  if (!model.cue_ridge.empty()) {
+    const Eigen::VectorXd clip_mean = features.windows.values.colwise().mean().transpose();
+    out.novelty = model.cue_ridge.Novelty(clip_mean);
+    out.confidence = ConfidenceFromNovelty(out.novelty);
+    if (cue_ridge) {
+      out.point = model.cue_ridge.Predict(clip_mean);
+      return out;
+    }
+  } else {
+    out.novelty = std::numeric_limits<double>::quiet_NaN();
+  }
   if (model.options.fit_target == FitTarget::kClipMeans) {
     AffectPoint p;
     for (int c = 0; c < num_clusters; ++c) {

@@ -10,8 +10,11 @@
 // and runs that cluster's model (selected features -> PCA -> RBF), or the
 // global model for a cluster with too little training data.
 //
-// The clip's point combines the per-cluster predictions by the clip's
-// cluster occupancy (ALGORITHM.md section 5). How depends on what the
+// With the cue ridge (the default predictor) the clip's point is the cue
+// ridge of the clip's mean raw features and each window's point that of the
+// window's own; clusters are still assigned (occupancy, synthesis).
+// Otherwise the clip's point combines the per-cluster predictions by the
+// clip's cluster occupancy (ALGORITHM.md section 5). How depends on what the
 // regression was fitted on: for window-fitted models it is the mean of the
 // per-window predictions (each cluster's mean prediction weighted by its
 // share of windows); for clip-mean-fitted models each cluster predicts from
@@ -62,6 +65,12 @@ struct WindowPrediction {
 
 struct ClipPrediction {
   AffectPoint point;               // the clip's emotion, in the unit disk
+  // How far the clip's cues lie from every training clip's
+  // (CueRidge::Novelty; about 1 inside the training data), and the
+  // confidence it gives (ConfidenceFromNovelty). NaN and 0 for a model
+  // without a cue ridge.
+  double novelty = 0.0;
+  double confidence = 0.0;
   std::vector<double> occupancy;   // share of windows per cluster, sums to 1
   std::vector<WindowPrediction> windows;
 };

@@ -139,8 +139,16 @@ Status TrainingOptions::Validate() const {
   if (fit_target != FitTarget::kWindows && fit_target != FitTarget::kClipMeans) {
     return bad("fit_target must be windows or clip-means");
   }
-  if (predictor != Predictor::kRbf && predictor != Predictor::kExemplars) {
-    return bad("predictor must be rbf or exemplars");
+  if (predictor != Predictor::kRbf && predictor != Predictor::kExemplars &&
+      predictor != Predictor::kCueRidge) {
+    return bad("predictor must be rbf, exemplars or cue-ridge");
+  }
+  if (!Finite(cue.ridge) || cue.ridge < 0 || cue.ridge > 1e6) {
+    return bad("cue_ridge must be in [0, 1e6]");
+  }
+  if (!Finite(cue.log_offset_fraction) || !(cue.log_offset_fraction > 0) ||
+      cue.log_offset_fraction > 10) {
+    return bad("cue log offset must be in (0, 10]");
   }
   if (!Finite(exemplar_bandwidth_scale) || exemplar_bandwidth_scale < 0 ||
       exemplar_bandwidth_scale > 100) {
@@ -223,6 +231,12 @@ Status ValidateModel(const Model& model) {
     return InvalidArgumentError("global model: cannot defer to itself");
   }
   CIRCUMPLEX_RETURN_IF_ERROR(ValidateClusterModel(model.global).WithContext("global model"));
+
+  if (!model.cue_ridge.empty()) {
+    CIRCUMPLEX_RETURN_IF_ERROR(model.cue_ridge.Validate().WithContext("cue ridge"));
+  } else if (model.options.predictor == Predictor::kCueRidge) {
+    return InvalidArgumentError("the predictor is the cue ridge, but the model has none");
+  }
 
   if (model.emotions.empty() || model.emotions.size() > static_cast<size_t>(kMaxEmotions)) {
     return InvalidArgumentError("model has " + std::to_string(model.emotions.size()) +

@@ -17,6 +17,7 @@
 #include <Eigen/Core>
 
 #include "engine/common/status.h"
+#include "engine/model/cue_ridge.h"
 #include "engine/model/emotion_space.h"
 #include "engine/model/evaluation_types.h"
 #include "engine/model/feature_selection.h"
@@ -45,15 +46,20 @@ enum class Predictor : int {
   // generalises much better than the global fit (see models/README.md):
   // the nearest exemplar is usually the same emotion in a similar content.
   kExemplars = 1,
+  // Ridge regression over standardised kinematic and posture cues
+  // (cue_ridge.h), on the clip's mean features: continuous, and it transfers
+  // to other performers and captures (models/README.md). The default.
+  kCueRidge = 2,
 };
 
-// Defaults are the settings that did best under leave-one-group-out on the
-// Bandai-Namco manifest (models/README.md lists what was tried): the top-16
-// features by effectiveness / inconsistency (the paper's thresholds select
-// none when the groups are different motions, so the fallback decides), no
-// PCA (it drops dimensions the exemplar distance needs), per-clip means, and
-// a narrow exemplar kernel (as accurate as the hard nearest exemplar, but
-// continuous where two exemplars are about equally near).
+// The predictor defaults to the cue ridge, chosen on held-out data (another
+// dataset, tempo-graded inputs; models/README.md), not on leave-one-group-out.
+// The per-cluster settings serve the other predictors and the stylizer's
+// feature selection; they are the ones that did best under
+// leave-one-group-out on the Bandai-Namco manifest: the top-16 features by
+// effectiveness / inconsistency (the paper's thresholds select none when the
+// groups are different motions, so the fallback decides), no PCA, per-clip
+// means, and a narrow exemplar kernel.
 struct TrainingOptions {
   TrainingOptions() {
     selection.min_features = 16;
@@ -68,7 +74,8 @@ struct TrainingOptions {
   PcaOptions pca;                     // off; variance_fraction 0.95 when on
   RbfRegressionOptions regression;    // ridge 1e-3
   FitTarget fit_target = FitTarget::kClipMeans;
-  Predictor predictor = Predictor::kExemplars;
+  Predictor predictor = Predictor::kCueRidge;
+  CueRidgeOptions cue;  // ridge 100, log offset 0.05 of the median
   // Exemplar kernel width h as a multiple of the mean distance from each
   // exemplar to its nearest other exemplar; 0 means the hard nearest one.
   double exemplar_bandwidth_scale = 0.15;
@@ -134,6 +141,9 @@ struct Model {
   PoseClusters clusters;
   std::vector<ClusterModel> cluster_models;  // one per cluster
   ClusterModel global;
+  // Fitted on every training clip's mean features whatever the predictor
+  // (novelty scores come from it); empty in bundles made before it existed.
+  CueRidge cue_ridge;
   std::vector<EmotionCentre> emotions;
   TrainingOptions options;
   TrainingDataInfo training_data;

@@ -314,6 +314,20 @@ Result<Model> FitModel(const TrainingSet& set, const std::vector<int>& clip_indi
     }
   }
 
+  // The cue ridge, on each clip's mean raw features (ALGORITHM.md 2: a
+  // clip's value is its mean over windows).
+  {
+    Eigen::MatrixXd clip_means(stack.clips.size(), kNumDerivedFeatures);
+    Eigen::MatrixXd targets(stack.clips.size(), 2);
+    for (size_t i = 0; i < stack.clips.size(); ++i) {
+      const TrainingClip& clip = set.clips[stack.clips[i]];
+      clip_means.row(i) = clip.features.windows.values.colwise().mean();
+      targets(i, 0) = clip.target.valence;
+      targets(i, 1) = clip.target.arousal;
+    }
+    CIRCUMPLEX_ASSIGN_OR_RETURN(model.cue_ridge, FitCueRidge(clip_means, targets, options.cue));
+  }
+
   // Emotion centres for the RCM functions of synthesis.
   const CellMeans raw_cells = ComputeCellMeans(set, stack, stack.raw, -1);
   const Manifest& manifest = set.manifest;

@@ -78,6 +78,14 @@ inline Model TinyModel() {
     e.cluster_windows = {18, 2};
     model.emotions.push_back(e);
   }
+  // A cue ridge fitted on four made-up clips, so the round trips carry it.
+  Eigen::MatrixXd rows(4, kNumDerivedFeatures);
+  for (int r = 0; r < 4; ++r) {
+    for (int c = 0; c < kNumDerivedFeatures; ++c) rows(r, c) = 0.1 + 0.05 * r + 0.001 * c * (r % 2);
+  }
+  Eigen::MatrixXd targets(4, 2);
+  targets << 0.9, 0.1, -0.8, -0.4, 0.5, 0.6, -0.1, -0.9;
+  model.cue_ridge = FitCueRidge(rows, targets).value();
   model.options.clustering.num_clusters = 2;
   model.training_data.manifest_hash = "fnv1a64:0123456789abcdef";
   model.training_data.clips_hash = "fnv1a64:fedcba9876543210";
