@@ -401,6 +401,7 @@ Result<StylizeRequestOptions> StylizeOptionsFromProto(const pb::StylizeHeader& h
   }
   if (header.has_edit_tempo()) o.edit_tempo = header.edit_tempo();
   if (header.has_exemplar_guidance()) o.exemplar_guidance = header.exemplar_guidance();
+  if (header.has_cue_guard()) o.cue_guard = header.cue_guard();
   CIRCUMPLEX_RETURN_IF_ERROR(RangeFromProto(header.pelvis_range(), kMinRuleCoefficient,
                                             kMaxRuleCoefficient, "header.pelvis_range",
                                             &o.pelvis_min, &o.pelvis_max));
@@ -469,6 +470,10 @@ void ReportToProto(const AnalysisReport& report, const std::string& clip_id,
   out->set_duration_s(report.duration_s);
   out->set_unit_name(report.body.unit_name);
   out->set_body_height_m(report.body.height_m);
+  if (std::isfinite(report.novelty)) {
+    out->set_novelty(report.novelty);
+    out->set_confidence(report.confidence);
+  }
 }
 
 void OutputHeaderToProto(const RawBvh& raw, const std::string& clip_id,
@@ -537,6 +542,8 @@ void SummaryToProto(const StylizeResult& result, const std::string& clip_id,
   out->set_passes(result.diagnostics.passes);
   for (const double t : result.diagnostics.pass_tempos) out->add_pass_tempos(t);
   out->set_guided_passes(result.diagnostics.guided_passes);
+  out->set_cue_rejected_passes(result.diagnostics.cue_rejected_passes);
+  out->set_reversed_cue(result.diagnostics.reversed_cue);
 }
 
 namespace {

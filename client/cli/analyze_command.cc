@@ -35,6 +35,11 @@ void PrintReport(const pb::EmotionReport& r, double step_s) {
               r.point().valence(), r.point().arousal(), static_cast<int>(r.quadrant()),
               r.quadrant_name().c_str(), r.nearest_word().c_str());
   std::printf("  polar      radius %.3f, angle %.1f deg\n", r.radius(), r.angle_deg());
+  if (r.has_confidence()) {
+    std::printf("  confidence %.2f (novelty %.2f: distance to the nearest training clip, %s)\n",
+                r.confidence(), r.novelty(),
+                r.novelty() <= 1.5 ? "like the training data" : "unlike the training data");
+  }
   std::printf("  clusters  ");
   for (int c = 0; c < r.cluster_occupancy_size(); ++c) {
     std::printf(" %d:%.0f%%", c, 100 * r.cluster_occupancy(c));

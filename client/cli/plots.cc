@@ -34,6 +34,11 @@ plot::CircumplexPlot AnalysisPlot(const pb::EmotionReport& report, const std::st
                 report.quadrant_name().c_str(), report.nearest_word().c_str(),
                 report.timeline_size(), report.duration_s());
   p.subtitle = sub;
+  if (report.has_confidence()) {
+    std::snprintf(sub, sizeof(sub), " \u00b7 confidence %.2f%s", report.confidence(),
+                  report.novelty() > 1.5 ? " (unlike the training data)" : "");
+    p.subtitle += sub;
+  }
   p.clip = FromProto(report.point());
   p.timeline = Timeline(report);
   p.highlight_words = {report.nearest_word()};

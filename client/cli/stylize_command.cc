@@ -36,6 +36,7 @@ struct StylizeArgs {
   double pass_tolerance = NAN;  // NaN: the server's default
   bool keep_tempo = false;
   bool no_guidance = false;
+  bool no_cue_guard = false;
   client::CoefficientRangeFlags ranges;
   bool no_pin_feet = false;
   bool no_progress = false;
@@ -77,6 +78,7 @@ Result<pb::StylizeHeader> BuildOptions(const StylizeArgs& args) {
   if (!std::isnan(args.pass_tolerance)) h.set_pass_tolerance(args.pass_tolerance);
   if (args.keep_tempo) h.set_edit_tempo(false);
   if (args.no_guidance) h.set_exemplar_guidance(false);
+  if (args.no_cue_guard) h.set_cue_guard(false);
   // The server checks the values and names the field.
   auto range = [](const std::vector<double>& r, pb::CoefficientRange* out) {
     if (r.size() != 2) return;
@@ -208,13 +210,16 @@ void AddStylizeCommand(CLI::App& app, const ConnectionFlags& connection) {
                   "Solver iterations per rule per keyframe, 1..200 (0: server default)");
   cmd->add_option("--passes", args->passes,
                   "Passes at most, 1..10: repeat the edit from the output until it analyses "
-                  "within --pass-tolerance of the target (0: server default, 6)");
+                  "within --pass-tolerance of the target (0: server default, 2)");
   cmd->add_option("--pass-tolerance", args->pass_tolerance,
                   "Distance to the target that ends the passes, 0..2 (server default 0.1)");
   cmd->add_flag("--keep-tempo", args->keep_tempo, "Do not change the tempo (keep the duration)");
   cmd->add_flag("--no-guidance", args->no_guidance,
                 "When the passes miss, do not rerun them aimed at a training exemplar (the "
                 "paper's edit alone)");
+  cmd->add_flag("--no-cue-guard", args->no_cue_guard,
+                "Let the analyser alone steer: no tempo or speed direction from the requested "
+                "arousal, no pass rejected for moving a cue the wrong way");
   client::AddCoefficientRangeFlags(cmd, &args->ranges);
   cmd->add_flag("--no-pin-feet", args->no_pin_feet, "Let feet move where they touch the ground");
   cmd->add_flag("--no-progress", args->no_progress, "No progress bar");

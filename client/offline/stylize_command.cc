@@ -131,6 +131,8 @@ Status RunStylize(StylizeArgs& args) {
     j["pass_tempos"] = d.pass_tempos;
     j["rejected_passes"] = d.rejected_passes;
     j["guided_passes"] = d.guided_passes;
+    j["cue_rejected_passes"] = d.cue_rejected_passes;
+    if (!d.reversed_cue.empty()) j["reversed_cue"] = d.reversed_cue;
     j["seconds"] = {{"analysis", t.analysis_s},       {"rules", t.rules_s},
                     {"ik", t.ik_s},                   {"interpolation", t.interpolation_s},
                     {"validation", t.validation_s},   {"total", t.total_s}};
@@ -155,6 +157,11 @@ Status RunStylize(StylizeArgs& args) {
   std::printf("edit       %d of %d keyframes, %d pass(es) (%d exemplar-guided), %d rejected "
               "as unnatural\n",
               d.edited_keyframes, d.keyframes, d.passes, d.guided_passes, d.rejected_passes);
+  if (d.cue_rejected_passes > 0 || !d.reversed_cue.empty()) {
+    std::printf("cues       %d pass(es) rejected for moving a cue the wrong way%s%s\n",
+                d.cue_rejected_passes, d.reversed_cue.empty() ? "" : "; returned pass: ",
+                d.reversed_cue.c_str());
+  }
   std::printf("seconds    analysis %.3f  rules %.3f  ik %.3f  interpolation %.3f  validation "
               "%.3f  total %.3f\n",
               t.analysis_s, t.rules_s, t.ik_s, t.interpolation_s, t.validation_s, t.total_s);
@@ -194,6 +201,9 @@ void AddStylizeCommand(CLI::App& app) {
   cmd->add_flag("--no-guidance", [args](int64_t) { args->options.exemplar_guidance = false; },
                 "When the passes miss, do not rerun them aimed at a training exemplar (the "
                 "paper's edit alone)");
+  cmd->add_flag("--no-cue-guard", [args](int64_t) { args->options.cue_guard = false; },
+                "Let the analyser alone steer: no tempo or speed direction from the requested "
+                "arousal, no pass rejected for moving a cue the wrong way");
   client::AddCoefficientRangeFlags(cmd, &args->ranges);
   cmd->add_option("--map", args->map_file, "Humanoid map overrides: lines 'left_hand = JointName'");
   cmd->add_flag("--json", args->json, "Print JSON instead of text");

@@ -11,6 +11,7 @@
 #include "engine/features/body_track.h"
 #include "engine/features/features.h"
 #include "engine/model/clip_analysis.h"
+#include "engine/model/cue_ridge.h"
 #include "engine/motion/forward_kinematics.h"
 #include "engine/motion/resample.h"
 #include "engine/motion/rotation.h"
@@ -18,6 +19,7 @@
 #include "engine/synthesis/ik.h"
 #include "engine/synthesis/joint_limits.h"
 #include "engine/synthesis/keyframe_interpolation.h"
+#include "engine/synthesis/motion_cues.h"
 #include "engine/synthesis/rcm_functions.h"
 #include "engine/synthesis/rules.h"
 #include "engine/synthesis/time_warp.h"
@@ -232,14 +234,46 @@ struct PassProgress {
 
 // One pass's state: what it works on (the caller's, not owned) and what
 // each stage leaves for the later ones, in stage order.
+// Where a pass's relative edit starts in the disk: the analysed point,
+// pulled towards the neutral centre as far as the analysis is unsure of it
+// (ClipPrediction::confidence). A relative edit from a wrong point goes the
+// wrong way (ALGORITHM.md 9: a clip misread as sad gets faster when asked
+// for tired); the centre is the safe reading of a clip unlike the training
+// data. A bundle without a confidence score edits from the point itself.
+AffectPoint EditOrigin(const ClipPrediction& prediction) {
+  if (!std::isfinite(prediction.novelty)) return prediction.point;
+  return AffectPoint{prediction.confidence * prediction.point.valence,
+                     prediction.confidence * prediction.point.arousal};
+}
+
+// How a pass chooses its desired features beyond the RCMF shift.
+struct PassSteering {
+  bool exemplar_guided = false;  // aim at exemplars (ExemplarShift)
+  bool cue_guard = false;        // StylizeOptions::cue_guard
+  CueRequest request;            // which way the edit moves each axis
+};
+
+// The direction of every kinematic column of the shift (speeds,
+// accelerations, jerk, deceleration peaks, distance, area: what tempo and
+// vigour change) follows the requested arousal; its size stays the RCMF's.
+// The RCMF is a mean over the training motions and emotions and need not
+// agree with the cue: tired walks faster than sad in the training data
+// (ALGORITHM.md 9), so RCMF(tired) - RCMF(sad) asks for speed.
+void AlignKinematicShift(const CueRequest& request, Eigen::VectorXd* shift) {
+  if (request.arousal == 0) return;
+  for (int c = 0; c < kNumDerivedFeatures; ++c) {
+    if (IsKinematicFeature(c)) (*shift)[c] = request.arousal * std::fabs((*shift)[c]);
+  }
+}
+
 struct PassContext {
   PassContext(const Model& model, const RcmFunctions& rcm, const Clip& clip,
               const Analysis& input, const StylizeOptions& options,
               const ClipExtractionOptions& extraction, const StylizeControl& control,
-              const PassProgress& progress, bool exemplar_guided)
+              const PassProgress& progress, const PassSteering& steering)
       : model(model), rcm(rcm), clip(clip), input(input), options(options),
         extraction(extraction), control(control), progress(progress),
-        exemplar_guided(exemplar_guided) {}
+        steering(steering) {}
   PassContext(const PassContext&) = delete;
   PassContext& operator=(const PassContext&) = delete;
 
@@ -251,7 +285,7 @@ struct PassContext {
   const ClipExtractionOptions& extraction;
   const StylizeControl& control;
   const PassProgress& progress;
-  const bool exemplar_guided;  // desired features aim at exemplars (ExemplarShift)
+  const PassSteering steering;
 
   // PrepareClip30: the clip the features saw (30 Hz), its track and body.
   std::optional<Clip> resampled;  // when `clip` is not at 30 Hz already
@@ -319,14 +353,14 @@ void ChooseTargets(PassContext* p) {
                                 features.windows.num_windows(), window_frames);
   std::vector<std::optional<Eigen::VectorXd>> shifts(model.clusters.num_clusters());
   std::vector<Eigen::VectorXd> cluster_means;
-  if (p->exemplar_guided) cluster_means = ClusterMeans(model, p->input);
+  if (p->steering.exemplar_guided) cluster_means = ClusterMeans(model, p->input);
   p->targets.resize(p->keyframes.size());
   for (size_t k = 0; k < p->keyframes.size(); ++k) {
     const int w = p->keyframes[k].window;
     const int cluster = prediction.windows[w].cluster;
     if (!shifts[cluster]) {
-      Eigen::VectorXd shift = p->rcm.Shift(cluster, prediction.point, p->options.target);
-      if (p->exemplar_guided) {
+      Eigen::VectorXd shift = p->rcm.Shift(cluster, EditOrigin(prediction), p->options.target);
+      if (p->steering.exemplar_guided) {
         const ClusterModel& cm = model.ModelForCluster(cluster);
         const std::optional<Eigen::VectorXd> guided = ExemplarShift(
             cm, model.options.predictor, cluster_means[cluster], p->options.target);
@@ -334,6 +368,7 @@ void ChooseTargets(PassContext* p) {
           for (int column : cm.selection.selected) shift[column] = (*guided)[column];
         }
       }
+      if (p->steering.cue_guard) AlignKinematicShift(p->steering.request, &shift);
       shifts[cluster] = p->options.strength * shift;
     }
     RuleKeyframe& t = p->targets[k];
@@ -566,10 +601,10 @@ Result<StylizeResult> StylizePass(const Model& model, const RcmFunctions& rcm, c
                                   const Analysis& input, const StylizeOptions& options,
                                   const ClipExtractionOptions& extraction,
                                   const StylizeControl& control, const PassProgress& progress,
-                                  bool exemplar_guided, Analysis* output) {
+                                  const PassSteering& steering, Analysis* output) {
   const Clock::time_point start = Clock::now();
   CIRCUMPLEX_RETURN_IF_ERROR(StopStatus(control));
-  PassContext p(model, rcm, clip, input, options, extraction, control, progress, exemplar_guided);
+  PassContext p(model, rcm, clip, input, options, extraction, control, progress, steering);
 
   //--- Targets: keyframes and their desired features (timed as analysis).
   CIRCUMPLEX_RETURN_IF_ERROR(PrepareClip30(&p));
@@ -646,6 +681,47 @@ bool AddsRotationJump(const Clip& reference, const Clip& output, double limit_ra
 }
 
 
+// AddsRotationJump of a first pass: against the input played at the pass's
+// tempo, which is left in *warped_input (unset at tempo 1) for the loop to
+// reuse.
+Result<bool> PassAddsRotationJump(const Clip& input, const StylizeResult& pass,
+                                  double limit_rad, std::optional<Clip>* warped_input) {
+  warped_input->reset();
+  if (pass.diagnostics.tempo == 1.0) return AddsRotationJump(input, pass.clip, limit_rad);
+  CIRCUMPLEX_ASSIGN_OR_RETURN(const TimeWarp warp, TimeWarp::Uniform(pass.diagnostics.tempo));
+  CIRCUMPLEX_ASSIGN_OR_RETURN(*warped_input, ApplyTimeWarp(input, warp));
+  return AddsRotationJump(**warped_input, pass.clip, limit_rad);
+}
+
+// Foot sliding a further pass may add over the input played at the same
+// tempo: passes each hold the feet of their own input, and small slides
+// compound (a turning walk gained 50% over six passes).
+constexpr double kMaxSlidingGrowth = 1.1;
+
+// True when `output` slides its planted feet more than kMaxSlidingGrowth
+// times as fast as `reference` (the input at the same tempo, same frame
+// count) does over the contacts the reference shows.
+Result<bool> AddsFootSliding(const Clip& reference, const Clip& output, const HumanoidMap& map,
+                             const BodyMetrics& body) {
+  const std::vector<Eigen::Vector3d> world_ref = WorldPositions(reference);
+  const std::vector<Eigen::Vector3d> world_out = WorldPositions(output);
+  const int joints = reference.num_joints();
+  CIRCUMPLEX_ASSIGN_OR_RETURN(
+      const FootContacts contacts,
+      DetectFootContacts(Span<const Eigen::Vector3d>(world_ref), joints, map, body,
+                         reference.frame_time_s()));
+  CIRCUMPLEX_ASSIGN_OR_RETURN(
+      const FootSliding ref,
+      MeasureFootSliding(Span<const Eigen::Vector3d>(world_ref), joints, map, body,
+                         reference.frame_time_s(), contacts));
+  CIRCUMPLEX_ASSIGN_OR_RETURN(
+      const FootSliding out,
+      MeasureFootSliding(Span<const Eigen::Vector3d>(world_out), joints, map, body,
+                         output.frame_time_s(), contacts));
+  // The small absolute slack ignores growth far below what shows.
+  return out.mean_speed_body_per_s > kMaxSlidingGrowth * ref.mean_speed_body_per_s + 1e-4;
+}
+
 // What one run of the closed loop leaves: its closest pass and its costs.
 struct PassLoop {
   std::optional<StylizeResult> best;
@@ -653,6 +729,7 @@ struct PassLoop {
   int passes = 0;
   int rejected = 0;
   int guided = 0;
+  int cue_rejected = 0;  // passes discarded by the cue guard
 };
 
 // The closed loop (StylizeOptions::max_passes) from the input `clip`, whose
@@ -671,23 +748,63 @@ Status RunPasses(const Model& model, const RcmFunctions& rcm, const Clip& clip,
   Clip reference = clip.Copy();  // the input through the warps of the passes so far
   bool guided = false;
   double input_distance = Distance(analysis.prediction.point, options.target);
+  // The cue guard (motion_cues.h): which way the request moves each axis,
+  // judged once from where the input's edit starts, and the input's cues.
+  const CueRequest request = RequestedCues(EditOrigin(analysis.prediction), options.target);
+  const MotionCues input_cues = MeasureMotionCues(analysis.features.windows);
+  // The input's map and body measure every pass's feet.
+  const HumanoidMap map = analysis.features.map;
+  const BodyMetrics body = analysis.features.body;
+  StylizeOptions edit_options = options;
+  if (options.cue_guard) {
+    // Tempo is the strongest arousal cue: a lower-arousal edit never plays
+    // faster, a higher-arousal one never slower, whatever the analyser says.
+    if (request.arousal < 0) edit_options.tempo_max = 1.0;
+    if (request.arousal > 0) edit_options.tempo_min = 1.0;
+  }
   for (int pass = 0; pass < options.max_passes; ++pass) {
     const Clip& pass_input = pass == 0 ? clip : *previous;
     // The tempo bounds hold for the whole edit, not per pass: a pass gets
     // what the earlier passes' warps left of [tempo_min, tempo_max].
-    StylizeOptions pass_options = options;
+    StylizeOptions pass_options = edit_options;
     double tempo_so_far = 1.0;
     for (double t : pass_tempos) tempo_so_far *= t;
-    pass_options.tempo_min = std::min(1.0, options.tempo_min / tempo_so_far);
-    pass_options.tempo_max = std::max(1.0, options.tempo_max / tempo_so_far);
+    pass_options.tempo_min = std::min(1.0, edit_options.tempo_min / tempo_so_far);
+    pass_options.tempo_max = std::max(1.0, edit_options.tempo_max / tempo_so_far);
     Analysis output;
     CIRCUMPLEX_ASSIGN_OR_RETURN(
         StylizeResult r,
         StylizePass(model, rcm, pass_input, analysis, pass_options, extraction, control,
-                    PassProgress{control, pass, options.max_passes}, guided, &output));
+                    PassProgress{control, pass, options.max_passes},
+                    PassSteering{guided, options.cue_guard, request}, &output));
     Accumulate(r.timings, &loop->timings);
     ++loop->passes;
     loop->guided += guided ? 1 : 0;
+    std::optional<Clip> warped_input;  // the input at the first pass's tempo
+    if (pass == 0 && r.diagnostics.edited_keyframes > 0) {
+      // The first pass is always kept, so its spatial edit must not add a
+      // rotation jump either: fast motions (a dash, a run) already turn
+      // joints by nearly the limit per frame and a small IK change pushes
+      // them over. Such a pass is redone with the tempo alone.
+      CIRCUMPLEX_ASSIGN_OR_RETURN(
+          const bool jumps,
+          PassAddsRotationJump(clip, r, options.max_new_step_deg * M_PI / 180.0,
+                               &warped_input));
+      if (jumps) {
+        warped_input.reset();
+        StylizeOptions tempo_only = pass_options;
+        tempo_only.pelvis_min = tempo_only.pelvis_max = 1.0;
+        tempo_only.torso_min = tempo_only.torso_max = 1.0;
+        tempo_only.hand_min = tempo_only.hand_max = 1.0;
+        CIRCUMPLEX_ASSIGN_OR_RETURN(
+            r, StylizePass(model, rcm, pass_input, analysis, tempo_only, extraction, control,
+                           PassProgress{control, pass, options.max_passes},
+                           PassSteering{guided, options.cue_guard, request}, &output));
+        Accumulate(r.timings, &loop->timings);
+        ++loop->passes;
+        ++loop->rejected;
+      }
+    }
     const double distance = Distance(r.achieved, options.target);
     // A pass that changed nothing would be repeated exactly: stop.
     const bool unchanged = r.diagnostics.edited_keyframes == 0 && r.diagnostics.tempo == 1.0;
@@ -697,6 +814,20 @@ Status RunPasses(const Model& model, const RcmFunctions& rcm, const Clip& clip,
     r.diagnostics.pass_tempos = pass_tempos;
     r.diagnostics.tempo = 1.0;
     for (double t : pass_tempos) r.diagnostics.tempo *= t;
+    // A pass that moves a cue against the request follows the analyser
+    // where the motion says otherwise: a later one is discarded and ends
+    // the loop; the first is kept and reported.
+    const std::string reversed =
+        options.cue_guard ? ReversedCue(input_cues, MeasureMotionCues(output.features.windows),
+                                        request)
+                          : std::string();
+    r.diagnostics.reversed_cue = reversed;
+    if (!reversed.empty()) {
+      if (pass > 0) {
+        ++loop->cue_rejected;
+        break;
+      }
+    }
     if (pass > 0) {
       // The input through the same warps: what the output is without the
       // spatial edits, frame for frame.
@@ -706,6 +837,17 @@ Status RunPasses(const Model& model, const RcmFunctions& rcm, const Clip& clip,
         ++loop->rejected;
         break;
       }
+      if (options.pin_feet) {
+        CIRCUMPLEX_ASSIGN_OR_RETURN(
+            const bool slides,
+            AddsFootSliding(reference, r.clip, map, body));
+        if (slides) {
+          ++loop->rejected;
+          break;
+        }
+      }
+    } else if (warped_input) {
+      reference = std::move(*warped_input);
     } else if (pass_tempos.back() != 1.0) {
       CIRCUMPLEX_ASSIGN_OR_RETURN(const TimeWarp warp, TimeWarp::Uniform(pass_tempos.back()));
       CIRCUMPLEX_ASSIGN_OR_RETURN(reference, ApplyTimeWarp(clip, warp));
@@ -757,7 +899,10 @@ Result<StylizeResult> Stylize(const Model& model, const Clip& clip, const Styliz
   PassLoop loop;
   CIRCUMPLEX_RETURN_IF_ERROR(RunPasses(model, rcm, clip, analysis, options, extraction, control,
                                        /*guide_after_stall=*/false, &loop));
+  // Only the exemplar predictor has exemplars to aim at: with another the
+  // second loop would repeat the first.
   if (options.exemplar_guidance && options.max_passes > 1 &&
+      model.options.predictor == Predictor::kExemplars &&
       !(Distance(loop.best->achieved, options.target) < input_distance - kMinPassGain)) {
     PassLoop guided;
     CIRCUMPLEX_RETURN_IF_ERROR(RunPasses(model, rcm, clip, std::move(analysis), options,
@@ -767,6 +912,7 @@ Result<StylizeResult> Stylize(const Model& model, const Clip& clip, const Styliz
     loop.passes += guided.passes;
     loop.rejected += guided.rejected;
     loop.guided += guided.guided;
+    loop.cue_rejected += guided.cue_rejected;
     if (Distance(guided.best->achieved, options.target) <
         Distance(loop.best->achieved, options.target)) {
       loop.best = std::move(guided.best);
@@ -779,6 +925,7 @@ Result<StylizeResult> Stylize(const Model& model, const Clip& clip, const Styliz
   best.diagnostics.passes = loop.passes;
   best.diagnostics.rejected_passes = loop.rejected;
   best.diagnostics.guided_passes = loop.guided;
+  best.diagnostics.cue_rejected_passes = loop.cue_rejected;
   loop.timings.analysis_s += analysis_s;
   loop.timings.total_s = Seconds(start, Clock::now());
   best.timings = loop.timings;

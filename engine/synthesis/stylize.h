@@ -62,14 +62,14 @@ struct StylizeOptions {
   // pass_tolerance from the target, the next pass edits that output again
   // relative to its own analysed point (as a user repeating the edit would),
   // up to max_passes in all; the pass closest to the target is returned.
-  // 1 is the paper's single pass. The default is the closed loop: on the
-  // 44 edits of the issue (11 Bandai `normal` clips x happy, sad, angry,
-  // tired; models/default.bundle) one pass brings 28 closer with a mean
-  // distance reduction of 13%; 6 passes 37 and 43% (before the exemplar
-  // guidance below; with the naturalness guard below). A pass that lands
-  // within the tolerance ends the loop, so the cap only costs where the
-  // edit keeps missing.
-  int max_passes = 6;           // [1, 10]
+  // 1 is the paper's single pass. A pass that lands within the tolerance
+  // ends the loop, so the cap only costs where the edit keeps missing; the
+  // guards below end it early too. models/README.md has the figures.
+  // Two by default: on 44 edits of unseen clips (stylize_unseen_test.cc)
+  // a second model judges as many closer after 1, 2, 3 or 6 passes (42),
+  // its mean distance reduction growing 7, 10, 12, 14%, and the time with
+  // the passes (a 680-frame clip: 40 ms a pass, bench/stylize_bench).
+  int max_passes = 2;           // [1, 10]
   double pass_tolerance = 0.1;  // distance in the disk, [0, 2]
   // When no pass of the loop ends closer to the target than the input, the
   // loop runs once more, and after its first stalled pass (one gaining
@@ -79,15 +79,25 @@ struct StylizeOptions {
   // mean features pass the midpoint to another exemplar, and the RCMF
   // shift, a mean over every motion content, often points at none. The
   // closer loop wins. Costs up to max_passes more passes, only on misses;
-  // needs max_passes >= 2. On the 44 edits: 40 closer and a mean reduction
-  // of 45%, against 37 and 43% without (CMU: 10 of 12 and 10%, against 9
-  // and 0%).
+  // needs max_passes >= 2 and the exemplar predictor (Predictor::kExemplars;
+  // with any other the rerun is skipped: there is no exemplar to aim at).
   bool exemplar_guidance = true;
   // Naturalness guard of the closed loop: a further pass whose output has a
   // frame-to-frame joint rotation step above this many degrees where the
   // input played at the same tempo has none is discarded and ends the loop
-  // (passes compound the edit; the first pass is always kept). (0, 180].
+  // (passes compound the edit; the first pass is always kept, so a first
+  // pass that adds one is redone with the tempo alone). (0, 180].
+  // With pin_feet, a further pass whose planted feet slide more than 10%
+  // faster than the input's at the same tempo is discarded the same way.
   double max_new_step_deg = 30.0;
+  // Cue guard (motion_cues.h): an edit that asks for lower arousal never
+  // plays faster and one that asks for higher never slower (the tempo
+  // bounds narrow to that side of 1), and a further pass that moves the
+  // hand or root speed against the requested arousal, or the torso height
+  // against the requested valence, is discarded and ends the loop. The
+  // analyser steers the loop; the cues keep it honest on clips the
+  // analyser misreads.
+  bool cue_guard = true;
 
   Status Validate() const;  // the message names the option and its range
 };
@@ -128,8 +138,14 @@ struct StylizeDiagnostics {
   double ik_max_target_error_units = 0.0, ik_max_pin_error_units = 0.0;
   int planted_left_frames = 0, planted_right_frames = 0;  // input frames with feet locked
   int passes = 1;  // passes run (StylizeOptions::max_passes); the rest describes the returned one
-  int rejected_passes = 0;  // passes discarded by the naturalness guard (max_new_step_deg)
+  // Passes discarded by the naturalness guard: a new rotation jump
+  // (max_new_step_deg) or planted feet sliding 10% faster than the input's.
+  int rejected_passes = 0;
   int guided_passes = 0;    // passes run with exemplar guidance (exemplar_guidance)
+  int cue_rejected_passes = 0;  // passes discarded by the cue guard (cue_guard)
+  // Set when the returned pass (the first, always kept) moved a cue
+  // against the request: which, and how far (ReversedCue).
+  std::string reversed_cue;
 };
 
 struct StylizeResult {

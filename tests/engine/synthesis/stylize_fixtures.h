@@ -40,6 +40,23 @@ inline const Model* StylizeModel() {
   return model.get();
 }
 
+// A model trained on the shared manifest with the exemplar predictor (the
+// default before the cue ridge), for the tests of exemplar guidance;
+// nullptr without the shared data.
+inline const Model* ExemplarModel() {
+  static const std::shared_ptr<const Model> model = []() -> std::shared_ptr<const Model> {
+    Result<Manifest> manifest = LoadManifest(DataDir() + "/bandai-namco-1/emotions.csv");
+    if (!manifest.ok()) return nullptr;
+    TrainingOptions options;
+    options.evaluate = false;
+    options.predictor = Predictor::kExemplars;
+    Result<Model> trained = TrainModel(*manifest, options);
+    if (!trained.ok()) return nullptr;
+    return std::make_shared<const Model>(std::move(trained).value());
+  }();
+  return model.get();
+}
+
 // The `normal` clips of the shared manifest (absolute paths).
 inline std::vector<std::string> NormalClips() {
   std::vector<std::string> out;

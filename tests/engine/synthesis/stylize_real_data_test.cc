@@ -26,14 +26,17 @@ const char* const kTargets[] = {"happy", "sad", "angry", "tired"};
 // Pinned effectiveness (see EffectivenessOnTheNormalClips): what the
 // implementation reaches with models/default.bundle, less a small margin,
 // so that a regression fails. Closer counts are of 44 (Bandai) or 12 (CMU)
-// edits; reductions are the mean of (d_input - d_output) / d_input.
-constexpr int kSinglePassCloser = 25;  // reaches 28
-constexpr double kSinglePassReduction = 0.08;  // reaches 0.13
-constexpr int kLoopCloser = 38;  // reaches 40 (91%)
-constexpr double kLoopReduction = 0.40;  // reaches 0.45
-constexpr int kCmuSinglePassCloser = 6;  // reaches 7
-constexpr int kCmuCloser = 9;  // reaches 10
-constexpr double kCmuReduction = 0.05;  // reaches 0.10 (see CmuClips)
+// edits; reductions are the mean of (d_input - d_output) / d_input. These
+// edits are training clips judged by the model that steered them, so they
+// no longer choose defaults (stylize_unseen_test.cc judges unseen clips by
+// another model and by motion cues); they guard against regressions.
+constexpr int kSinglePassCloser = 31;  // reaches 33
+constexpr double kSinglePassReduction = 0.04;  // reaches 0.055
+constexpr int kLoopCloser = 33;  // reaches 35 (80%)
+constexpr double kLoopReduction = 0.06;  // reaches 0.074
+constexpr int kCmuSinglePassCloser = 10;  // reaches 11
+constexpr int kCmuCloser = 10;  // reaches 11
+constexpr double kCmuReduction = 0.03;  // reaches 0.045
 
 struct Effectiveness {
   int edits = 0;
@@ -101,16 +104,9 @@ class StylizeRealDataTest : public ::testing::Test {
 
 // The 44 edits of the issue (11 `normal` clips x happy, sad, angry, tired)
 // with the paper's single pass, then with the default options (the closed
-// loop, StylizeOptions::max_passes).
-//
-// The issue's goal (>= 90% of edits closer, mean reduction >= 40%) meets a
-// model that analyses by (nearly) the nearest training exemplar: each
-// `normal` clip is itself an exemplar of the committed model, so it
-// analyses exactly at the origin and its analysed point moves only once
-// the edit carries its features past the midpoint to another exemplar.
-// One pass rarely gets there; the closed loop does in most edits, and its
-// exemplar-guided rerun (StylizeOptions::exemplar_guidance) in 6 of the 10
-// that the RCMF passes alone leave where they were (37 closer without it).
+// loop, StylizeOptions::max_passes), judged by the committed model. Its
+// cue ridge reads every clip near the centre, so distances to targets on
+// the rim shrink by little even when the edit goes the right way.
 TEST_F(StylizeRealDataTest, EffectivenessOnTheNormalClips) {
   const std::vector<std::string> files = testing::NormalClips();
   ASSERT_EQ(files.size(), 11u);
@@ -127,12 +123,7 @@ TEST_F(StylizeRealDataTest, EffectivenessOnTheNormalClips) {
 }
 
 // The three CMU clips (another skeleton, 120 Hz, one in metres): every edit
-// natural, with one pass and with the default options. Most edits get
-// closer, but the mean reduction stays small: these clips analyse at
-// (or next to) a training exemplar's labelled point, and the edits that
-// miss overshoot into a farther exemplar (e.g. 131_03 towards tired, 0.62
-// from it before, 0.92 after). With the exemplar-guided rerun the mean
-// reduction is 10% (0% without).
+// natural, with one pass and with the default options.
 TEST_F(StylizeRealDataTest, CmuClips) {
   const std::vector<std::string> files = testing::ListBvh("cmu-131");
   ASSERT_EQ(files.size(), 3u);
