@@ -232,8 +232,6 @@ struct PassProgress {
   }
 };
 
-// One pass's state: what it works on (the caller's, not owned) and what
-// each stage leaves for the later ones, in stage order.
 // Where a pass's relative edit starts in the disk: the analysed point,
 // pulled towards the neutral centre as far as the analysis is unsure of it
 // (ClipPrediction::confidence). A relative edit from a wrong point goes the
@@ -266,6 +264,8 @@ void AlignKinematicShift(const CueRequest& request, Eigen::VectorXd* shift) {
   }
 }
 
+// One pass's state: what it works on (the caller's, not owned) and what
+// each stage leaves for the later ones, in stage order.
 struct PassContext {
   PassContext(const Model& model, const RcmFunctions& rcm, const Clip& clip,
               const Analysis& input, const StylizeOptions& options,
