@@ -17,9 +17,31 @@ set(CIRCUMPLEX_SANITIZE "" CACHE STRING "Sanitizers, e.g. address,undefined or t
 
 add_compile_options(-Wall -Wextra)
 
+# How much debug information the RelWithDebInfo and Debug builds carry.
+# "lines" (-g1, the default): file and line in stack traces, sanitizer
+# reports and profiles, no variables or types, which is what CI and
+# benchmarks need; it compiles rules.cc in 8.9 s against 15.1 s with -g
+# (gcc 12) and shrinks what the linker writes for every test binary. "full"
+# (-g) for a debugger, "none" (-g0).
+set(CIRCUMPLEX_DEBUG_INFO "lines" CACHE STRING "Debug information: lines (-g1), full (-g) or none")
+set_property(CACHE CIRCUMPLEX_DEBUG_INFO PROPERTY STRINGS lines full none)
+if(CIRCUMPLEX_DEBUG_INFO STREQUAL "lines")
+  set(circumplex_debug_flag "-g1")
+elseif(CIRCUMPLEX_DEBUG_INFO STREQUAL "full")
+  set(circumplex_debug_flag "-g")
+elseif(CIRCUMPLEX_DEBUG_INFO STREQUAL "none")
+  set(circumplex_debug_flag "-g0")
+else()
+  message(FATAL_ERROR "CIRCUMPLEX_DEBUG_INFO must be lines, full or none, got '${CIRCUMPLEX_DEBUG_INFO}'")
+endif()
+foreach(config RELWITHDEBINFO DEBUG)
+  string(REGEX REPLACE "(^| )-g( |$)" "\\1${circumplex_debug_flag}\\2" CMAKE_CXX_FLAGS_${config}
+         "${CMAKE_CXX_FLAGS_${config}}")
+endforeach()
+
 # The linker. lld by default when the compiler can use it: each test binary
-# carries ~100 MB of debug information and static engine libraries, which
-# GNU ld takes 4.7 s to write for server_analyze_test against lld's 0.8 s,
+# carries static engine libraries and their debug information, which GNU ld
+# took 4.7 s to write for server_analyze_test against lld's 0.8 s (with -g),
 # and CI links about 90 such binaries per build tree. Empty: the
 # compiler's default linker.
 set(CIRCUMPLEX_LINKER "lld" CACHE STRING "Linker for -fuse-ld= (lld, gold, bfd; empty: the default)")

@@ -39,7 +39,9 @@ TEST(AllocatorTuning, ArenaLimitIsOptionalAndOptsOutLikeTheRest) {
   ::setenv("CIRCUMPLEX_DEFAULT_MALLOC", "1", 1);
   EXPECT_FALSE(LimitAllocatorArenas(4));
   ::unsetenv("CIRCUMPLEX_DEFAULT_MALLOC");
-  if (!testing::kUnderSanitizer) EXPECT_TRUE(LimitAllocatorArenas(64));
+  if (!testing::kUnderSanitizer) {
+    EXPECT_TRUE(LimitAllocatorArenas(64));
+  }
   ReleaseFreeMemory();  // callable at any time
 }
 #endif
