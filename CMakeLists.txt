@@ -71,6 +71,7 @@ set(CIRCUMPLEX_DEFAULT_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data")
 
 add_subdirectory(proto)
 add_subdirectory(engine)
+add_subdirectory(wire)
 add_subdirectory(server)
 add_subdirectory(client)
 if(CIRCUMPLEX_BUILD_TESTS)

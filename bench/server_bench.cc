@@ -28,10 +28,10 @@
 #include "engine/model/emotion_space.h"
 #include "engine/motion/bvh.h"
 #include "engine/synthesis/stylize.h"
-#include "server/convert.h"
 #include "server/request_log.h"
 #include "server/server.h"
 #include "tests/engine/model/tiny_model.h"
+#include "wire/clip_codec.h"
 
 namespace circumplex {
 namespace {

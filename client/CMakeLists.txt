@@ -22,8 +22,10 @@ target_include_directories(circumplex_plot PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(circumplex_plot PUBLIC circumplex_model)
 
 # circumplex: the gRPC client (analyze, stylize, info, health, bench). The
-# proto <-> engine conversion is the server's (server/convert.h), linked
-# rather than repeated, so both ends encode clips the same way.
+# proto <-> engine conversion and the gRPC code names are the wire library
+# both ends share (circumplex_wire: wire/clip_codec.h, wire/grpc_code_names.h),
+# linked rather than repeated, so client and server encode clips the same
+# way; the client does not link the server (no spdlog, httplib or metrics).
 add_executable(circumplex
   cli/main.cc
   cli/connection.cc
@@ -37,6 +39,6 @@ add_executable(circumplex
   cli/health_command.cc
   cli/bench_command.cc
 )
-target_link_libraries(circumplex PRIVATE circumplex_server_lib circumplex_plot
+target_link_libraries(circumplex PRIVATE circumplex_wire circumplex_plot
                       circumplex_grpc_proto CLI11::CLI11 nlohmann_json::nlohmann_json
                       Threads::Threads)

@@ -18,7 +18,7 @@ endif()
 # would only see the fuzzer's own branches, not the parser's. (The sanitizers
 # themselves come from CIRCUMPLEX_SANITIZE, for the whole tree.)
 foreach(lib circumplex_common circumplex_motion circumplex_features circumplex_model
-            circumplex_synthesis circumplex_server_lib)
+            circumplex_synthesis circumplex_wire circumplex_server_lib)
   if(TARGET ${lib})
     target_compile_options(${lib} PRIVATE -fsanitize=fuzzer-no-link)
   endif()
@@ -26,7 +26,8 @@ endforeach()
 
 set(CIRCUMPLEX_FUZZER_LIBS_bvh_reader_fuzzer circumplex_motion)
 set(CIRCUMPLEX_FUZZER_LIBS_bundle_loader_fuzzer circumplex_model)
-# The server's validation of untrusted request messages (server/request_stream.h).
+# The server's validation of untrusted request messages (server/request_stream.h,
+# over wire/clip_codec.h; the server library brings circumplex_wire).
 set(CIRCUMPLEX_FUZZER_LIBS_request_validation_fuzzer circumplex_server_lib)
 
 add_custom_target(circumplex_fuzzers)

@@ -1,7 +1,7 @@
 // Fuzzes the server's validation of untrusted request messages: the bytes
 // a client sends become AnalyzeRequest or StylizeRequest messages and go
 // through the same code the reactors run (server/request_stream.h:
-// ordering, then convert.h's header, skeleton, overrides, options and
+// ordering, then wire/clip_codec.h's header, skeleton, overrides, options and
 // frame-batch checks, then the clip build at the half-close). Beyond "no
 // crash, no leak, no UB" it checks what validation promises: a refused
 // stream says why, and an accepted clip is within the limits and holds
@@ -16,8 +16,8 @@
 #include <string>
 
 #include "circumplex/v1/stylizer.pb.h"
-#include "server/convert.h"
 #include "server/request_stream.h"
+#include "wire/clip_codec.h"
 
 namespace {
 

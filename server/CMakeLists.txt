@@ -1,6 +1,7 @@
 # circumplex-server: the gRPC front door. The code is a library
 # (circumplex_server_lib) so tests run the real service in-process; the
-# binary is main.cc on top of it. Only this folder sees gRPC.
+# binary is main.cc on top of it. The clip codec and the gRPC code names
+# are circumplex_wire's (wire/), shared with the client.
 find_package(gRPC CONFIG REQUIRED)
 find_package(spdlog REQUIRED)
 # cpp-httplib (Debian's libcpp-httplib-dev) serves /metrics. Its header is
@@ -15,7 +16,6 @@ add_library(circumplex_server_lib
   bundle_watcher.cc
   call_env.cc
   circumplex_service.cc
-  convert.cc
   idle_memory_trimmer.cc
   idle_watchdog.cc
   metrics.cc
@@ -32,6 +32,7 @@ target_include_directories(circumplex_server_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(circumplex_server_lib PRIVATE
   CIRCUMPLEX_VERSION="${PROJECT_VERSION}")
 target_link_libraries(circumplex_server_lib PUBLIC
+  circumplex_wire
   circumplex_grpc_proto
   circumplex_synthesis
   circumplex_model

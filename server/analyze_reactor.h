@@ -1,7 +1,7 @@
 // AnalyzeReactor: one AnalyzeEmotion call (client streaming).
 //
 // Reads run on gRPC's callback threads and only check and append frames
-// (convert.h's ClipReceiver); when the client half-closes, the analysis is
+// (wire/clip_codec.h's ClipReceiver); when the client half-closes, the analysis is
 // posted to the WorkPool and the worker calls Finish. So at any moment
 // exactly one party owns the call's state: the read chain until the job is
 // posted, the job after. The header claims a WorkPool slot before the
@@ -27,9 +27,9 @@
 #include "circumplex/v1/stylizer.grpc.pb.h"
 #include "engine/model/analyzer.h"
 #include "server/call_env.h"
-#include "server/convert.h"
 #include "server/request_stream.h"
 #include "server/request_log.h"
+#include "wire/clip_codec.h"
 
 namespace circumplex::server {
 

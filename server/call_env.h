@@ -17,11 +17,11 @@
 
 #include "engine/common/status.h"
 #include "engine/model/model.h"
-#include "server/convert.h"
 #include "server/idle_watchdog.h"
 #include "server/metrics.h"
 #include "server/request_log.h"
 #include "server/work_pool.h"
+#include "wire/clip_codec.h"
 
 namespace circumplex::server {
 
@@ -65,7 +65,7 @@ std::chrono::steady_clock::time_point EngineDeadline(const grpc::CallbackServerC
                                                      int64_t default_deadline_ms);
 
 // An engine failure on input the service accepted, as the client should see
-// it: the clip passed every check of convert.h, so an invalid-argument or
+// it: the clip passed every check of wire/clip_codec.h, so an invalid-argument or
 // not-found from analysis (no left hand found, clip shorter than a window,
 // ...) means the request cannot be served as sent: FAILED_PRECONDITION.
 // A stopped engine is reported from the call's own state: DEADLINE_EXCEEDED

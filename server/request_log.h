@@ -19,6 +19,7 @@
 #include <spdlog/common.h>
 
 #include "engine/common/status.h"
+#include "wire/grpc_code_names.h"  // GrpcCodeName, for the status field
 
 namespace circumplex::server {
 
@@ -30,7 +31,6 @@ bool ParseLogFormat(std::string_view name, LogFormat* format);
 // Installs the default logger: stderr, the given format, and a level among
 // trace, debug, info, warn, error, critical, off.
 Status ConfigureLogging(LogFormat format, std::string_view level);
-LogFormat CurrentLogFormat();
 
 // One log line: `event` ("request", "startup", ...) plus ordered fields.
 // `fields` must be a JSON object.
@@ -65,9 +65,6 @@ std::string NextRequestId();
 
 // Metadata key carrying the request id back to the client.
 constexpr char kRequestIdMetadataKey[] = "circumplex-request-id";
-
-// Canonical upper-case name of a gRPC code ("INVALID_ARGUMENT").
-const char* GrpcCodeName(grpc::StatusCode code);
 
 }  // namespace circumplex::server
 

@@ -1,6 +1,6 @@
 // The checks of one request stream, message by message, exactly as the
 // reactors run them but without a call: the first message must be the
-// header (checked and converted by convert.h), every later one a frame
+// header (checked and converted by wire/clip_codec.h), every later one a frame
 // batch in order, and the half-close completes the clip. The reactors add
 // only what needs the call (the worker place, the log record); the request
 // validation fuzzer (fuzz/request_validation_fuzzer.cc) drives these same
@@ -10,7 +10,7 @@
 
 #include "circumplex/v1/stylizer.pb.h"
 #include "engine/common/status.h"
-#include "server/convert.h"
+#include "wire/clip_codec.h"
 
 namespace circumplex::server {
 

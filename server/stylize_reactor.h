@@ -37,9 +37,9 @@
 #include "circumplex/v1/stylizer.grpc.pb.h"
 #include "engine/synthesis/stylize.h"
 #include "server/call_env.h"
-#include "server/convert.h"
 #include "server/request_stream.h"
 #include "server/request_log.h"
+#include "wire/clip_codec.h"
 
 namespace circumplex::server {
 

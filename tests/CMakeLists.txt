@@ -66,6 +66,10 @@ foreach(src IN LISTS client_tests)
     endif()
   endif()
 endforeach()
+# The wire library both ends share (clip codec, gRPC code names): no server.
+if(TARGET circumplex_wire)
+  circumplex_add_tests(wire LIBS circumplex_wire)
+endif()
 # The gRPC server: in-process tests link the server library; one test runs
 # the built binary.
 if(TARGET circumplex_server_lib)

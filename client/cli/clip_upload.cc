@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-#include "server/convert.h"
+#include "wire/clip_codec.h"
 
 namespace circumplex::cli {
 namespace {

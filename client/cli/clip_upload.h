@@ -5,10 +5,11 @@
 // the server would, with the same file:line messages, before sending
 // anything) and kept as a RawBvh: the proto's frame encoding *is* the BVH
 // channel values, so the header is the skeleton and the batches are runs of
-// MOTION lines. The proto <-> engine conversion itself is the server's
-// (server/convert.h: SkeletonToProto, FramesToProto, ClipReceiver), linked,
-// not repeated, so client and server cannot disagree on the encoding; the
-// client also checks the server's output with the same ClipReceiver.
+// MOTION lines. The proto <-> engine conversion itself is the wire library
+// both ends share (circumplex_wire, wire/clip_codec.h: SkeletonToProto,
+// FramesToProto, ClipReceiver), linked, not repeated, so client and server
+// cannot disagree on the encoding; the client also checks the server's
+// output with the same ClipReceiver.
 #ifndef CIRCUMPLEX_CLIENT_CLI_CLIP_UPLOAD_H_
 #define CIRCUMPLEX_CLIENT_CLI_CLIP_UPLOAD_H_
 

@@ -23,7 +23,7 @@
 #include <grpcpp/grpcpp.h>
 
 #include "engine/common/status.h"
-#include "server/request_log.h"
+#include "wire/grpc_code_names.h"
 
 namespace circumplex::cli {
 
@@ -62,8 +62,8 @@ std::shared_ptr<grpc::Channel> MakeChannel(const ConnectionFlags& flags,
 double DeadlineSeconds(const ConnectionFlags& flags, double default_s);
 void SetDeadline(grpc::ClientContext* context, double deadline_s);
 
-// "INVALID_ARGUMENT", ...: the server's spelling, so logs and client
-// reports name codes the same way.
+// "INVALID_ARGUMENT", ...: the server's spelling (the wire library both
+// ends share), so logs and client reports name codes the same way.
 using server::GrpcCodeName;
 
 // Prints one line to stderr saying why `rpc` failed, and returns the exit

@@ -8,7 +8,7 @@
 #include <google/protobuf/wire_format_lite.h>
 #include <grpcpp/generic/generic_stub.h>
 
-#include "server/convert.h"
+#include "wire/clip_codec.h"
 
 namespace circumplex::cli {
 namespace {

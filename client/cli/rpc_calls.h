@@ -2,8 +2,9 @@
 // load generator: stream the prepared requests, half-close, collect the
 // reply. Stylize's reply stream is checked as it arrives (Progress first,
 // then one OutputHeader, its frame batches in order, then the summary); the
-// output clip goes through the same ClipReceiver the server uses on input,
-// so a malformed reply is caught rather than written to disk.
+// output clip goes through the same ClipReceiver the server uses on input
+// (wire/clip_codec.h, in the wire library both ends share), so a malformed
+// reply is caught rather than written to disk.
 #ifndef CIRCUMPLEX_CLIENT_CLI_RPC_CALLS_H_
 #define CIRCUMPLEX_CLIENT_CLI_RPC_CALLS_H_
 

@@ -1,6 +1,7 @@
 // Helpers for the server tests: an in-process server on a loopback port
 // (port 0), a stub, and requests built from real clips the way a client
-// would (header, then frame batches of the BVH channel values).
+// would (header, then frame batches of the BVH channel values; those
+// helpers are tests/wire/wire_test_util.h's, included here).
 //
 // The model is models/default.bundle when it exists (the real thing), else
 // the hand-built TinyModel, so the tests run before a bundle is trained;
@@ -22,11 +23,12 @@
 #include "circumplex/v1/stylizer.grpc.pb.h"
 #include "engine/model/bundle.h"
 #include "engine/motion/bvh.h"
-#include "server/convert.h"
 #include "server/request_log.h"
 #include "server/server.h"
 #include "tests/engine/model/tiny_model.h"
 #include "tests/support/test_data.h"
+#include "tests/wire/wire_test_util.h"
+#include "wire/clip_codec.h"
 
 namespace circumplex::testing {
 
@@ -80,36 +82,6 @@ inline std::shared_ptr<grpc::Channel> Connect(int port) {
 
 inline std::unique_ptr<pb::Stylizer::Stub> MakeStub(int port) {
   return pb::Stylizer::NewStub(Connect(port));
-}
-
-inline RawBvh LoadRaw(const std::string& path) {
-  auto raw = ReadBvhFile(path);
-  EXPECT_TRUE(raw.ok()) << raw.status().ToString();
-  return std::move(raw).value();
-}
-
-inline std::string BandaiClip(const std::string& name) {
-  return DataDir() + "/bandai-namco-1/bvh/" + name;
-}
-
-// Header describing `raw` (skeleton layout, frame time, frame count).
-inline pb::ClipHeader ClipHeaderFor(const RawBvh& raw, const std::string& clip_id) {
-  pb::ClipHeader h;
-  h.set_clip_id(clip_id);
-  server::SkeletonToProto(raw.skeleton, h.mutable_skeleton());
-  h.set_frame_time_s(raw.frame_time_s);
-  h.set_num_frames(raw.num_frames);
-  return h;
-}
-
-// Frame batches of `frames_per_batch` frames each.
-inline std::vector<pb::FrameBatch> BatchesFor(const RawBvh& raw, int frames_per_batch) {
-  std::vector<pb::FrameBatch> out;
-  for (int f = 0; f < raw.num_frames; f += frames_per_batch) {
-    out.emplace_back();
-    server::FramesToProto(raw, f, std::min(frames_per_batch, raw.num_frames - f), &out.back());
-  }
-  return out;
 }
 
 inline std::vector<pb::AnalyzeRequest> AnalyzeRequestsFor(const RawBvh& raw,

@@ -1,12 +1,12 @@
-// convert.h: the one check of request fields, and proto <-> engine.
-#include "server/convert.h"
+// clip_codec.h: the one check of request fields, and proto <-> engine.
+#include "wire/clip_codec.h"
 
 #include <cmath>
 #include <limits>
 
 #include <gtest/gtest.h>
 
-#include "tests/server/server_test_util.h"
+#include "tests/wire/wire_test_util.h"
 
 namespace circumplex::server {
 namespace {

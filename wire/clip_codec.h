@@ -15,8 +15,12 @@
 // appends each batch to a RawBvh and BuildClip turns the whole into a Clip,
 // so a streamed clip is bit-for-bit the clip LoadBvhClip reads from the
 // same file, and analysis equals the offline engine's.
-#ifndef CIRCUMPLEX_SERVER_CONVERT_H_
-#define CIRCUMPLEX_SERVER_CONVERT_H_
+//
+// Part of circumplex_wire, which the server and the circumplex client both
+// link, so both ends encode and check clips the same way. The namespace is
+// still circumplex::server: the code moved here from server/convert.h as is.
+#ifndef CIRCUMPLEX_WIRE_CLIP_CODEC_H_
+#define CIRCUMPLEX_WIRE_CLIP_CODEC_H_
 
 #include <cstddef>
 #include <cstdint>
@@ -158,4 +162,4 @@ void ModelInfoToProto(const Model& model, const BundleInfo& bundle, pb::ModelInf
 
 }  // namespace circumplex::server
 
-#endif  // CIRCUMPLEX_SERVER_CONVERT_H_
+#endif  // CIRCUMPLEX_WIRE_CLIP_CODEC_H_

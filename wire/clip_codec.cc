@@ -1,4 +1,4 @@
-#include "server/convert.h"
+#include "wire/clip_codec.h"
 
 #include <algorithm>
 #include <cmath>
