@@ -342,7 +342,10 @@ Status ToModel(const pb::EvaluationFigures& p, EvaluationFigures* out) {
   return Status::Ok();
 }
 
-Status ToModel(const pb::ModelBundle& b, Model* model) {
+// Bundle header fields: the feature schema (which must be this engine's, or
+// every feature index below would mean something else), the analysis
+// settings and the normalisation.
+Status ReadSchemaAndNormalization(const pb::ModelBundle& b, Model* model) {
   int schema_version = 0;
   CIRCUMPLEX_RETURN_IF_ERROR(
       CheckCount(b.feature_schema_version(), "feature schema version", &schema_version));
@@ -360,118 +363,147 @@ Status ToModel(const pb::ModelBundle& b, Model* model) {
                                         &model->window_frames));
   model->normalization.min = ToVector(b.normalization().min());
   model->normalization.max = ToVector(b.normalization().max());
+  return Status::Ok();
+}
 
-  const pb::PoseClusters& pc = b.pose_clusters();
+// Pose clusters: one weight per pose bone, and one size per medoid.
+Status ToModel(const pb::PoseClusters& pc, PoseClusters* out) {
   if (pc.bone_weights_size() != kNumPoseBones) {
     return InvalidArgumentError("pose clusters: " + std::to_string(pc.bone_weights_size()) +
                                 " bone weights, expected " + std::to_string(kNumPoseBones));
   }
-  model->clusters.height_weight = pc.height_weight();
-  for (int i = 0; i < kNumPoseBones; ++i) model->clusters.bone_weights[i] = pc.bone_weights(i);
+  out->height_weight = pc.height_weight();
+  for (int i = 0; i < kNumPoseBones; ++i) out->bone_weights[i] = pc.bone_weights(i);
   if (pc.sizes_size() != pc.medoids_size()) {
     return InvalidArgumentError("pose clusters: " + std::to_string(pc.medoids_size()) +
                                 " medoids but " + std::to_string(pc.sizes_size()) + " sizes");
   }
-  model->clusters.medoids.resize(pc.medoids_size());
+  out->medoids.resize(pc.medoids_size());
   for (int i = 0; i < pc.medoids_size(); ++i) {
-    CIRCUMPLEX_RETURN_IF_ERROR(ToModel(pc.medoids(i), &model->clusters.medoids[i])
+    CIRCUMPLEX_RETURN_IF_ERROR(ToModel(pc.medoids(i), &out->medoids[i])
                                    .WithContext("pose cluster " + std::to_string(i)));
     int size = 0;
     CIRCUMPLEX_RETURN_IF_ERROR(CheckCount(pc.sizes(i), "cluster size", &size));
-    model->clusters.sizes.push_back(size);
+    out->sizes.push_back(size);
   }
+  return Status::Ok();
+}
+
+// Per-cluster models, then the global one; errors name the cluster.
+Status ReadClusterModels(const pb::ModelBundle& b, Model* model) {
   model->cluster_models.resize(b.cluster_models_size());
   for (int i = 0; i < b.cluster_models_size(); ++i) {
     CIRCUMPLEX_RETURN_IF_ERROR(ToModel(b.cluster_models(i), &model->cluster_models[i])
                                    .WithContext("cluster " + std::to_string(i)));
   }
-  CIRCUMPLEX_RETURN_IF_ERROR(ToModel(b.global_model(), &model->global)
-                                 .WithContext("global model"));
+  return ToModel(b.global_model(), &model->global).WithContext("global model");
+}
 
-  for (const pb::EmotionCentre& p : b.emotions()) {
-    EmotionCentre e;
-    e.label = p.label();
-    e.point = {p.valence(), p.arousal()};
-    CIRCUMPLEX_RETURN_IF_ERROR(CheckCount(p.num_clips(), "clip count", &e.num_clips));
-    e.mean_raw_features = ToVector(p.mean_raw_features());
-    e.mean_normalized_features = ToVector(p.mean_normalized_features());
-    CIRCUMPLEX_RETURN_IF_ERROR(
-        ToModel(p.cluster_mean_normalized_features(), &e.cluster_mean_normalized)
-            .WithContext("emotion '" + e.label + "'"));
-    for (const uint32_t n : p.cluster_windows()) {
-      int count = 0;
-      CIRCUMPLEX_RETURN_IF_ERROR(CheckCount(n, "window count", &count));
-      e.cluster_windows.push_back(count);
-    }
-    model->emotions.push_back(std::move(e));
+Status ToModel(const pb::EmotionCentre& p, EmotionCentre* e) {
+  e->label = p.label();
+  e->point = {p.valence(), p.arousal()};
+  CIRCUMPLEX_RETURN_IF_ERROR(CheckCount(p.num_clips(), "clip count", &e->num_clips));
+  e->mean_raw_features = ToVector(p.mean_raw_features());
+  e->mean_normalized_features = ToVector(p.mean_normalized_features());
+  CIRCUMPLEX_RETURN_IF_ERROR(
+      ToModel(p.cluster_mean_normalized_features(), &e->cluster_mean_normalized)
+          .WithContext("emotion '" + e->label + "'"));
+  for (const uint32_t n : p.cluster_windows()) {
+    int count = 0;
+    CIRCUMPLEX_RETURN_IF_ERROR(CheckCount(n, "window count", &count));
+    e->cluster_windows.push_back(count);
   }
+  return Status::Ok();
+}
 
-  const pb::TrainingOptions& po = b.training_options();
-  TrainingOptions& o = model->options;
-  CIRCUMPLEX_RETURN_IF_ERROR(CheckCount(po.window_stride(), "window stride", &o.window_stride));
-  CIRCUMPLEX_RETURN_IF_ERROR(CheckCount(po.pose_stride(), "pose stride", &o.pose_stride));
+// Training options. `clusters` supplies the pose-distance weights, which the
+// bundle stores once, with the clusters.
+Status ToModel(const pb::TrainingOptions& po, const PoseClusters& clusters, TrainingOptions* o) {
+  CIRCUMPLEX_RETURN_IF_ERROR(CheckCount(po.window_stride(), "window stride", &o->window_stride));
+  CIRCUMPLEX_RETURN_IF_ERROR(CheckCount(po.pose_stride(), "pose stride", &o->pose_stride));
   CIRCUMPLEX_RETURN_IF_ERROR(
-      CheckCount(po.num_clusters(), "cluster count", &o.clustering.num_clusters));
+      CheckCount(po.num_clusters(), "cluster count", &o->clustering.num_clusters));
   CIRCUMPLEX_RETURN_IF_ERROR(
-      CheckCount(po.max_cluster_poses(), "max cluster poses", &o.clustering.max_poses));
+      CheckCount(po.max_cluster_poses(), "max cluster poses", &o->clustering.max_poses));
   CIRCUMPLEX_RETURN_IF_ERROR(
-      CheckCount(po.min_cluster_clips(), "min cluster clips", &o.min_cluster_clips));
-  o.clustering.weights = model->clusters.weights();
-  o.selection.effective_threshold = po.effective_threshold();
-  o.selection.effective_fraction = po.effective_fraction();
-  o.selection.consistent_threshold = po.consistent_threshold();
-  o.selection.consistent_fraction = po.consistent_fraction();
+      CheckCount(po.min_cluster_clips(), "min cluster clips", &o->min_cluster_clips));
+  o->clustering.weights = clusters.weights();
+  o->selection.effective_threshold = po.effective_threshold();
+  o->selection.effective_fraction = po.effective_fraction();
+  o->selection.consistent_threshold = po.consistent_threshold();
+  o->selection.consistent_fraction = po.consistent_fraction();
   CIRCUMPLEX_RETURN_IF_ERROR(
-      CheckCount(po.min_features(), "min features", &o.selection.min_features));
-  o.pca.enabled = po.pca_enabled();
-  o.pca.variance_fraction = po.pca_variance();
-  o.regression.ridge = po.ridge();
+      CheckCount(po.min_features(), "min features", &o->selection.min_features));
+  o->pca.enabled = po.pca_enabled();
+  o->pca.variance_fraction = po.pca_variance();
+  o->regression.ridge = po.ridge();
   if (po.fit_target() > static_cast<uint32_t>(FitTarget::kClipMeans)) {
     return InvalidArgumentError("unknown fit target " + std::to_string(po.fit_target()));
   }
-  o.fit_target = static_cast<FitTarget>(po.fit_target());
+  o->fit_target = static_cast<FitTarget>(po.fit_target());
   if (po.predictor() > static_cast<uint32_t>(Predictor::kCueRidge)) {
     return InvalidArgumentError("unknown predictor " + std::to_string(po.predictor()));
   }
-  o.predictor = static_cast<Predictor>(po.predictor());
-  o.exemplar_bandwidth_scale = po.exemplar_bandwidth_scale();
-  o.exemplar_standardize = po.exemplar_standardize();
+  o->predictor = static_cast<Predictor>(po.predictor());
+  o->exemplar_bandwidth_scale = po.exemplar_bandwidth_scale();
+  o->exemplar_standardize = po.exemplar_standardize();
   // A zero offset marks a bundle older than the cue ridge (no valid bundle
   // has one): its options keep the defaults.
   if (po.cue_log_offset_fraction() != 0.0) {
-    o.cue.ridge = po.cue_ridge();
-    o.cue.log_offset_fraction = po.cue_log_offset_fraction();
+    o->cue.ridge = po.cue_ridge();
+    o->cue.log_offset_fraction = po.cue_log_offset_fraction();
   }
+  return Status::Ok();
+}
+
+Status ToModel(const pb::TrainingData& pd, TrainingDataInfo* d) {
+  d->manifest_hash = pd.manifest_hash();
+  d->clips_hash = pd.clips_hash();
+  CIRCUMPLEX_RETURN_IF_ERROR(CheckCount(pd.num_clips(), "clip count", &d->num_clips));
+  CIRCUMPLEX_RETURN_IF_ERROR(CheckCount(pd.num_windows(), "window count", &d->num_windows));
+  d->groups.assign(pd.groups().begin(), pd.groups().end());
+  d->labels.assign(pd.labels().begin(), pd.labels().end());
+  return Status::Ok();
+}
+
+// The leave-one-group-out evaluation stored with the model.
+Status ToModel(const pb::Evaluation& pe, Evaluation* ev) {
+  CIRCUMPLEX_RETURN_IF_ERROR(CheckCount(pe.num_folds(), "fold count", &ev->num_folds));
+  for (const auto& f : pe.labels()) {
+    CIRCUMPLEX_RETURN_IF_ERROR(ToModel(f, &ev->labels.emplace_back()));
+  }
+  CIRCUMPLEX_RETURN_IF_ERROR(ToModel(pe.overall(), &ev->overall));
+  for (const auto& f : pe.baseline_labels()) {
+    CIRCUMPLEX_RETURN_IF_ERROR(ToModel(f, &ev->baseline_labels.emplace_back()));
+  }
+  CIRCUMPLEX_RETURN_IF_ERROR(ToModel(pe.baseline_overall(), &ev->baseline_overall));
+  for (const pb::EvaluationClip& c : pe.clips()) {
+    ev->clips.push_back(EvaluationClip{c.file(), c.group(), c.label(),
+                                       AffectPoint{c.predicted_valence(),
+                                                   c.predicted_arousal()}});
+  }
+  return Status::Ok();
+}
+
+// The whole bundle, section by section in message order; the first error
+// wins.
+Status ToModel(const pb::ModelBundle& b, Model* model) {
+  CIRCUMPLEX_RETURN_IF_ERROR(ReadSchemaAndNormalization(b, model));
+  CIRCUMPLEX_RETURN_IF_ERROR(ToModel(b.pose_clusters(), &model->clusters));
+  CIRCUMPLEX_RETURN_IF_ERROR(ReadClusterModels(b, model));
+  for (const pb::EmotionCentre& p : b.emotions()) {
+    EmotionCentre e;
+    CIRCUMPLEX_RETURN_IF_ERROR(ToModel(p, &e));
+    model->emotions.push_back(std::move(e));
+  }
+  CIRCUMPLEX_RETURN_IF_ERROR(ToModel(b.training_options(), model->clusters, &model->options));
   if (b.has_cue_ridge()) {
     CIRCUMPLEX_RETURN_IF_ERROR(ToModel(b.cue_ridge(), &model->cue_ridge).WithContext("cue ridge"));
   }
-
-  const pb::TrainingData& pd = b.training_data();
-  TrainingDataInfo& d = model->training_data;
-  d.manifest_hash = pd.manifest_hash();
-  d.clips_hash = pd.clips_hash();
-  CIRCUMPLEX_RETURN_IF_ERROR(CheckCount(pd.num_clips(), "clip count", &d.num_clips));
-  CIRCUMPLEX_RETURN_IF_ERROR(CheckCount(pd.num_windows(), "window count", &d.num_windows));
-  d.groups.assign(pd.groups().begin(), pd.groups().end());
-  d.labels.assign(pd.labels().begin(), pd.labels().end());
-
+  CIRCUMPLEX_RETURN_IF_ERROR(ToModel(b.training_data(), &model->training_data));
   if (b.has_evaluation()) {
-    const pb::Evaluation& pe = b.evaluation();
     Evaluation ev;
-    CIRCUMPLEX_RETURN_IF_ERROR(CheckCount(pe.num_folds(), "fold count", &ev.num_folds));
-    for (const auto& f : pe.labels()) {
-      CIRCUMPLEX_RETURN_IF_ERROR(ToModel(f, &ev.labels.emplace_back()));
-    }
-    CIRCUMPLEX_RETURN_IF_ERROR(ToModel(pe.overall(), &ev.overall));
-    for (const auto& f : pe.baseline_labels()) {
-      CIRCUMPLEX_RETURN_IF_ERROR(ToModel(f, &ev.baseline_labels.emplace_back()));
-    }
-    CIRCUMPLEX_RETURN_IF_ERROR(ToModel(pe.baseline_overall(), &ev.baseline_overall));
-    for (const pb::EvaluationClip& c : pe.clips()) {
-      ev.clips.push_back(EvaluationClip{c.file(), c.group(), c.label(),
-                                        AffectPoint{c.predicted_valence(),
-                                                    c.predicted_arousal()}});
-    }
+    CIRCUMPLEX_RETURN_IF_ERROR(ToModel(b.evaluation(), &ev));
     model->evaluation = std::move(ev);
   }
   return Status::Ok();

@@ -242,62 +242,67 @@ Result<TrainingSet> ExtractTrainingSet(const Manifest& manifest, const TrainingO
   return set;
 }
 
-Result<Model> FitModel(const TrainingSet& set, const std::vector<int>& clip_indices,
-                       const TrainingOptions& options) {
-  CIRCUMPLEX_RETURN_IF_ERROR(options.Validate());
-  StackedWindows stack;
-  stack.clips = clip_indices;
-  std::sort(stack.clips.begin(), stack.clips.end());
-  stack.clips.erase(std::unique(stack.clips.begin(), stack.clips.end()), stack.clips.end());
-  if (stack.clips.empty()) return InvalidArgumentError("no clips to fit");
-  if (stack.clips.front() < 0 || stack.clips.back() >= static_cast<int>(set.clips.size())) {
+namespace {
+
+// The clips to fit, sorted and without repeats (rows are stacked in this
+// order); an error when none or one out of range.
+Result<std::vector<int>> FittingClips(const TrainingSet& set,
+                                      const std::vector<int>& clip_indices) {
+  std::vector<int> clips = clip_indices;
+  std::sort(clips.begin(), clips.end());
+  clips.erase(std::unique(clips.begin(), clips.end()), clips.end());
+  if (clips.empty()) return InvalidArgumentError("no clips to fit");
+  if (clips.front() < 0 || clips.back() >= static_cast<int>(set.clips.size())) {
     return InvalidArgumentError("clip index out of range");
   }
+  return clips;
+}
 
-  // Stack the windows and learn the normalisation.
-  stack.offsets.push_back(0);
+// Stacks the raw window features of stack->clips into stack->raw (with the
+// row offsets) and returns their sampled poses, for the clustering.
+std::vector<PoseDescriptor> StackWindows(const TrainingSet& set, StackedWindows* stack) {
+  stack->offsets.push_back(0);
   std::vector<PoseDescriptor> poses;
-  for (const int c : stack.clips) {
+  for (const int c : stack->clips) {
     const ClipFeatures& f = set.clips[c].features;
-    stack.offsets.push_back(stack.offsets.back() + f.windows.num_windows());
+    stack->offsets.push_back(stack->offsets.back() + f.windows.num_windows());
     poses.insert(poses.end(), f.sampled_poses.begin(), f.sampled_poses.end());
   }
-  const int num_windows = stack.offsets.back();
-  stack.raw.resize(num_windows, kNumDerivedFeatures);
-  for (size_t i = 0; i < stack.clips.size(); ++i) {
-    const Eigen::MatrixXd& v = set.clips[stack.clips[i]].features.windows.values;
-    stack.raw.middleRows(stack.offsets[i], v.rows()) = v;
+  stack->raw.resize(stack->offsets.back(), kNumDerivedFeatures);
+  for (size_t i = 0; i < stack->clips.size(); ++i) {
+    const Eigen::MatrixXd& v = set.clips[stack->clips[i]].features.windows.values;
+    stack->raw.middleRows(stack->offsets[i], v.rows()) = v;
   }
-  Model model;
-  CIRCUMPLEX_ASSIGN_OR_RETURN(model.normalization, FitNormalization(stack.raw));
-  stack.normalized = model.normalization.Apply(stack.raw);
+  return poses;
+}
 
-  // Pose clusters, then every window's cluster exactly as analysis finds it.
-  CIRCUMPLEX_ASSIGN_OR_RETURN(model.clusters, ClusterPoses(poses, options.clustering));
-  const int num_clusters = model.clusters.num_clusters();
-  stack.cluster.resize(num_windows);
-  for (size_t i = 0; i < stack.clips.size(); ++i) {
-    const ClipFeatures& f = set.clips[stack.clips[i]].features;
+// Every window's cluster, exactly as analysis finds it: the nearest medoid
+// of the window's centre pose.
+void AssignWindowClusters(const TrainingSet& set, const PoseClusters& clusters,
+                          StackedWindows* stack) {
+  stack->cluster.resize(stack->offsets.back());
+  for (size_t i = 0; i < stack->clips.size(); ++i) {
+    const ClipFeatures& f = set.clips[stack->clips[i]].features;
     for (int w = 0; w < f.windows.num_windows(); ++w) {
-      stack.cluster[stack.offsets[i] + w] = AssignCluster(model.clusters, f.window_poses[w]);
+      stack->cluster[stack->offsets[i] + w] = AssignCluster(clusters, f.window_poses[w]);
     }
   }
+}
 
-  // The global model first: every cluster may defer to it.
-  const CellMeans global_cells = ComputeCellMeans(set, stack, stack.normalized, -1);
-  model.global.training_windows = global_cells.num_windows;
-  model.global.training_clips = global_cells.num_clips;
-  CIRCUMPLEX_RETURN_IF_ERROR(
-      FitClusterModel(set, stack, global_cells, -1, options, &model.global)
-          .WithContext("global model"));
-
+// One model per pose cluster, each with the cell means it was fitted on
+// (returned, for the emotion centres). A cluster with too few clips or
+// emotions, or whose own fit fails, defers to the global model and keeps
+// only its counts.
+std::vector<CellMeans> FitClusterModels(const TrainingSet& set, const StackedWindows& stack,
+                                        const TrainingOptions& options, int num_clusters,
+                                        std::vector<ClusterModel>* models) {
   std::vector<CellMeans> cluster_cells;
   cluster_cells.reserve(num_clusters);
-  model.cluster_models.resize(num_clusters);
+  models->resize(num_clusters);
   for (int c = 0; c < num_clusters; ++c) {
     cluster_cells.push_back(ComputeCellMeans(set, stack, stack.normalized, c));
     const CellMeans& cells = cluster_cells.back();
-    ClusterModel& m = model.cluster_models[c];
+    ClusterModel& m = (*models)[c];
     m.training_windows = cells.num_windows;
     m.training_clips = cells.num_clips;
     m.uses_global = cells.num_clips < options.min_cluster_clips || cells.num_labels_present < 2;
@@ -313,24 +318,34 @@ Result<Model> FitModel(const TrainingSet& set, const std::vector<int>& clip_indi
       m.uses_global = true;
     }
   }
+  return cluster_cells;
+}
 
-  // The cue ridge, on each clip's mean raw features (ALGORITHM.md 2: a
-  // clip's value is its mean over windows).
-  {
-    Eigen::MatrixXd clip_means(stack.clips.size(), kNumDerivedFeatures);
-    Eigen::MatrixXd targets(stack.clips.size(), 2);
-    for (size_t i = 0; i < stack.clips.size(); ++i) {
-      const TrainingClip& clip = set.clips[stack.clips[i]];
-      clip_means.row(i) = clip.features.windows.values.colwise().mean();
-      targets(i, 0) = clip.target.valence;
-      targets(i, 1) = clip.target.arousal;
-    }
-    CIRCUMPLEX_ASSIGN_OR_RETURN(model.cue_ridge, FitCueRidge(clip_means, targets, options.cue));
+// The cue ridge, on each clip's mean raw features (ALGORITHM.md 2: a
+// clip's value is its mean over windows).
+Result<CueRidge> FitClipCueRidge(const TrainingSet& set, const StackedWindows& stack,
+                                 const TrainingOptions& options) {
+  Eigen::MatrixXd clip_means(stack.clips.size(), kNumDerivedFeatures);
+  Eigen::MatrixXd targets(stack.clips.size(), 2);
+  for (size_t i = 0; i < stack.clips.size(); ++i) {
+    const TrainingClip& clip = set.clips[stack.clips[i]];
+    clip_means.row(i) = clip.features.windows.values.colwise().mean();
+    targets(i, 0) = clip.target.valence;
+    targets(i, 1) = clip.target.arousal;
   }
+  return FitCueRidge(clip_means, targets, options.cue);
+}
 
-  // Emotion centres for the RCM functions of synthesis.
+// Emotion centres for the RCM functions of synthesis, one per manifest
+// label: its point, clip count and mean features (raw, normalised, and
+// normalised per cluster).
+std::vector<EmotionCentre> EmotionCentres(const TrainingSet& set, const StackedWindows& stack,
+                                          const CellMeans& global_cells,
+                                          const std::vector<CellMeans>& cluster_cells,
+                                          int num_clusters) {
   const CellMeans raw_cells = ComputeCellMeans(set, stack, stack.raw, -1);
   const Manifest& manifest = set.manifest;
+  std::vector<EmotionCentre> centres;
   for (size_t e = 0; e < manifest.labels.size(); ++e) {
     EmotionCentre centre;
     centre.label = manifest.labels[e];
@@ -349,21 +364,60 @@ Result<Model> FitModel(const TrainingSet& set, const std::vector<int>& clip_indi
       centre.cluster_mean_normalized.row(c) = cluster_cells[c].label_centres.row(e);
       centre.cluster_windows[c] = cluster_cells[c].label_windows[e];
     }
-    model.emotions.push_back(std::move(centre));
+    centres.push_back(std::move(centre));
   }
+  return centres;
+}
 
-  model.feature_schema_version = kFeatureSchemaVersion;
-  for (const FeatureInfo& info : FeatureSchema()) model.feature_names.push_back(info.name);
-  model.analysis_rate_hz = kAnalysisRateHz;
-  model.window_frames = kWindowFrames;
-  model.options = options;
-  model.options.clustering.weights = model.clusters.weights();
-  model.training_data.manifest_hash = FormatHash(manifest.text_hash);
-  model.training_data.clips_hash = set.clips_hash;
-  model.training_data.num_clips = static_cast<int>(stack.clips.size());
-  model.training_data.num_windows = num_windows;
-  model.training_data.groups = manifest.groups;
-  model.training_data.labels = manifest.labels;
+// What the model records about its schema, options and training data.
+void SetModelInfo(const TrainingSet& set, const StackedWindows& stack,
+                  const TrainingOptions& options, Model* model) {
+  const Manifest& manifest = set.manifest;
+  model->feature_schema_version = kFeatureSchemaVersion;
+  for (const FeatureInfo& info : FeatureSchema()) model->feature_names.push_back(info.name);
+  model->analysis_rate_hz = kAnalysisRateHz;
+  model->window_frames = kWindowFrames;
+  model->options = options;
+  model->options.clustering.weights = model->clusters.weights();
+  model->training_data.manifest_hash = FormatHash(manifest.text_hash);
+  model->training_data.clips_hash = set.clips_hash;
+  model->training_data.num_clips = static_cast<int>(stack.clips.size());
+  model->training_data.num_windows = stack.offsets.back();
+  model->training_data.groups = manifest.groups;
+  model->training_data.labels = manifest.labels;
+}
+
+}  // namespace
+
+// Stack the windows and learn the normalisation, cluster the poses, fit the
+// global model (every cluster may defer to it) and then each cluster's, the
+// cue ridge and the emotion centres.
+Result<Model> FitModel(const TrainingSet& set, const std::vector<int>& clip_indices,
+                       const TrainingOptions& options) {
+  CIRCUMPLEX_RETURN_IF_ERROR(options.Validate());
+  StackedWindows stack;
+  CIRCUMPLEX_ASSIGN_OR_RETURN(stack.clips, FittingClips(set, clip_indices));
+  const std::vector<PoseDescriptor> poses = StackWindows(set, &stack);
+  Model model;
+  CIRCUMPLEX_ASSIGN_OR_RETURN(model.normalization, FitNormalization(stack.raw));
+  stack.normalized = model.normalization.Apply(stack.raw);
+
+  CIRCUMPLEX_ASSIGN_OR_RETURN(model.clusters, ClusterPoses(poses, options.clustering));
+  const int num_clusters = model.clusters.num_clusters();
+  AssignWindowClusters(set, model.clusters, &stack);
+
+  const CellMeans global_cells = ComputeCellMeans(set, stack, stack.normalized, -1);
+  model.global.training_windows = global_cells.num_windows;
+  model.global.training_clips = global_cells.num_clips;
+  CIRCUMPLEX_RETURN_IF_ERROR(
+      FitClusterModel(set, stack, global_cells, -1, options, &model.global)
+          .WithContext("global model"));
+  const std::vector<CellMeans> cluster_cells =
+      FitClusterModels(set, stack, options, num_clusters, &model.cluster_models);
+
+  CIRCUMPLEX_ASSIGN_OR_RETURN(model.cue_ridge, FitClipCueRidge(set, stack, options));
+  model.emotions = EmotionCentres(set, stack, global_cells, cluster_cells, num_clusters);
+  SetModelInfo(set, stack, options, &model);
   CIRCUMPLEX_RETURN_IF_ERROR(ValidateModel(model).WithContext("trained model"));
   return model;
 }

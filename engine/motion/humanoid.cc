@@ -414,23 +414,47 @@ Result<HumanoidOverrides> ParseHumanoidOverrides(std::string_view text,
   return out;
 }
 
-Result<HumanoidMap> MapHumanoid(const Skeleton& skeleton, const HumanoidOverrides& overrides) {
+namespace {
+
+// The map under construction. An overridden part is fixed: the automatic
+// match may read it (get) but never replace it (set).
+struct MapDraft {
   HumanoidMap map;
-  map.joint.fill(-1);
   std::array<bool, kNumBodyParts> overridden{};
-  for (const auto& [part, joint_name] : overrides.entries) {
-    int j = skeleton.FindJoint(joint_name);
-    if (j < 0) {  // forgive case, if that is unambiguous
-      const std::string want = ToLower(joint_name);
-      for (int k = 0; k < skeleton.num_joints(); ++k) {
-        if (ToLower(skeleton.name(k)) != want) continue;
-        if (j >= 0) {
-          j = -2;
-          break;
-        }
-        j = k;
+
+  MapDraft() { map.joint.fill(-1); }
+  int get(BodyPart p) const { return map.joint[PartIndex(p)]; }
+  void set(BodyPart p, int j) {
+    if (!overridden[PartIndex(p)]) map.joint[PartIndex(p)] = j;
+  }
+};
+
+// The joint an override names: the exact name, else the one joint whose name
+// matches ignoring case. -1 when none matches, -2 when several do ignoring
+// case (an override must not silently pick one of them).
+int FindOverrideJoint(const Skeleton& skeleton, const std::string& joint_name) {
+  int j = skeleton.FindJoint(joint_name);
+  if (j < 0) {  // forgive case, if that is unambiguous
+    const std::string want = ToLower(joint_name);
+    for (int k = 0; k < skeleton.num_joints(); ++k) {
+      if (ToLower(skeleton.name(k)) != want) continue;
+      if (j >= 0) {
+        j = -2;
+        break;
       }
+      j = k;
     }
+  }
+  return j;
+}
+
+// Fixes every overridden part in `draft` before any automatic matching, so
+// the match builds on them. Errors for a joint name that matches nothing or,
+// ignoring case, more than one joint.
+Status ApplyOverrides(const Skeleton& skeleton, const HumanoidOverrides& overrides,
+                      MapDraft* draft) {
+  for (const auto& [part, joint_name] : overrides.entries) {
+    const int j = FindOverrideJoint(skeleton, joint_name);
     if (j == -2) {
       return InvalidArgumentError("override " + std::string(BodyPartName(part)) + " = " +
                                   joint_name + ": several joints match when case is ignored");
@@ -440,129 +464,164 @@ Result<HumanoidMap> MapHumanoid(const Skeleton& skeleton, const HumanoidOverride
                            joint_name + ": the skeleton has no joint named '" +
                            joint_name + "'");
     }
-    map.joint[PartIndex(part)] = j;
-    overridden[PartIndex(part)] = true;
+    draft->map.joint[PartIndex(part)] = j;
+    draft->overridden[PartIndex(part)] = true;
   }
-  auto get = [&](BodyPart p) { return map.joint[PartIndex(p)]; };
-  auto set = [&](BodyPart p, int j) {
-    if (!overridden[PartIndex(p)]) map.joint[PartIndex(p)] = j;
-  };
+  return Status::Ok();
+}
 
-  const Mapper m(skeleton);
-  MissingParts missing;
+// The end effector of a limb found by name: the hand (arm) or the foot (leg)
+// on `side`, preferring one below an elbow-like (knee-like) joint.
+int FindLimbEnd(const Mapper& m, Side side, bool arm) {
+  return arm ? m.FindEffector(
+                   side, [](const NameInfo& i) { return i.HandLike(); },
+                   [](const NameInfo& i) { return i.ElbowLike() || i.Has("arm"); })
+             : m.FindEffector(
+                   side, [](const NameInfo& i) { return i.FootLike(); },
+                   [](const NameInfo& i) { return i.KneeLike() || i.Has("leg"); });
+}
 
-  // Limbs: effector by name, then up the chain.
-  auto map_limb = [&](Side side, const LimbParts& parts, bool arm) {
-    const char* const side_word = side == Side::kLeft ? "left" : "right";
-    if (get(parts.end) < 0) {
-      set(parts.end, arm ? m.FindEffector(
-                               side, [](const NameInfo& i) { return i.HandLike(); },
-                               [](const NameInfo& i) { return i.ElbowLike() || i.Has("arm"); })
-                         : m.FindEffector(
-                               side, [](const NameInfo& i) { return i.FootLike(); },
-                               [](const NameInfo& i) { return i.KneeLike() || i.Has("leg"); }));
-    }
-    const int end = get(parts.end);
-    if (end < 0) {
-      missing.Add(parts.end, arm ? "no joint named like hand/wrist on that side"
-                                 : "no joint named like foot/ankle on that side");
-      for (BodyPart p : {parts.middle, parts.root}) {
-        if (get(p) < 0) {
-          missing.Add(p, std::string("derived from the missing ") + (arm ? "hand" : "foot"));
-        }
+// One limb: the effector (hand/foot) by name, then up the chain to the
+// middle joint (elbow/knee) and the root (shoulder/hip). Parts that cannot be
+// found go to `missing`, with the parts derived from them.
+void MapLimb(const Skeleton& skeleton, const Mapper& m, Side side, const LimbParts& parts,
+             bool arm, MapDraft* draft, MissingParts* missing) {
+  const char* const side_word = side == Side::kLeft ? "left" : "right";
+  if (draft->get(parts.end) < 0) draft->set(parts.end, FindLimbEnd(m, side, arm));
+  const int end = draft->get(parts.end);
+  if (end < 0) {
+    missing->Add(parts.end, arm ? "no joint named like hand/wrist on that side"
+                                : "no joint named like foot/ankle on that side");
+    for (BodyPart p : {parts.middle, parts.root}) {
+      if (draft->get(p) < 0) {
+        missing->Add(p, std::string("derived from the missing ") + (arm ? "hand" : "foot"));
       }
-      return;
     }
-    if (get(parts.middle) < 0) {
-      int mid = arm ? m.NearestAncestor(end, side,
-                                        [](const NameInfo& i) { return i.ElbowLike(); })
-                    : m.NearestAncestor(end, side,
-                                        [](const NameInfo& i) { return i.KneeLike(); });
-      if (mid < 0) mid = m.SkipConnectorsUp(skeleton.parent(end));
-      set(parts.middle, mid);
+    return;
+  }
+  // The elbow (knee): the nearest elbow-like (knee-like) ancestor of the
+  // effector, else the real joint the effector's bone starts from.
+  if (draft->get(parts.middle) < 0) {
+    int mid = arm ? m.NearestAncestor(end, side,
+                                      [](const NameInfo& i) { return i.ElbowLike(); })
+                  : m.NearestAncestor(end, side,
+                                      [](const NameInfo& i) { return i.KneeLike(); });
+    if (mid < 0) mid = m.SkipConnectorsUp(skeleton.parent(end));
+    draft->set(parts.middle, mid);
+  }
+  const int mid = draft->get(parts.middle);
+  if (mid < 0) {
+    missing->Add(parts.middle, std::string("the ") + side_word + (arm ? " hand" : " foot") +
+                                   " has no parent joint");
+    if (draft->get(parts.root) < 0) {
+      missing->Add(parts.root,
+                   std::string("derived from the missing ") + (arm ? "elbow" : "knee"));
     }
-    const int mid = get(parts.middle);
-    if (mid < 0) {
-      missing.Add(parts.middle, std::string("the ") + side_word + (arm ? " hand" : " foot") +
-                                    " has no parent joint");
-      if (get(parts.root) < 0) missing.Add(parts.root, std::string("derived from the missing ") +
-                                                           (arm ? "elbow" : "knee"));
-      return;
-    }
-    // The bone into the elbow (knee) starts at the shoulder (hip): never the
-    // clavicle when an upper-arm joint sits in between.
-    if (get(parts.root) < 0 && skeleton.parent(mid) >= 0) {
-      set(parts.root, m.SkipConnectorsUp(skeleton.parent(mid)));
-    }
-    if (get(parts.root) < 0) {
-      missing.Add(parts.root, std::string("the ") + side_word + (arm ? " elbow" : " knee") +
-                                  " has no parent joint");
-    }
-  };
-  map_limb(Side::kLeft, {BodyPart::kLeftHand, BodyPart::kLeftElbow, BodyPart::kLeftShoulder},
-           true);
-  map_limb(Side::kRight, {BodyPart::kRightHand, BodyPart::kRightElbow, BodyPart::kRightShoulder},
-           true);
-  map_limb(Side::kLeft, {BodyPart::kLeftFoot, BodyPart::kLeftKnee, BodyPart::kLeftHip}, false);
-  map_limb(Side::kRight, {BodyPart::kRightFoot, BodyPart::kRightKnee, BodyPart::kRightHip},
-           false);
+    return;
+  }
+  // The bone into the elbow (knee) starts at the shoulder (hip): never the
+  // clavicle when an upper-arm joint sits in between.
+  if (draft->get(parts.root) < 0 && skeleton.parent(mid) >= 0) {
+    draft->set(parts.root, m.SkipConnectorsUp(skeleton.parent(mid)));
+  }
+  if (draft->get(parts.root) < 0) {
+    missing->Add(parts.root, std::string("the ") + side_word + (arm ? " elbow" : " knee") +
+                                 " has no parent joint");
+  }
+}
+
+// All four limbs, then the toes below the feet found (optional: no error).
+void MapLimbs(const Skeleton& skeleton, const Mapper& m, MapDraft* draft,
+              MissingParts* missing) {
+  MapLimb(skeleton, m, Side::kLeft,
+          {BodyPart::kLeftHand, BodyPart::kLeftElbow, BodyPart::kLeftShoulder}, true, draft,
+          missing);
+  MapLimb(skeleton, m, Side::kRight,
+          {BodyPart::kRightHand, BodyPart::kRightElbow, BodyPart::kRightShoulder}, true, draft,
+          missing);
+  MapLimb(skeleton, m, Side::kLeft, {BodyPart::kLeftFoot, BodyPart::kLeftKnee, BodyPart::kLeftHip},
+          false, draft, missing);
+  MapLimb(skeleton, m, Side::kRight,
+          {BodyPart::kRightFoot, BodyPart::kRightKnee, BodyPart::kRightHip}, false, draft,
+          missing);
   for (auto [foot, toe] : {std::pair{BodyPart::kLeftFoot, BodyPart::kLeftToe},
                            std::pair{BodyPart::kRightFoot, BodyPart::kRightToe}}) {
-    if (get(foot) >= 0 && get(toe) < 0) set(toe, m.FindToe(get(foot)));
+    if (draft->get(foot) >= 0 && draft->get(toe) < 0) draft->set(toe, m.FindToe(draft->get(foot)));
   }
+}
 
-  // Trunk: common ancestors of the limb roots.
-  auto map_common = [&](BodyPart part, BodyPart a, BodyPart b, const char* why) {
-    if (get(part) >= 0) return;
-    if (get(a) >= 0 && get(b) >= 0) set(part, m.CommonAncestor(get(a), get(b)));
-    if (get(part) < 0) missing.Add(part, why);
-  };
-  map_common(BodyPart::kPelvis, BodyPart::kLeftHip, BodyPart::kRightHip,
-             "needs both hips");
-  map_common(BodyPart::kChest, BodyPart::kLeftShoulder, BodyPart::kRightShoulder,
-             "needs both shoulders");
+// `part` as the common ancestor of the already mapped parts a and b (the
+// pelvis of the hips, the chest of the shoulders); `why` when it cannot be.
+void MapCommonAncestor(const Mapper& m, BodyPart part, BodyPart a, BodyPart b, const char* why,
+                       MapDraft* draft, MissingParts* missing) {
+  if (draft->get(part) >= 0) return;
+  if (draft->get(a) >= 0 && draft->get(b) >= 0) {
+    draft->set(part, m.CommonAncestor(draft->get(a), draft->get(b)));
+  }
+  if (draft->get(part) < 0) missing->Add(part, why);
+}
+
+// Trunk: pelvis and chest as common ancestors of the limb roots.
+void MapTrunk(const Skeleton& skeleton, const Mapper& m, MapDraft* draft,
+              MissingParts* missing) {
+  MapCommonAncestor(m, BodyPart::kPelvis, BodyPart::kLeftHip, BodyPart::kRightHip,
+                    "needs both hips", draft, missing);
+  MapCommonAncestor(m, BodyPart::kChest, BodyPart::kLeftShoulder, BodyPart::kRightShoulder,
+                    "needs both shoulders", draft, missing);
   // 3ds Max Biped hangs the clavicles from "Bip01 Neck": the chest is then
   // the spine joint below that neck.
-  if (!overridden[PartIndex(BodyPart::kChest)] && get(BodyPart::kChest) > 0 &&
-      m.info(get(BodyPart::kChest)).NeckLike()) {
-    set(BodyPart::kChest, m.SkipConnectorsUp(skeleton.parent(get(BodyPart::kChest))));
+  if (!draft->overridden[PartIndex(BodyPart::kChest)] && draft->get(BodyPart::kChest) > 0 &&
+      m.info(draft->get(BodyPart::kChest)).NeckLike()) {
+    draft->set(BodyPart::kChest,
+               m.SkipConnectorsUp(skeleton.parent(draft->get(BodyPart::kChest))));
   }
+}
 
-  // Head: the highest head-named joint, preferring one below the chest.
-  const int chest = get(BodyPart::kChest);
-  if (get(BodyPart::kHead) < 0) {
-    int best = -1, best_below = 0, best_depth = 0;
-    for (int j = 0; j < skeleton.num_joints(); ++j) {
-      if (!m.info(j).HeadLike()) continue;
-      const int below = chest >= 0 && m.IsAncestor(chest, j);
-      const int depth = m.Depth(j);
-      if (best < 0 || below > best_below || (below == best_below && depth < best_depth)) {
-        best = j;
-        best_below = below;
-        best_depth = depth;
-      }
+// The head: the highest head-named joint, preferring one below the chest
+// (-1: no chest); -1 when no joint is named like a head.
+int FindHead(const Skeleton& skeleton, const Mapper& m, int chest) {
+  int best = -1, best_below = 0, best_depth = 0;
+  for (int j = 0; j < skeleton.num_joints(); ++j) {
+    if (!m.info(j).HeadLike()) continue;
+    const int below = chest >= 0 && m.IsAncestor(chest, j);
+    const int depth = m.Depth(j);
+    if (best < 0 || below > best_below || (below == best_below && depth < best_depth)) {
+      best = j;
+      best_below = below;
+      best_depth = depth;
     }
-    set(BodyPart::kHead, best);
   }
-  const int head = get(BodyPart::kHead);
+  return best;
+}
+
+// Head by name, then the neck between it and the chest.
+void MapHeadAndNeck(const Skeleton& skeleton, const Mapper& m, MapDraft* draft,
+                    MissingParts* missing) {
+  const int chest = draft->get(BodyPart::kChest);
+  if (draft->get(BodyPart::kHead) < 0) draft->set(BodyPart::kHead, FindHead(skeleton, m, chest));
+  const int head = draft->get(BodyPart::kHead);
   if (head < 0) {
-    missing.Add(BodyPart::kHead, "no joint named like head");
-    if (get(BodyPart::kNeck) < 0) missing.Add(BodyPart::kNeck, "derived from the missing head");
-  } else if (get(BodyPart::kNeck) < 0) {
+    missing->Add(BodyPart::kHead, "no joint named like head");
+    if (draft->get(BodyPart::kNeck) < 0) {
+      missing->Add(BodyPart::kNeck, "derived from the missing head");
+    }
+  } else if (draft->get(BodyPart::kNeck) < 0) {
     // The nearest neck-named joint between chest and head (CMU Neck, not
     // lowerneck), else the head's parent.
     int neck = m.NearestAncestor(head, Side::kNone,
                                  [](const NameInfo& i) { return i.NeckLike(); }, chest);
     if (neck < 0) neck = skeleton.parent(head);
     if (neck < 0 || neck == chest) {
-      missing.Add(BodyPart::kNeck, "no joint between the chest and the head");
+      missing->Add(BodyPart::kNeck, "no joint between the chest and the head");
     } else {
-      set(BodyPart::kNeck, neck);
+      draft->set(BodyPart::kNeck, neck);
     }
   }
-  if (!missing.empty()) return NotFoundError(missing.Message());
+}
 
-  // Sanity, for overrides as much as for the automatic match.
+// Sanity, for overrides as much as for the automatic match: no joint plays
+// two parts...
+Status CheckDistinctJoints(const Skeleton& skeleton, const HumanoidMap& map) {
   for (int a = 0; a < kNumBodyParts; ++a) {
     for (int b = a + 1; b < kNumBodyParts; ++b) {
       if (map.joint[a] >= 0 && map.joint[a] == map.joint[b]) {
@@ -572,6 +631,11 @@ Result<HumanoidMap> MapHumanoid(const Skeleton& skeleton, const HumanoidOverride
       }
     }
   }
+  return Status::Ok();
+}
+
+// ...and every part hangs below the part above it on its chain.
+Status CheckChains(const Skeleton& skeleton, const Mapper& m, const HumanoidMap& map) {
   const std::pair<BodyPart, BodyPart> chains[] = {
       {BodyPart::kLeftShoulder, BodyPart::kLeftElbow},
       {BodyPart::kLeftElbow, BodyPart::kLeftHand},
@@ -590,15 +654,35 @@ Result<HumanoidMap> MapHumanoid(const Skeleton& skeleton, const HumanoidOverride
       {BodyPart::kNeck, BodyPart::kHead},
   };
   for (const auto& [upper, lower] : chains) {
-    if (get(upper) < 0 || get(lower) < 0) continue;  // a missing toe
-    if (!m.IsAncestor(get(upper), get(lower))) {
+    if (map[upper] < 0 || map[lower] < 0) continue;  // a missing toe
+    if (!m.IsAncestor(map[upper], map[lower])) {
       return InvalidArgumentError(std::string(BodyPartName(lower)) + " ('" +
-                                  skeleton.name(get(lower)) + "') is not below " +
-                                  BodyPartName(upper) + " ('" + skeleton.name(get(upper)) +
+                                  skeleton.name(map[lower]) + "') is not below " +
+                                  BodyPartName(upper) + " ('" + skeleton.name(map[upper]) +
                                   "') in the hierarchy");
     }
   }
-  return map;
+  return Status::Ok();
+}
+
+}  // namespace
+
+// Overrides first, then limbs (they anchor everything), trunk (from the limb
+// roots), head and neck (below the chest); then the whole map is checked.
+Result<HumanoidMap> MapHumanoid(const Skeleton& skeleton, const HumanoidOverrides& overrides) {
+  MapDraft draft;
+  CIRCUMPLEX_RETURN_IF_ERROR(ApplyOverrides(skeleton, overrides, &draft));
+
+  const Mapper m(skeleton);
+  MissingParts missing;
+  MapLimbs(skeleton, m, &draft, &missing);
+  MapTrunk(skeleton, m, &draft, &missing);
+  MapHeadAndNeck(skeleton, m, &draft, &missing);
+  if (!missing.empty()) return NotFoundError(missing.Message());
+
+  CIRCUMPLEX_RETURN_IF_ERROR(CheckDistinctJoints(skeleton, draft.map));
+  CIRCUMPLEX_RETURN_IF_ERROR(CheckChains(skeleton, m, draft.map));
+  return draft.map;
 }
 
 // ---------------------------------------------------------------------------
@@ -632,10 +716,9 @@ constexpr UnitCandidate kUnits[] = {
 };
 constexpr double kTypicalHeightM = 1.7;
 
-}  // namespace
-
-Result<BodyMetrics> MeasureBody(const Clip& clip, const HumanoidMap& map,
-                                Span<const Eigen::Vector3d> world_positions) {
+// The map and the positions must fit the clip before anything is read.
+Status CheckMeasureInputs(const Clip& clip, const HumanoidMap& map,
+                          Span<const Eigen::Vector3d> world_positions) {
   const int frames = clip.num_frames();
   const int joints = clip.num_joints();
   if (frames <= 0) return InvalidArgumentError("cannot measure a body in a clip with no frames");
@@ -653,109 +736,177 @@ Result<BodyMetrics> MeasureBody(const Clip& clip, const HumanoidMap& map,
                                   std::to_string(joints) + " joints");
     }
   }
-  const Skeleton& skeleton = clip.skeleton();
-  auto pos = [&](int frame, int joint) -> const Eigen::Vector3d& {
-    return world_positions[static_cast<size_t>(frame) * joints + joint];
-  };
-  auto part = [&](BodyPart p) { return map[p]; };
+  return Status::Ok();
+}
 
-  // Up axis from the mean pelvis-to-head vector over frames.
-  Eigen::Vector3d torso = Eigen::Vector3d::Zero();
-  for (int f = 0; f < frames; ++f) {
-    torso += pos(f, part(BodyPart::kHead)) - pos(f, part(BodyPart::kPelvis));
+// World positions as frames x joints, read by (frame, joint).
+class FramePositions {
+ public:
+  FramePositions(Span<const Eigen::Vector3d> world_positions, int frames, int joints)
+      : world_positions_(world_positions), frames_(frames), joints_(joints) {}
+
+  const Eigen::Vector3d& operator()(int frame, int joint) const {
+    return world_positions_[static_cast<size_t>(frame) * joints_ + joint];
   }
-  torso /= frames;
+  int frames() const { return frames_; }
+  int joints() const { return joints_; }
+
+ private:
+  Span<const Eigen::Vector3d> world_positions_;
+  int frames_;
+  int joints_;
+};
+
+// Distances between joints as medians over up to kMaxLengthSamples evenly
+// spaced frames.
+class BoneMeter {
+ public:
+  BoneMeter(const FramePositions& pos, const Skeleton& skeleton) : pos_(pos), skeleton_(skeleton) {
+    const int frames = pos.frames();
+    const int samples = std::min(frames, kMaxLengthSamples);
+    for (int k = 0; k < samples; ++k) {
+      sample_frames_.push_back(static_cast<int>(static_cast<int64_t>(k) * frames / samples));
+    }
+    scratch_.resize(sample_frames_.size());
+  }
+
+  // Median distance between joints a and b.
+  double Distance(int a, int b) {
+    for (size_t k = 0; k < sample_frames_.size(); ++k) {
+      scratch_[k] = (pos_(sample_frames_[k], a) - pos_(sample_frames_[k], b)).norm();
+    }
+    std::nth_element(scratch_.begin(), scratch_.begin() + scratch_.size() / 2, scratch_.end());
+    return scratch_[scratch_.size() / 2];
+  }
+
+  // Along the bones from `from` up to its ancestor `to` (or via their common
+  // ancestor): the spine's length whatever its curvature in this clip.
+  double ChainLength(int from, int to) {
+    double len = 0.0;
+    std::vector<bool> on_path(pos_.joints(), false);
+    for (int p = to; p >= 0; p = skeleton_.parent(p)) on_path[p] = true;
+    int j = from;
+    for (; j >= 0 && !on_path[j]; j = skeleton_.parent(j)) {
+      if (skeleton_.parent(j) >= 0) len += Distance(j, skeleton_.parent(j));
+    }
+    for (int k = to; k >= 0 && k != j; k = skeleton_.parent(k)) {
+      if (skeleton_.parent(k) >= 0) len += Distance(k, skeleton_.parent(k));
+    }
+    return len;
+  }
+
+ private:
+  const FramePositions& pos_;
+  const Skeleton& skeleton_;
+  std::vector<int> sample_frames_;
+  std::vector<double> scratch_;  // one value per sampled frame
+};
+
+// Up axis and sign from the mean pelvis-to-head vector over frames.
+Status FindUpAxis(const FramePositions& pos, const HumanoidMap& map, BodyMetrics* out) {
+  Eigen::Vector3d torso = Eigen::Vector3d::Zero();
+  for (int f = 0; f < pos.frames(); ++f) {
+    torso += pos(f, map[BodyPart::kHead]) - pos(f, map[BodyPart::kPelvis]);
+  }
+  torso /= pos.frames();
   if (!torso.allFinite() || torso.norm() <= 0.0) {
     return InvalidArgumentError("head and pelvis coincide on average, so no up axis");
   }
-  BodyMetrics out;
-  torso.cwiseAbs().maxCoeff(&out.up_axis);
-  out.up_sign = torso[out.up_axis] >= 0.0 ? 1.0 : -1.0;
+  torso.cwiseAbs().maxCoeff(&out->up_axis);
+  out->up_sign = torso[out->up_axis] >= 0.0 ? 1.0 : -1.0;
+  return Status::Ok();
+}
 
-  // Distances between two joints, median over sampled frames.
-  std::vector<int> sample_frames;
-  const int samples = std::min(frames, kMaxLengthSamples);
-  for (int k = 0; k < samples; ++k) {
-    sample_frames.push_back(static_cast<int>(static_cast<int64_t>(k) * frames / samples));
-  }
-  std::vector<double> scratch(sample_frames.size());
-  auto distance = [&](int a, int b) {
-    for (size_t k = 0; k < sample_frames.size(); ++k) {
-      scratch[k] = (pos(sample_frames[k], a) - pos(sample_frames[k], b)).norm();
-    }
-    std::nth_element(scratch.begin(), scratch.begin() + scratch.size() / 2, scratch.end());
-    return scratch[scratch.size() / 2];
-  };
-  // Along the bones from `from` up to its ancestor `to` (or via their common
-  // ancestor): the spine's length whatever its curvature in this clip.
-  auto chain_length = [&](int from, int to) {
-    double len = 0.0;
-    std::vector<bool> on_path(joints, false);
-    for (int p = to; p >= 0; p = skeleton.parent(p)) on_path[p] = true;
-    int j = from;
-    for (; j >= 0 && !on_path[j]; j = skeleton.parent(j)) {
-      if (skeleton.parent(j) >= 0) len += distance(j, skeleton.parent(j));
-    }
-    for (int k = to; k >= 0 && k != j; k = skeleton.parent(k)) {
-      if (skeleton.parent(k) >= 0) len += distance(k, skeleton.parent(k));
-    }
-    return len;
-  };
-  const double spine = chain_length(part(BodyPart::kHead), part(BodyPart::kPelvis));
-  double legs[2];
+// Hip-knee-ankle length of each leg (0 left, 1 right); an error for a leg
+// of zero length, or one negligible next to the spine.
+Status MeasureLegs(BoneMeter* meter, const HumanoidMap& map, double spine, double legs[2]) {
   const BodyPart leg_parts[2][3] = {
       {BodyPart::kLeftHip, BodyPart::kLeftKnee, BodyPart::kLeftFoot},
       {BodyPart::kRightHip, BodyPart::kRightKnee, BodyPart::kRightFoot}};
   for (int side = 0; side < 2; ++side) {
-    const int hip = part(leg_parts[side][0]);
-    const int knee = part(leg_parts[side][1]);
-    const int foot = part(leg_parts[side][2]);
-    legs[side] = distance(hip, knee) + distance(knee, foot);
+    const int hip = map[leg_parts[side][0]];
+    const int knee = map[leg_parts[side][1]];
+    const int foot = map[leg_parts[side][2]];
+    legs[side] = meter->Distance(hip, knee) + meter->Distance(knee, foot);
     if (!(legs[side] > 1e-6 * spine) || !(legs[side] > 0.0)) {
       return InvalidArgumentError(std::string("the ") + (side == 0 ? "left" : "right") +
                                   " leg (hip, knee, ankle) has zero length");
     }
   }
-  // The hip joints sit below the pelvis joint; that drop is part of the
-  // height (CMU: ~9 cm), measured along the up axis in the mean pose.
-  double hip_drop = 0.0;
-  for (int f = 0; f < frames; ++f) {
-    const Eigen::Vector3d mid_hips =
-        0.5 * (pos(f, part(BodyPart::kLeftHip)) + pos(f, part(BodyPart::kRightHip)));
-    hip_drop += out.up_sign * (pos(f, part(BodyPart::kPelvis)) - mid_hips)[out.up_axis];
-  }
-  hip_drop = std::max(0.0, hip_drop / frames);
+  return Status::Ok();
+}
 
-  const double measured = 0.5 * (legs[0] + legs[1]) + hip_drop + spine;
-  out.height_units = measured / (1.0 - kAnkleHeightFraction - kHeadTopFraction);
-  if (!std::isfinite(out.height_units) || out.height_units <= 0.0) {
+// The hip joints sit below the pelvis joint; that drop is part of the
+// height (CMU: ~9 cm), measured along the up axis in the mean pose.
+double MeanHipDrop(const FramePositions& pos, const HumanoidMap& map, const BodyMetrics& up) {
+  double hip_drop = 0.0;
+  for (int f = 0; f < pos.frames(); ++f) {
+    const Eigen::Vector3d mid_hips =
+        0.5 * (pos(f, map[BodyPart::kLeftHip]) + pos(f, map[BodyPart::kRightHip]));
+    hip_drop += up.up_sign * (pos(f, map[BodyPart::kPelvis]) - mid_hips)[up.up_axis];
+  }
+  return std::max(0.0, hip_drop / pos.frames());
+}
+
+// Standing height from the measured ankle-to-head-joint length plus the
+// anthropometric allowances, and the unit that makes it most typical.
+Status SetHeightAndUnit(double measured, BodyMetrics* out) {
+  out->height_units = measured / (1.0 - kAnkleHeightFraction - kHeadTopFraction);
+  if (!std::isfinite(out->height_units) || out->height_units <= 0.0) {
     return InvalidArgumentError("body height is not a positive number");
   }
   double best_error = 0.0;
   for (const UnitCandidate& u : kUnits) {
-    const double error = std::abs(std::log(out.height_units * u.metres / kTypicalHeightM));
-    if (out.unit_name.empty() || error < best_error) {
+    const double error = std::abs(std::log(out->height_units * u.metres / kTypicalHeightM));
+    if (out->unit_name.empty() || error < best_error) {
       best_error = error;
-      out.unit_name = u.name;
-      out.metres_per_unit = u.metres;
+      out->unit_name = u.name;
+      out->metres_per_unit = u.metres;
     }
   }
-  out.height_m = out.height_units * out.metres_per_unit;
+  out->height_m = out->height_units * out->metres_per_unit;
+  return Status::Ok();
+}
 
-  // Floor: the level the lowest foot joint comes down to.
+// Floor: the level the lowest foot joint comes down to, as the
+// kFloorPercentile of the per-frame lowest foot or toe height.
+double FloorHeight(const FramePositions& pos, const HumanoidMap& map, const BodyMetrics& up) {
+  const int frames = pos.frames();
   std::vector<double> lowest(frames);
   const BodyPart feet[] = {BodyPart::kLeftFoot, BodyPart::kLeftToe, BodyPart::kRightFoot,
                            BodyPart::kRightToe};
   for (int f = 0; f < frames; ++f) {
     double low = std::numeric_limits<double>::infinity();
     for (BodyPart p : feet) {
-      if (part(p) >= 0) low = std::min(low, out.up_sign * pos(f, part(p))[out.up_axis]);
+      if (map[p] >= 0) low = std::min(low, up.up_sign * pos(f, map[p])[up.up_axis]);
     }
     lowest[f] = low;
   }
   const size_t k = static_cast<size_t>(kFloorPercentile * (frames - 1));
   std::nth_element(lowest.begin(), lowest.begin() + k, lowest.end());
-  out.floor_height_units = lowest[k];
+  return lowest[k];
+}
+
+}  // namespace
+
+// Up axis first (the hip drop and the floor are measured along it), then
+// the spine and legs for the height and unit, then the floor.
+Result<BodyMetrics> MeasureBody(const Clip& clip, const HumanoidMap& map,
+                                Span<const Eigen::Vector3d> world_positions) {
+  CIRCUMPLEX_RETURN_IF_ERROR(CheckMeasureInputs(clip, map, world_positions));
+  const FramePositions pos(world_positions, clip.num_frames(), clip.num_joints());
+  BodyMetrics out;
+  CIRCUMPLEX_RETURN_IF_ERROR(FindUpAxis(pos, map, &out));
+
+  BoneMeter meter(pos, clip.skeleton());
+  const double spine = meter.ChainLength(map[BodyPart::kHead], map[BodyPart::kPelvis]);
+  double legs[2];
+  CIRCUMPLEX_RETURN_IF_ERROR(MeasureLegs(&meter, map, spine, legs));
+  const double hip_drop = MeanHipDrop(pos, map, out);
+
+  const double measured = 0.5 * (legs[0] + legs[1]) + hip_drop + spine;
+  CIRCUMPLEX_RETURN_IF_ERROR(SetHeightAndUnit(measured, &out));
+  out.floor_height_units = FloorHeight(pos, map, out);
   return out;
 }
 
