@@ -4,6 +4,7 @@
 add_library(circumplex_common
   common/allocator_tuning.cc
   common/status.cc
+  common/stop_token.cc
 )
 target_include_directories(circumplex_common PUBLIC ${PROJECT_SOURCE_DIR})
 

@@ -107,8 +107,6 @@ class Server final {
 
   CircumplexService& service() { return *service_; }
   WorkPool& pool() { return *pool_; }
-  // Trims done by the idle memory trimmer (0 when it is off).
-  int64_t memory_trims() const { return trimmer_ ? trimmer_->trims() : 0; }
   const Options& options() const { return options_; }
 
  private:

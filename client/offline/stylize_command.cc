@@ -90,10 +90,6 @@ nlohmann::ordered_json PointJson(const AffectPoint& p) {
   return j;
 }
 
-double Distance(const AffectPoint& a, const AffectPoint& b) {
-  return std::hypot(a.valence - b.valence, a.arousal - b.arousal);
-}
-
 Status RunStylize(StylizeArgs& args) {
   CIRCUMPLEX_ASSIGN_OR_RETURN(args.options.target, Target(args));
   CIRCUMPLEX_ASSIGN_OR_RETURN(args.options.overrides, LoadOverridesFile(args.map_file));

@@ -74,36 +74,13 @@ typename View::Scalar FrameBoxVolumeT(const View& track, int frame, PartSet set)
   return (hi[0] - lo[0]) * (hi[1] - lo[1]) * (hi[2] - lo[2]);
 }
 
-// The parts at the low and high end of each axis of a frame's box, chosen
-// on values (any View of doubles); lo[0] < 0 when no part of the set is
-// present.
+// The parts at the low and high end of each axis of a frame's box
+// (window_evaluator_impl.h chooses them on the double values); lo[0] < 0 when
+// no part of the set is present.
 struct BoxSelection {
   int lo[3] = {-1, -1, -1};
   int hi[3] = {-1, -1, -1};
 };
-template <typename View>
-BoxSelection SelectFrameBox(const View& values, int frame, PartSet set) {
-  const Eigen::Vector2d& u = values.side_axes[frame];
-  BoxSelection s;
-  double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
-  for (int i = 0; i < set.count; ++i) {
-    const BodyPart part = set.parts[i];
-    if (!values.has(part)) continue;
-    const Eigen::Vector3d p = values.at(frame, part);
-    for (int a = 0; a < 3; ++a) {
-      const double c = BoxCoordinate(a, u, p);
-      if (s.lo[a] < 0 || c < lo[a]) {
-        lo[a] = c;
-        s.lo[a] = static_cast<int>(part);
-      }
-      if (s.hi[a] < 0 || c > hi[a]) {
-        hi[a] = c;
-        s.hi[a] = static_cast<int>(part);
-      }
-    }
-  }
-  return s;
-}
 
 // The selected box's volume in T: each extent is the coordinate of the
 // difference of its two extreme parts, so only those points are evaluated,

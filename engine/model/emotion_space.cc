@@ -56,6 +56,10 @@ const char* QuadrantName(Quadrant q) {
 
 double Radius(const AffectPoint& p) { return std::hypot(p.valence, p.arousal); }
 
+double Distance(const AffectPoint& a, const AffectPoint& b) {
+  return std::hypot(a.valence - b.valence, a.arousal - b.arousal);
+}
+
 double AngleDeg(const AffectPoint& p) {
   if (p.valence == 0.0 && p.arousal == 0.0) return 0.0;
   double deg = std::atan2(p.arousal, p.valence) * 180.0 / kPi;

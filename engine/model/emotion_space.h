@@ -37,6 +37,8 @@ const char* QuadrantName(Quadrant q);
 
 // Distance from the origin.
 double Radius(const AffectPoint& p);
+// Euclidean distance between two points of the disk.
+double Distance(const AffectPoint& a, const AffectPoint& b);
 // Angle from +valence towards +arousal, degrees in [0, 360); 0 at the origin.
 double AngleDeg(const AffectPoint& p);
 // Smallest difference between two angles, degrees in [0, 180].

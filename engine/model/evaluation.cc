@@ -4,14 +4,11 @@
 #include <filesystem>
 #include <optional>
 
+#include "engine/model/emotion_space.h"
 #include "engine/model/parallel_for.h"
 
 namespace circumplex {
 namespace {
-
-double Distance(const AffectPoint& a, const AffectPoint& b) {
-  return std::hypot(a.valence - b.valence, a.arousal - b.arousal);
-}
 
 // Accumulates the figures of a set of (prediction, label) pairs.
 struct FigureAccumulator {

@@ -11,6 +11,7 @@
 #include <utility>
 
 #include "engine/features/features.h"
+#include "engine/model/emotion_space.h"
 #include "engine/model/manifest.h"
 #include "engine/model/parallel_for.h"
 #include "engine/motion/bvh.h"
@@ -23,10 +24,6 @@ constexpr double kMinTempoSpeed = 0.1;
 constexpr double kMaxTempoSpeed = 10.0;
 constexpr double kMaxNoiseStdMm = 1000.0;
 constexpr char kRootSpeedFeature[] = "pelvis_speed.mean";
-
-double Distance(const AffectPoint& a, const AffectPoint& b) {
-  return std::hypot(a.valence - b.valence, a.arousal - b.arousal);
-}
 
 double AxisValue(const AffectPoint& p, AffectAxis axis) {
   return axis == AffectAxis::kArousal ? p.arousal : p.valence;

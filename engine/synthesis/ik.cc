@@ -1,10 +1,10 @@
 #include "engine/synthesis/ik.h"
 
-#include <ceres/iteration_callback.h>
 #include <ceres/problem.h>
 #include <ceres/solver.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <string>
 #include <utility>
@@ -14,6 +14,7 @@
 #include "engine/synthesis/costs/kinematic_chain.h"
 #include "engine/synthesis/costs/limb_reach_cost.h"
 #include "engine/synthesis/costs/pose_regularization_cost.h"
+#include "engine/synthesis/stop_callback.h"
 
 namespace circumplex {
 namespace {
@@ -55,43 +56,8 @@ double Stiffness(const IkStiffness& s, JointRole role) {
   }
 }
 
-// Stops the solve when the caller cancels or the deadline passes. Ceres runs
-// it after every iteration (and after the initial evaluation), so a cancelled
-// solve ends within one iteration, a few microseconds.
-class AbortCallback final : public ceres::IterationCallback {
- public:
-  explicit AbortCallback(const IkOptions& options) : options_(options) {}
-
-  ceres::CallbackReturnType operator()(const ceres::IterationSummary&) override {
-    if (options_.cancel != nullptr && options_.cancel->load(std::memory_order_relaxed)) {
-      cancelled_ = true;
-      return ceres::SOLVER_ABORT;
-    }
-    if (options_.deadline && std::chrono::steady_clock::now() >= *options_.deadline) {
-      deadline_passed_ = true;
-      return ceres::SOLVER_ABORT;
-    }
-    return ceres::SOLVER_CONTINUE;
-  }
-
-  bool cancelled() const { return cancelled_; }
-  bool deadline_passed() const { return deadline_passed_; }
-
- private:
-  const IkOptions& options_;
-  bool cancelled_ = false;
-  bool deadline_passed_ = false;
-};
-
-Status CheckStop(const IkOptions& options) {
-  if (options.cancel != nullptr && options.cancel->load(std::memory_order_relaxed)) {
-    return CancelledError("IK solve cancelled");
-  }
-  if (options.deadline && std::chrono::steady_clock::now() >= *options.deadline) {
-    return DeadlineExceededError("IK solve deadline passed");
-  }
-  return Status::Ok();
-}
+// Names the IK's work in its stop statuses ("IK solve cancelled").
+constexpr const char* kStopWhat = "IK solve";
 
 // World positions and rotations of every joint of one frame for the given
 // local rotations, with the translation joint's local translation replaced.
@@ -274,10 +240,12 @@ bool IkRig::Fits(const Skeleton& skeleton) const {
   return true;
 }
 
-Result<IkSolution> SolveFrameIk(const IkRig& rig, const Clip& clip, int frame,
-                                const IkTargets& targets, const JointLimits& limits,
-                                const IkOptions& options, const IkSolution* warm_start) {
-  CIRCUMPLEX_RETURN_IF_ERROR(options.Validate());
+namespace {
+
+// The arguments of SolveFrameIk are consistent with each other and with the
+// rig; errors are INVALID_ARGUMENT.
+Status ValidateIkInputs(const IkRig& rig, const Clip& clip, int frame, const IkTargets& targets,
+                        const JointLimits& limits, const IkSolution* warm_start) {
   const Skeleton& skeleton = clip.skeleton();
   const int n = skeleton.num_joints();
   if (!rig.Fits(skeleton)) {
@@ -314,218 +282,316 @@ Result<IkSolution> SolveFrameIk(const IkRig& rig, const Clip& clip, int frame,
                                 std::to_string(warm_start->rotation_deltas_rad.size()) +
                                 " joints, the clip " + std::to_string(n));
   }
-  CIRCUMPLEX_RETURN_IF_ERROR(CheckStop(options));
+  return Status::Ok();
+}
 
-  const int tj = rig.translation_joint();
-  const std::vector<Eigen::Quaterniond> input_local(&clip.local_rotation(frame, 0),
-                                                    &clip.local_rotation(frame, 0) + n);
+// A position the torso stage constrains: a pelvis or head goal, or the root
+// of a limb whose end has a goal (its reach).
+struct TorsoGoal {
+  int joint;   // the joint whose position is constrained in the torso stage
+  bool reach;  // a limb's reach (limb index in `limb`) or a position goal
+  int limb;
+};
+
+// One frame's solve, shared by the stages of SolveFrameIk.
+struct FrameIk {
+  FrameIk(const IkRig& rig, const Clip& clip, int frame, const IkTargets& targets,
+          const JointLimits& limits, const IkOptions& options)
+      : rig(rig), clip(clip), frame(frame), targets(targets), limits(limits), options(options) {}
+
+  double* offset() { return params.data(); }
+  double* deltas() { return params.data() + 3; }
+  double* delta(int joint) { return deltas() + 3 * rig.free_index(joint); }
+
+  const IkRig& rig;
+  const Clip& clip;
+  const int frame;
+  const IkTargets& targets;
+  const JointLimits& limits;
+  const IkOptions& options;
+
+  std::vector<Eigen::Quaterniond> input_local;  // the frame's local rotations
   FramePose input_pose;
-  input_pose.Compute(clip, frame, input_local, -1, Eigen::Vector3d::Zero());
+  std::vector<TorsoGoal> goals;
+  std::vector<std::vector<int>> paths;  // root to each goal's joint
+  std::vector<bool> active;             // free joints on a path to a goal
+  double reach_min[4] = {}, reach_max[4] = {};
+  // The torso's unknowns: the offset, then one delta per free joint (zero =
+  // input).
+  std::vector<double> params;
+};
 
-  // Which torso joints take part: those on the paths to this frame's goals
-  // (the pelvis and head themselves, the roots of limbs with goals). The
-  // others would sit at delta = 0 under their regulariser anyway.
-  struct Goal {
-    int joint;   // the joint whose position is constrained in the torso stage
-    bool reach;  // a limb's reach (limb index in `limb`) or a position goal
-    int limb;
-  };
-  std::vector<Goal> goals;
-  if (targets[IkEffector::kPelvis])
-    goals.push_back({rig.effector_joint(IkEffector::kPelvis), false, -1});
-  if (targets[IkEffector::kHead])
-    goals.push_back({rig.effector_joint(IkEffector::kHead), false, -1});
+// The input pose, and which torso joints take part: those on the paths to
+// this frame's goals (the pelvis and head themselves, the roots of limbs
+// with goals). The others would sit at delta = 0 under their regulariser
+// anyway.
+void CollectTorsoGoals(FrameIk* s) {
+  const IkRig& rig = s->rig;
+  const int n = s->clip.num_joints();
+  s->input_local.assign(&s->clip.local_rotation(s->frame, 0),
+                        &s->clip.local_rotation(s->frame, 0) + n);
+  s->input_pose.Compute(s->clip, s->frame, s->input_local, -1, Eigen::Vector3d::Zero());
+  if (s->targets[IkEffector::kPelvis])
+    s->goals.push_back({rig.effector_joint(IkEffector::kPelvis), false, -1});
+  if (s->targets[IkEffector::kHead])
+    s->goals.push_back({rig.effector_joint(IkEffector::kHead), false, -1});
   for (int limb = 0; limb < 4; ++limb) {
-    if (targets[kLimbEnd[limb]]) goals.push_back({rig.limb(limb).root, true, limb});
+    if (s->targets[kLimbEnd[limb]]) s->goals.push_back({rig.limb(limb).root, true, limb});
   }
-  std::vector<bool> active(n, false);
-  std::vector<std::vector<int>> paths;
-  for (const Goal& g : goals) {
-    paths.push_back(rig.PathTo(g.joint));
-    for (int j : paths.back()) {
-      if (rig.is_free(j) && j != g.joint) active[j] = true;
+  s->active.assign(n, false);
+  for (const TorsoGoal& g : s->goals) {
+    s->paths.push_back(rig.PathTo(g.joint));
+    for (int j : s->paths.back()) {
+      if (rig.is_free(j) && j != g.joint) s->active[j] = true;
     }
   }
+}
 
-  // Reach range of each limb, widened to hold the input's own extension so
-  // an unedited limb is never pulled.
-  double reach_min[4], reach_max[4];
+// Reach range of each limb, widened to hold the input's own extension so
+// an unedited limb is never pulled.
+void ComputeReachRanges(FrameIk* s) {
+  const std::vector<Eigen::Vector3d>& positions = s->input_pose.positions;
   for (int limb = 0; limb < 4; ++limb) {
-    const LimbJoints& l = rig.limb(limb);
-    const double a = UpperSegmentLength(input_pose.positions, l);
-    const double b = LowerSegmentLength(input_pose.positions, l);
-    const double current = (input_pose.positions[l.end] - input_pose.positions[l.root]).norm();
-    reach_min[limb] =
-        std::min(std::max(std::abs(a - b), options.min_limb_extension * (a + b)), current);
-    reach_max[limb] = std::max(options.max_limb_extension * (a + b), current);
+    const LimbJoints& l = s->rig.limb(limb);
+    const double a = UpperSegmentLength(positions, l);
+    const double b = LowerSegmentLength(positions, l);
+    const double current = (positions[l.end] - positions[l.root]).norm();
+    s->reach_min[limb] =
+        std::min(std::max(std::abs(a - b), s->options.min_limb_extension * (a + b)), current);
+    s->reach_max[limb] = std::max(s->options.max_limb_extension * (a + b), current);
   }
+}
 
-  // Parameters: the offset, then one delta per free joint (zero = input).
-  const size_t num_free = rig.free_joints().size();
-  std::vector<double> params(3 * (1 + num_free), 0.0);
-  double* offset = params.data();
-  double* deltas = params.data() + 3;
-  if (warm_start != nullptr) {
-    for (int j : rig.free_joints()) {
-      if (active[j])
-        std::copy_n(warm_start->rotation_deltas_rad[j].data(), 3, deltas + 3 * rig.free_index(j));
-    }
-    if (tj >= 0) std::copy_n(warm_start->world_offset_units.data(), 3, offset);
+// The torso's unknowns at the input pose, or at warm_start's corrections of
+// the joints taking part (and its offset when the rig has one).
+void InitTorsoParameters(const IkSolution* warm_start, FrameIk* s) {
+  const IkRig& rig = s->rig;
+  s->params.assign(3 * (1 + rig.free_joints().size()), 0.0);
+  if (warm_start == nullptr) return;
+  for (int j : rig.free_joints()) {
+    if (s->active[j]) std::copy_n(warm_start->rotation_deltas_rad[j].data(), 3, s->delta(j));
   }
+  if (rig.translation_joint() >= 0) {
+    std::copy_n(warm_start->world_offset_units.data(), 3, s->offset());
+  }
+}
 
-  IkSolution solution;
-  solution.frame = frame;
-  solution.translation_joint = tj;
-  solution.report.converged = true;
-
-  // --- Stage 1: the torso.
-  ceres::Problem problem;
-  const double inv_scale = 1.0 / rig.body_scale_units();
+// One residual block per torso goal whose chain has something to move.
+// Returns how many were added.
+Result<int> AddGoalResiduals(FrameIk* s, ceres::Problem* problem) {
+  const IkOptions& options = s->options;
+  const double inv_scale = 1.0 / s->rig.body_scale_units();
   std::vector<double*> blocks;
   int constraint_blocks = 0;
-  for (size_t g = 0; g < goals.size(); ++g) {
-    const Goal& goal = goals[g];
-    KinematicChain chain = BuildChain(rig, clip, frame, paths[g], active, offset, deltas, &blocks);
+  for (size_t g = 0; g < s->goals.size(); ++g) {
+    const TorsoGoal& goal = s->goals[g];
+    KinematicChain chain = BuildChain(s->rig, s->clip, s->frame, s->paths[g], s->active,
+                                      s->offset(), s->deltas(), &blocks);
     if (chain.num_parameter_blocks() == 0) continue;  // nothing can move it
     ceres::CostFunction* cost = nullptr;
     if (goal.reach) {
       const double weight = IsLeg(goal.limb) ? options.pin_weight : options.target_weight;
-      cost = LimbReachCost::Create(std::move(chain), *targets[kLimbEnd[goal.limb]],
-                                   reach_min[goal.limb], reach_max[goal.limb],
+      cost = LimbReachCost::Create(std::move(chain), *s->targets[kLimbEnd[goal.limb]],
+                                   s->reach_min[goal.limb], s->reach_max[goal.limb],
                                    std::sqrt(weight) * inv_scale);
     } else {
-      const IkEffector effector = goal.joint == rig.effector_joint(IkEffector::kPelvis)
+      const IkEffector effector = goal.joint == s->rig.effector_joint(IkEffector::kPelvis)
                                       ? IkEffector::kPelvis
                                       : IkEffector::kHead;
-      cost = EndEffectorCost::Create(std::move(chain), *targets[effector],
+      cost = EndEffectorCost::Create(std::move(chain), *s->targets[effector],
                                      std::sqrt(options.target_weight) * inv_scale);
     }
     if (cost == nullptr) return InternalError("IK chain construction failed");
-    problem.AddResidualBlock(cost, nullptr, blocks);
+    problem->AddResidualBlock(cost, nullptr, blocks);
     ++constraint_blocks;
   }
-  if (constraint_blocks > 0) {
-    if (tj >= 0 && problem.HasParameterBlock(offset)) {
-      problem.AddResidualBlock(
-          PoseRegularizationCost::Create(std::sqrt(options.translation_weight) * inv_scale),
-          nullptr, offset);
-    }
-    for (int j : rig.free_joints()) {
-      double* delta = deltas + 3 * rig.free_index(j);
-      if (!active[j] || !problem.HasParameterBlock(delta)) continue;
-      const double k = Stiffness(options.stiffness, rig.role(j));
-      problem.AddResidualBlock(
-          PoseRegularizationCost::Create(std::sqrt(options.rotation_weight * k)), nullptr, delta);
-      if (limits.joints.empty() || !limits.joints[j].enabled || options.joint_limit_weight <= 0.0) {
-        continue;
-      }
-      // Widen the box to hold the input rotation: the IK may not make a
-      // joint worse than it was, but it does not correct the input either.
-      const Eigen::Quaterniond& q_in = input_local[j];
-      const Eigen::Vector3d r_in = RotationVector(q_in);
-      problem.AddResidualBlock(
-          JointLimitCost::Create(q_in, limits.joints[j].lower_rad.cwiseMin(r_in),
-                                 limits.joints[j].upper_rad.cwiseMax(r_in),
-                                 std::sqrt(options.joint_limit_weight)),
-          nullptr, delta);
-    }
+  return constraint_blocks;
+}
 
-    ceres::Solver::Options solver_options;
-    solver_options.minimizer_type = ceres::TRUST_REGION;
-    solver_options.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
-    solver_options.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
-    solver_options.num_threads = 1;
-    solver_options.max_num_iterations = options.max_iterations;
-    solver_options.function_tolerance = options.function_tolerance;
-    solver_options.parameter_tolerance = options.parameter_tolerance;
-    solver_options.logging_type = ceres::SILENT;
-    solver_options.minimizer_progress_to_stdout = false;
-    AbortCallback abort(options);
-    solver_options.callbacks.push_back(&abort);
-    if (options.deadline) {
-      const double remaining_s =
-          std::chrono::duration<double>(*options.deadline - std::chrono::steady_clock::now())
-              .count();
-      solver_options.max_solver_time_in_seconds = std::max(remaining_s, 1e-6);
-    }
-    ceres::Solver::Summary summary;
-    ceres::Solve(solver_options, &problem, &summary);
-    if (abort.cancelled()) return CancelledError("IK solve cancelled");
-    if (abort.deadline_passed() ||
-        (options.deadline && summary.termination_type == ceres::NO_CONVERGENCE &&
-         std::chrono::steady_clock::now() >= *options.deadline)) {
-      return DeadlineExceededError("IK solve deadline passed");
-    }
-    if (!summary.IsSolutionUsable()) {
-      return InternalError("IK solve failed: " + summary.BriefReport());
-    }
-    solution.report.iterations = summary.num_successful_steps + summary.num_unsuccessful_steps;
-    solution.report.converged = summary.termination_type == ceres::CONVERGENCE;
-    solution.report.initial_cost = summary.initial_cost;
-    solution.report.final_cost = summary.final_cost;
+// Regularisers of the unknowns the goals reached: the offset, each active
+// joint's delta, and its joint-limit box.
+void AddTorsoRegularizers(FrameIk* s, ceres::Problem* problem) {
+  const IkRig& rig = s->rig;
+  const IkOptions& options = s->options;
+  const JointLimits& limits = s->limits;
+  const double inv_scale = 1.0 / rig.body_scale_units();
+  if (rig.translation_joint() >= 0 && problem->HasParameterBlock(s->offset())) {
+    problem->AddResidualBlock(
+        PoseRegularizationCost::Create(std::sqrt(options.translation_weight) * inv_scale),
+        nullptr, s->offset());
   }
-
-  // An offset that took no part (no goal reached it) keeps no warm start.
-  if (!problem.HasParameterBlock(offset)) std::fill_n(offset, 3, 0.0);
-
-  // The torso's new rotations, q = q_input * Exp(delta), and translation.
-  solution.local_rotations = input_local;
   for (int j : rig.free_joints()) {
-    const Eigen::Map<const Eigen::Vector3d> delta(deltas + 3 * rig.free_index(j));
-    const double angle = delta.norm();
-    if (!active[j] || !(angle > 0.0)) continue;
-    solution.local_rotations[j] =
-        (input_local[j] * Eigen::Quaterniond(Eigen::AngleAxisd(angle, delta / angle))).normalized();
-  }
-  if (tj >= 0) {
-    solution.world_offset_units = Eigen::Map<const Eigen::Vector3d>(offset);
-    // The offset is a world vector; the translation joint's parent is above
-    // the pelvis, so fixed, and the input pose gives its frame.
-    const int parent = skeleton.parent(tj);
-    const Eigen::Quaterniond parent_rotation =
-        parent >= 0 ? input_pose.rotations[parent] : Eigen::Quaterniond::Identity();
-    solution.local_translation = clip.local_translation(frame, tj);
-    if (!solution.world_offset_units.isZero(0.0)) {
-      solution.local_translation += parent_rotation.conjugate() * solution.world_offset_units;
+    double* delta = s->delta(j);
+    if (!s->active[j] || !problem->HasParameterBlock(delta)) continue;
+    const double k = Stiffness(options.stiffness, rig.role(j));
+    problem->AddResidualBlock(
+        PoseRegularizationCost::Create(std::sqrt(options.rotation_weight * k)), nullptr, delta);
+    if (limits.joints.empty() || !limits.joints[j].enabled || options.joint_limit_weight <= 0.0) {
+      continue;
     }
+    // Widen the box to hold the input rotation: the IK may not make a
+    // joint worse than it was, but it does not correct the input either.
+    const Eigen::Quaterniond& q_in = s->input_local[j];
+    const Eigen::Vector3d r_in = RotationVector(q_in);
+    problem->AddResidualBlock(
+        JointLimitCost::Create(q_in, limits.joints[j].lower_rad.cwiseMin(r_in),
+                               limits.joints[j].upper_rad.cwiseMax(r_in),
+                               std::sqrt(options.joint_limit_weight)),
+        nullptr, delta);
   }
+}
 
-  // --- Stage 2: the limbs, in closed form on the new torso.
+// Levenberg-Marquardt with the caller's stopping rules, silent, on one
+// thread; the deadline also caps Ceres' own solver time.
+ceres::Solver::Options TorsoSolverOptions(const IkOptions& options) {
+  ceres::Solver::Options o;
+  o.minimizer_type = ceres::TRUST_REGION;
+  o.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+  o.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
+  o.num_threads = 1;
+  o.max_num_iterations = options.max_iterations;
+  o.function_tolerance = options.function_tolerance;
+  o.parameter_tolerance = options.parameter_tolerance;
+  o.logging_type = ceres::SILENT;
+  o.minimizer_progress_to_stdout = false;
+  if (options.stop.deadline) {
+    const double remaining_s =
+        std::chrono::duration<double>(*options.stop.deadline - std::chrono::steady_clock::now())
+            .count();
+    o.max_solver_time_in_seconds = std::max(remaining_s, 1e-6);
+  }
+  return o;
+}
+
+// Solves the torso problem in place (the solution lands in the unknowns)
+// and fills the report's solver fields.
+Status SolveTorso(const IkOptions& options, ceres::Problem* problem, IkReport* report) {
+  ceres::Solver::Options solver_options = TorsoSolverOptions(options);
+  StopCallback stop(options.stop, kStopWhat);
+  solver_options.callbacks.push_back(&stop);
+  ceres::Solver::Summary summary;
+  ceres::Solve(solver_options, problem, &summary);
+  CIRCUMPLEX_RETURN_IF_ERROR(stop.stop());
+  // Ceres' own time cap can end the solve before the callback sees the
+  // deadline: that is a deadline stop too, not a result.
+  if (options.stop.deadline && summary.termination_type == ceres::NO_CONVERGENCE &&
+      options.stop.deadline_passed()) {
+    return DeadlineExceededError(std::string(kStopWhat) + " deadline passed");
+  }
+  if (!summary.IsSolutionUsable()) {
+    return InternalError("IK solve failed: " + summary.BriefReport());
+  }
+  report->iterations = summary.num_successful_steps + summary.num_unsuccessful_steps;
+  report->converged = summary.termination_type == ceres::CONVERGENCE;
+  report->initial_cost = summary.initial_cost;
+  report->final_cost = summary.final_cost;
+  return Status::Ok();
+}
+
+// The torso's new rotations, q = q_input * Exp(delta), and translation.
+void ReadTorsoSolution(const ceres::Problem& problem, FrameIk* s, IkSolution* solution) {
+  const IkRig& rig = s->rig;
+  const int tj = rig.translation_joint();
+  // An offset that took no part (no goal reached it) keeps no warm start.
+  if (!problem.HasParameterBlock(s->offset())) std::fill_n(s->offset(), 3, 0.0);
+  solution->local_rotations = s->input_local;
+  for (int j : rig.free_joints()) {
+    const Eigen::Map<const Eigen::Vector3d> delta(s->delta(j));
+    const double angle = delta.norm();
+    if (!s->active[j] || !(angle > 0.0)) continue;
+    solution->local_rotations[j] =
+        (s->input_local[j] * Eigen::Quaterniond(Eigen::AngleAxisd(angle, delta / angle)))
+            .normalized();
+  }
+  if (tj < 0) return;
+  solution->world_offset_units = Eigen::Map<const Eigen::Vector3d>(s->offset());
+  // The offset is a world vector; the translation joint's parent is above
+  // the pelvis, so fixed, and the input pose gives its frame.
+  const int parent = s->clip.skeleton().parent(tj);
+  const Eigen::Quaterniond parent_rotation =
+      parent >= 0 ? s->input_pose.rotations[parent] : Eigen::Quaterniond::Identity();
+  solution->local_translation = s->clip.local_translation(s->frame, tj);
+  if (!solution->world_offset_units.isZero(0.0)) {
+    solution->local_translation += parent_rotation.conjugate() * solution->world_offset_units;
+  }
+}
+
+// Stage 2: the limbs with goals, in closed form on the new torso.
+void SolveLimbs(const FrameIk& s, IkSolution* solution) {
   FramePose pose;
-  pose.Compute(clip, frame, solution.local_rotations, tj, solution.local_translation);
+  pose.Compute(s.clip, s.frame, solution->local_rotations, solution->translation_joint,
+               solution->local_translation);
   for (int limb = 0; limb < 4; ++limb) {
-    const auto& end_target = targets[kLimbEnd[limb]];
+    const auto& end_target = s.targets[kLimbEnd[limb]];
     if (!end_target) continue;
     LimbGoal goal;
     goal.end = *end_target;
-    goal.min_reach_units = reach_min[limb];
-    goal.max_reach_units = reach_max[limb];
+    goal.min_reach_units = s.reach_min[limb];
+    goal.max_reach_units = s.reach_max[limb];
     if (IsLeg(limb)) {
       // A pinned foot keeps its input orientation in the world.
-      goal.end_world_rotation = input_pose.rotations[rig.limb(limb).end];
-      if (targets.position[kLimbTip[limb]]) goal.tip = *targets.position[kLimbTip[limb]];
+      goal.end_world_rotation = s.input_pose.rotations[s.rig.limb(limb).end];
+      if (s.targets.position[kLimbTip[limb]]) goal.tip = *s.targets.position[kLimbTip[limb]];
     }
-    SolveTwoBoneIk(skeleton, rig.limb(limb), goal, pose.positions, pose.rotations,
-                   Span<Eigen::Quaterniond>(solution.local_rotations));
+    SolveTwoBoneIk(s.clip.skeleton(), s.rig.limb(limb), goal, pose.positions, pose.rotations,
+                   Span<Eigen::Quaterniond>(solution->local_rotations));
   }
+}
 
-  // Report: the achieved positions and every joint's change.
-  pose.Compute(clip, frame, solution.local_rotations, tj, solution.local_translation);
+// Report: the achieved positions and every joint's change.
+void FillSolutionReport(const FrameIk& s, IkSolution* solution) {
+  FramePose pose;
+  pose.Compute(s.clip, s.frame, solution->local_rotations, solution->translation_joint,
+               solution->local_translation);
   for (int e = 0; e < kNumIkEffectors; ++e) {
-    if (!targets.position[e]) continue;
+    if (!s.targets.position[e]) continue;
     const double error =
-        (pose.positions[rig.effector_joint(static_cast<IkEffector>(e))] - *targets.position[e])
+        (pose.positions[s.rig.effector_joint(static_cast<IkEffector>(e))] - *s.targets.position[e])
             .norm();
-    double& slot = IsPin(static_cast<IkEffector>(e)) ? solution.report.max_pin_error_units
-                                                     : solution.report.max_target_error_units;
+    double& slot = IsPin(static_cast<IkEffector>(e)) ? solution->report.max_pin_error_units
+                                                     : solution->report.max_target_error_units;
     slot = std::max(slot, error);
   }
-  solution.rotation_deltas_rad.assign(n, Eigen::Vector3d::Zero());
+  const int n = s.clip.num_joints();
+  solution->rotation_deltas_rad.assign(n, Eigen::Vector3d::Zero());
   for (int j = 0; j < n; ++j) {
-    if (solution.local_rotations[j].coeffs() == input_local[j].coeffs()) continue;
-    solution.rotation_deltas_rad[j] =
-        RotationVector(input_local[j].conjugate() * solution.local_rotations[j]);
+    if (solution->local_rotations[j].coeffs() == s.input_local[j].coeffs()) continue;
+    solution->rotation_deltas_rad[j] =
+        RotationVector(s.input_local[j].conjugate() * solution->local_rotations[j]);
   }
+}
+
+}  // namespace
+
+Result<IkSolution> SolveFrameIk(const IkRig& rig, const Clip& clip, int frame,
+                                const IkTargets& targets, const JointLimits& limits,
+                                const IkOptions& options, const IkSolution* warm_start) {
+  CIRCUMPLEX_RETURN_IF_ERROR(options.Validate());
+  CIRCUMPLEX_RETURN_IF_ERROR(ValidateIkInputs(rig, clip, frame, targets, limits, warm_start));
+  CIRCUMPLEX_RETURN_IF_ERROR(options.stop.Check(kStopWhat));
+
+  FrameIk s(rig, clip, frame, targets, limits, options);
+  CollectTorsoGoals(&s);
+  ComputeReachRanges(&s);
+  InitTorsoParameters(warm_start, &s);
+
+  IkSolution solution;
+  solution.frame = frame;
+  solution.translation_joint = rig.translation_joint();
+  solution.report.converged = true;
+
+  // Stage 1: the torso, when some goal can move it.
+  ceres::Problem problem;
+  CIRCUMPLEX_ASSIGN_OR_RETURN(const int constraint_blocks, AddGoalResiduals(&s, &problem));
+  if (constraint_blocks > 0) {
+    AddTorsoRegularizers(&s, &problem);
+    CIRCUMPLEX_RETURN_IF_ERROR(SolveTorso(options, &problem, &solution.report));
+  }
+  ReadTorsoSolution(problem, &s, &solution);
+
+  // Stage 2: the limbs.
+  SolveLimbs(s, &solution);
+  FillSolutionReport(s, &solution);
   return solution;
 }
 

@@ -45,14 +45,13 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <array>
-#include <atomic>
-#include <chrono>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "engine/common/span.h"
 #include "engine/common/status.h"
+#include "engine/common/stop_token.h"
 #include "engine/motion/clip.h"
 #include "engine/motion/humanoid.h"
 #include "engine/synthesis/joint_limits.h"
@@ -131,11 +130,10 @@ struct IkOptions {
   double function_tolerance = 1e-6;
   double parameter_tolerance = 1e-8;
 
-  // Cancellation: when `cancel` (not owned, may be null) becomes true or
-  // `deadline` passes, the solve stops at the end of the current iteration
+  // Cancellation: when the token's flag becomes true or its deadline
+  // passes, the solve stops at the end of the current iteration
   // (microseconds) with CANCELLED or DEADLINE_EXCEEDED.
-  const std::atomic<bool>* cancel = nullptr;
-  std::optional<std::chrono::steady_clock::time_point> deadline;
+  StopToken stop;
 
   Status Validate() const;
 };

@@ -1,6 +1,5 @@
 #include "engine/synthesis/rules.h"
 
-#include <ceres/iteration_callback.h>
 #include <ceres/problem.h>
 #include <ceres/solver.h>
 
@@ -12,6 +11,7 @@
 #include "engine/features/features.h"
 #include "engine/synthesis/costs/rule_tempo_cost.h"
 #include "engine/synthesis/costs/rule_window_cost.h"
+#include "engine/synthesis/stop_callback.h"
 
 namespace circumplex {
 namespace {
@@ -40,31 +40,9 @@ bool Contains(const int (&rows)[N], int row) {
 // already met (strength 0, or a target equal to the input's point).
 constexpr double kNoChange = 1e-12;
 
-Status StopStatus(const RuleSolveOptions& options) {
-  if (options.cancel != nullptr && options.cancel->load(std::memory_order_relaxed)) {
-    return CancelledError("stylize cancelled");
-  }
-  if (options.deadline && std::chrono::steady_clock::now() >= *options.deadline) {
-    return DeadlineExceededError("stylize deadline passed");
-  }
-  return Status::Ok();
-}
-
-// Ends a solve at the next iteration once the caller cancels or the
-// deadline passes (Ceres calls it after every iteration).
-class StopCallback final : public ceres::IterationCallback {
- public:
-  explicit StopCallback(const RuleSolveOptions& options) : options_(options) {}
-  ceres::CallbackReturnType operator()(const ceres::IterationSummary&) override {
-    stop_ = StopStatus(options_);
-    return stop_.ok() ? ceres::SOLVER_CONTINUE : ceres::SOLVER_ABORT;
-  }
-  const Status& stop() const { return stop_; }
-
- private:
-  const RuleSolveOptions& options_;
-  Status stop_;
-};
+// The work the rule solves' stop statuses name: they run inside a stylize
+// call, and its callers see "stylize cancelled".
+constexpr const char* kStopWhat = "stylize";
 
 ceres::Solver::Options SolverOptions(const RuleSolveOptions& options) {
   ceres::Solver::Options o;
@@ -98,7 +76,7 @@ Status RunSolve(const RuleSolveOptions& options, ceres::Problem* problem, double
   std::array<double, kNumHandCoefficients> start{};
   std::copy_n(parameters, size, start.begin());
   ceres::Solver::Options o = SolverOptions(options);
-  StopCallback stop(options);
+  StopCallback stop(options.stop, kStopWhat);
   o.callbacks.push_back(&stop);
   ceres::Solver::Summary summary;
   ceres::Solve(o, problem, &summary);
@@ -191,16 +169,6 @@ double Median(std::vector<double>* v) {
 }
 
 }  // namespace
-
-const char* RuleName(RuleId rule) {
-  switch (rule) {
-    case RuleId::kPelvis: return "pelvis";
-    case RuleId::kTorso: return "torso";
-    case RuleId::kHands: return "hands";
-    case RuleId::kTempo: return "tempo";
-  }
-  return "?";
-}
 
 bool KeyframeCoefficients::IsIdentity() const {
   if (pelvis != 1.0 || torso != 1.0) return false;
@@ -305,7 +273,7 @@ Result<KeyframeCoefficients> SolveSpatialRules(const BodyTrack& track, const Rul
                                                const RuleSolveOptions& options,
                                                const KeyframeCoefficients* warm_start,
                                                RuleStats* stats) {
-  CIRCUMPLEX_RETURN_IF_ERROR(StopStatus(options));
+  CIRCUMPLEX_RETURN_IF_ERROR(options.stop.Check(kStopWhat));
   if (keyframe.frame < 0 || keyframe.frame >= track.num_frames) {
     return InvalidArgumentError("keyframe " + std::to_string(keyframe.frame) + " is outside the " +
                                 std::to_string(track.num_frames) + "-frame track");
@@ -393,7 +361,7 @@ Result<double> SolveTempoRule(const BodyTrack& track, const RuleBody& body,
                                 " keyframe coefficients for " + std::to_string(targets.size()) +
                                 " keyframes");
   }
-  CIRCUMPLEX_RETURN_IF_ERROR(StopStatus(options));
+  CIRCUMPLEX_RETURN_IF_ERROR(options.stop.Check(kStopWhat));
   std::vector<int> columns;
   for (int column = 0; column < kNumDerivedFeatures; ++column) {
     const double range = normalization.max[column] - normalization.min[column];
@@ -407,7 +375,7 @@ Result<double> SolveTempoRule(const BodyTrack& track, const RuleBody& body,
   std::vector<double> values(columns.size());
   double worst = 0.0;
   for (size_t k = 0; k < targets.size(); ++k) {
-    if (k % 16 == 0) CIRCUMPLEX_RETURN_IF_ERROR(StopStatus(options));
+    if (k % 16 == 0) CIRCUMPLEX_RETURN_IF_ERROR(options.stop.Check(kStopWhat));
     // The keyframe's window after its spatial rules, with the tempo
     // columns' context frames.
     CIRCUMPLEX_ASSIGN_OR_RETURN(

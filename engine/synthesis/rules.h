@@ -44,16 +44,14 @@
 
 #include <algorithm>
 #include <array>
-#include <atomic>
-#include <chrono>
 #include <cmath>
-#include <optional>
 #include <vector>
 
 #include <Eigen/Core>
 
 #include "engine/common/span.h"
 #include "engine/common/status.h"
+#include "engine/common/stop_token.h"
 #include "engine/features/body_track.h"
 #include "engine/features/window_evaluator.h"
 #include "engine/model/normalization.h"
@@ -64,7 +62,6 @@ namespace circumplex {
 
 enum class RuleId : int { kPelvis = 0, kTorso, kHands, kTempo };
 constexpr int kNumRules = 4;
-const char* RuleName(RuleId rule);  // "pelvis", "torso", "hands", "tempo"
 
 // g3's coefficients: left hand head, chest, pelvis, ground, then the right.
 constexpr int kNumHandCoefficients = 8;
@@ -298,8 +295,7 @@ struct RuleSolveOptions {
   RuleBounds bounds;
   int max_iterations = 20;  // per rule per keyframe
   bool tempo = true;        // false: c4 = 1
-  const std::atomic<bool>* cancel = nullptr;  // not owned, may be null
-  std::optional<std::chrono::steady_clock::time_point> deadline;
+  StopToken stop;           // checked between keyframes and every iteration
 };
 
 // One keyframe's problem: its window of the track and what its features

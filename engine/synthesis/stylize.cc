@@ -8,10 +8,12 @@
 #include <utility>
 #include <vector>
 
+#include "engine/common/stop_token.h"
 #include "engine/features/body_track.h"
 #include "engine/features/features.h"
 #include "engine/model/clip_analysis.h"
 #include "engine/model/cue_ridge.h"
+#include "engine/model/emotion_space.h"
 #include "engine/motion/forward_kinematics.h"
 #include "engine/motion/resample.h"
 #include "engine/motion/rotation.h"
@@ -46,15 +48,11 @@ Status CheckBounds(const char* name, double lo, double hi, double floor, double 
   return Status::Ok();
 }
 
-Status StopStatus(const StylizeControl& control) {
-  if (control.cancel != nullptr && control.cancel->load(std::memory_order_relaxed)) {
-    return CancelledError("stylize cancelled");
-  }
-  if (control.deadline && Clock::now() >= *control.deadline) {
-    return DeadlineExceededError("stylize deadline passed");
-  }
-  return Status::Ok();
-}
+// The caller's cancel flag and deadline as one token, for this file's checks
+// and the rule and IK solves it runs.
+StopToken StopOf(const StylizeControl& control) { return {control.cancel, control.deadline}; }
+
+Status StopStatus(const StylizeControl& control) { return StopOf(control).Check("stylize"); }
 
 void Progress(const StylizeControl& control, StylizeStage stage, double fraction) {
   if (control.progress) control.progress(stage, std::clamp(fraction, 0.0, 1.0));
@@ -414,8 +412,7 @@ Status SolveRules(PassContext* p, StylizeDiagnostics* diag) {
                          options.tempo_min,  options.tempo_max};
   rule_options.max_iterations = options.max_solver_iterations;
   rule_options.tempo = options.edit_tempo;
-  rule_options.cancel = p->control.cancel;
-  rule_options.deadline = p->control.deadline;
+  rule_options.stop = StopOf(p->control);
   RuleStats stats;
   std::vector<KeyframeCoefficients>& coefficients = p->coefficients;
   coefficients.reserve(p->keyframes.size());
@@ -480,8 +477,7 @@ Status SolveKeyframeIk(PassContext* p, StylizeDiagnostics* diag) {
   CIRCUMPLEX_ASSIGN_OR_RETURN(p->rig, IkRig::Create(clip30.skeleton(), p->input.features.map));
   const JointLimits limits = DefaultJointLimits(clip30.skeleton(), p->input.features.map);
   IkOptions ik_options;
-  ik_options.cancel = p->control.cancel;
-  ik_options.deadline = p->control.deadline;
+  ik_options.stop = StopOf(p->control);
   const int slots = clip30.skeleton().num_translated_joints();
   std::vector<Eigen::Vector3d> world(clip30.num_joints());
   std::vector<Eigen::Vector3d> edited_translations(slots);
@@ -649,10 +645,6 @@ Result<StylizeResult> StylizePass(const Model& model, const RcmFunctions& rcm, c
 // stall.
 constexpr double kMinPassGain = 0.01;
 
-double Distance(const AffectPoint& a, const AffectPoint& b) {
-  return std::hypot(a.valence - b.valence, a.arousal - b.arousal);
-}
-
 void Accumulate(const StylizeTimings& t, StylizeTimings* sum) {
   sum->analysis_s += t.analysis_s;
   sum->rules_s += t.rules_s;
@@ -679,7 +671,6 @@ bool AddsRotationJump(const Clip& reference, const Clip& output, double limit_ra
   }
   return false;
 }
-
 
 // AddsRotationJump of a first pass: against the input played at the pass's
 // tempo, which is left in *warped_input (unset at tempo 1) for the loop to
@@ -722,6 +713,47 @@ Result<bool> AddsFootSliding(const Clip& reference, const Clip& output, const Hu
   return out.mean_speed_body_per_s > kMaxSlidingGrowth * ref.mean_speed_body_per_s + 1e-4;
 }
 
+// A later pass is discarded when, against `reference` (the input through
+// the same warps), it adds a rotation jump or, with pinned feet, foot
+// sliding.
+Result<bool> LaterPassIsUnnatural(const Clip& reference, const Clip& output,
+                                  const StylizeOptions& options, const HumanoidMap& map,
+                                  const BodyMetrics& body) {
+  if (AddsRotationJump(reference, output, options.max_new_step_deg * M_PI / 180.0)) return true;
+  if (!options.pin_feet) return false;
+  return AddsFootSliding(reference, output, map, body);
+}
+
+// The options with the spatial rules held at identity: only the tempo moves.
+StylizeOptions TempoOnly(StylizeOptions options) {
+  options.pelvis_min = options.pelvis_max = 1.0;
+  options.torso_min = options.torso_max = 1.0;
+  options.hand_min = options.hand_max = 1.0;
+  return options;
+}
+
+// With the cue guard, the tempo stays on the requested side of 1: tempo is
+// the strongest arousal cue, so a lower-arousal edit never plays faster and
+// a higher-arousal one never slower, whatever the analyser says.
+StylizeOptions CueGuardedOptions(StylizeOptions options, const CueRequest& request) {
+  if (!options.cue_guard) return options;
+  if (request.arousal < 0) options.tempo_max = 1.0;
+  if (request.arousal > 0) options.tempo_min = 1.0;
+  return options;
+}
+
+// The tempo bounds hold for the whole edit, not per pass: a pass gets what
+// the earlier passes' warps (`pass_tempos`) left of [tempo_min, tempo_max].
+StylizeOptions PassOptions(const StylizeOptions& edit_options,
+                           const std::vector<double>& pass_tempos) {
+  StylizeOptions pass_options = edit_options;
+  double tempo_so_far = 1.0;
+  for (double t : pass_tempos) tempo_so_far *= t;
+  pass_options.tempo_min = std::min(1.0, edit_options.tempo_min / tempo_so_far);
+  pass_options.tempo_max = std::max(1.0, edit_options.tempo_max / tempo_so_far);
+  return pass_options;
+}
+
 // What one run of the closed loop leaves: its closest pass and its costs.
 struct PassLoop {
   std::optional<StylizeResult> best;
@@ -755,22 +787,10 @@ Status RunPasses(const Model& model, const RcmFunctions& rcm, const Clip& clip,
   // The input's map and body measure every pass's feet.
   const HumanoidMap map = analysis.features.map;
   const BodyMetrics body = analysis.features.body;
-  StylizeOptions edit_options = options;
-  if (options.cue_guard) {
-    // Tempo is the strongest arousal cue: a lower-arousal edit never plays
-    // faster, a higher-arousal one never slower, whatever the analyser says.
-    if (request.arousal < 0) edit_options.tempo_max = 1.0;
-    if (request.arousal > 0) edit_options.tempo_min = 1.0;
-  }
+  const StylizeOptions edit_options = CueGuardedOptions(options, request);
   for (int pass = 0; pass < options.max_passes; ++pass) {
     const Clip& pass_input = pass == 0 ? clip : *previous;
-    // The tempo bounds hold for the whole edit, not per pass: a pass gets
-    // what the earlier passes' warps left of [tempo_min, tempo_max].
-    StylizeOptions pass_options = edit_options;
-    double tempo_so_far = 1.0;
-    for (double t : pass_tempos) tempo_so_far *= t;
-    pass_options.tempo_min = std::min(1.0, edit_options.tempo_min / tempo_so_far);
-    pass_options.tempo_max = std::max(1.0, edit_options.tempo_max / tempo_so_far);
+    const StylizeOptions pass_options = PassOptions(edit_options, pass_tempos);
     Analysis output;
     CIRCUMPLEX_ASSIGN_OR_RETURN(
         StylizeResult r,
@@ -792,13 +812,9 @@ Status RunPasses(const Model& model, const RcmFunctions& rcm, const Clip& clip,
                                &warped_input));
       if (jumps) {
         warped_input.reset();
-        StylizeOptions tempo_only = pass_options;
-        tempo_only.pelvis_min = tempo_only.pelvis_max = 1.0;
-        tempo_only.torso_min = tempo_only.torso_max = 1.0;
-        tempo_only.hand_min = tempo_only.hand_max = 1.0;
         CIRCUMPLEX_ASSIGN_OR_RETURN(
-            r, StylizePass(model, rcm, pass_input, analysis, tempo_only, extraction, control,
-                           PassProgress{control, pass, options.max_passes},
+            r, StylizePass(model, rcm, pass_input, analysis, TempoOnly(pass_options), extraction,
+                           control, PassProgress{control, pass, options.max_passes},
                            PassSteering{guided, options.cue_guard, request}, &output));
         Accumulate(r.timings, &loop->timings);
         ++loop->passes;
@@ -833,18 +849,11 @@ Status RunPasses(const Model& model, const RcmFunctions& rcm, const Clip& clip,
       // spatial edits, frame for frame.
       CIRCUMPLEX_ASSIGN_OR_RETURN(const TimeWarp warp, TimeWarp::Uniform(pass_tempos.back()));
       CIRCUMPLEX_ASSIGN_OR_RETURN(reference, ApplyTimeWarp(reference, warp));
-      if (AddsRotationJump(reference, r.clip, options.max_new_step_deg * M_PI / 180.0)) {
+      CIRCUMPLEX_ASSIGN_OR_RETURN(const bool unnatural,
+                                  LaterPassIsUnnatural(reference, r.clip, options, map, body));
+      if (unnatural) {
         ++loop->rejected;
         break;
-      }
-      if (options.pin_feet) {
-        CIRCUMPLEX_ASSIGN_OR_RETURN(
-            const bool slides,
-            AddsFootSliding(reference, r.clip, map, body));
-        if (slides) {
-          ++loop->rejected;
-          break;
-        }
       }
     } else if (warped_input) {
       reference = std::move(*warped_input);

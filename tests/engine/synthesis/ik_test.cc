@@ -391,7 +391,7 @@ TEST(Ik, CancelledOrLateSolveStopsAtOnce) {
   targets[IkEffector::kLeftHand] = Eigen::Vector3d(40, 140, 30);
   std::atomic<bool> cancel{true};
   IkOptions options;
-  options.cancel = &cancel;
+  options.stop.cancel = &cancel;
   const auto start = std::chrono::steady_clock::now();
   auto s = SolveFrameIk(rig, clip, 0, targets, {}, options);
   const double elapsed_ms =
@@ -399,8 +399,8 @@ TEST(Ik, CancelledOrLateSolveStopsAtOnce) {
   EXPECT_EQ(s.status().code(), StatusCode::kCancelled);
   EXPECT_LT(elapsed_ms, 5.0 * testing::kTimeScale);
 
-  options.cancel = nullptr;
-  options.deadline = std::chrono::steady_clock::now() - std::chrono::milliseconds(1);
+  options.stop.cancel = nullptr;
+  options.stop.deadline = std::chrono::steady_clock::now() - std::chrono::milliseconds(1);
   EXPECT_EQ(SolveFrameIk(rig, clip, 0, targets, {}, options).status().code(),
             StatusCode::kDeadlineExceeded);
 }
@@ -420,7 +420,7 @@ TEST(Ik, ADeadlineStopsALongSolveEarly) {
   options.max_iterations = 1000;
   options.function_tolerance = 1e-300;
   options.parameter_tolerance = 1e-300;
-  options.deadline = std::chrono::steady_clock::now() + std::chrono::microseconds(200);
+  options.stop.deadline = std::chrono::steady_clock::now() + std::chrono::microseconds(200);
   const auto start = std::chrono::steady_clock::now();
   auto s = SolveFrameIk(rig, clip, 0, targets, {}, options);
   const double elapsed_ms =

@@ -472,12 +472,12 @@ TEST_F(RulesRealDataTest, CancelledSolveStops) {
   const RuleKeyframe k = Keyframe(80, shift);
   std::atomic<bool> cancel{true};
   RuleSolveOptions options;
-  options.cancel = &cancel;
+  options.stop.cancel = &cancel;
   const Result<KeyframeCoefficients> c = SolveSpatialRules(*track_, body_, norm_, k, options, nullptr, nullptr);
   ASSERT_FALSE(c.ok());
   EXPECT_EQ(c.status().code(), StatusCode::kCancelled);
-  options.cancel = nullptr;
-  options.deadline = std::chrono::steady_clock::now();
+  options.stop.cancel = nullptr;
+  options.stop.deadline = std::chrono::steady_clock::now();
   const Result<KeyframeCoefficients> d = SolveSpatialRules(*track_, body_, norm_, k, options, nullptr, nullptr);
   ASSERT_FALSE(d.ok());
   EXPECT_EQ(d.status().code(), StatusCode::kDeadlineExceeded);

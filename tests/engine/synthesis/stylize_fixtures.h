@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "engine/model/bundle.h"
+#include "engine/model/emotion_space.h"
 #include "engine/model/manifest.h"
 #include "engine/model/trainer.h"
 #include "engine/motion/forward_kinematics.h"
@@ -66,10 +67,6 @@ inline std::vector<std::string> NormalClips() {
     if (e.label == "normal") out.push_back(e.path);
   }
   return out;
-}
-
-inline double Distance(const AffectPoint& a, const AffectPoint& b) {
-  return std::hypot(a.valence - b.valence, a.arousal - b.arousal);
 }
 
 struct Naturalness {

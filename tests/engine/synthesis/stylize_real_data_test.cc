@@ -62,8 +62,8 @@ Effectiveness RunEdits(const Model& model, const std::vector<std::string>& files
       const Result<StylizeResult> r = Stylize(model, *clip, options);
       EXPECT_TRUE(r.ok()) << name << " " << word << ": " << r.status().ToString();
       if (!r.ok()) continue;
-      const double before = testing::Distance(r->input, r->target);
-      const double after = testing::Distance(r->achieved, r->target);
+      const double before = Distance(r->input, r->target);
+      const double after = Distance(r->achieved, r->target);
       ++e.edits;
       e.closer += after < before ? 1 : 0;
       e.mean_reduction += (before - after) / before;

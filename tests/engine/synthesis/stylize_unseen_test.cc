@@ -107,8 +107,8 @@ TEST(StylizeUnseenTest, EditsMoveTheJudgeAndTheCuesTheRequestedWay) {
       const Result<StylizeResult> r = Stylize(*model, *clip, o);
       ASSERT_TRUE(r.ok()) << file << " " << word << ": " << r.status().ToString();
       const Judged after = JudgeClip(*judge, r->clip);
-      const double d0 = testing::Distance(before.point, o.target);
-      const double d1 = testing::Distance(after.point, o.target);
+      const double d0 = Distance(before.point, o.target);
+      const double d1 = Distance(after.point, o.target);
       const CueRequest expected = ExpectedCues(o.target);
       std::string reversed = ReversedCue(before.cues, after.cues, expected);
       const double tempo = r->diagnostics.tempo;
@@ -121,7 +121,7 @@ TEST(StylizeUnseenTest, EditsMoveTheJudgeAndTheCuesTheRequestedWay) {
       testing::ExpectNatural(testing::MeasureNaturalness(*clip, *r), file + " " + word);
       std::printf("%-44s %-6s judge %.3f -> %.3f  steering %.3f -> %.3f  tempo %.2f  %s\n",
                   file.substr(file.rfind('/') + 1).c_str(), word, d0, d1,
-                  testing::Distance(r->input, o.target), testing::Distance(r->achieved, o.target),
+                  Distance(r->input, o.target), Distance(r->achieved, o.target),
                   tempo, reversed.empty() ? "cues right" : reversed.c_str());
     }
   }
