@@ -24,22 +24,29 @@ namespace {
 
 using circumplex::server::Server;
 
-int Run(int argc, char** argv) {
+// Everything the flags set: the server's own options and what main does
+// around them (logging, the auth token's file, the bundle watcher, malloc).
+struct Settings {
   Server::Options options;
   std::string log_format = "text";
   std::string log_level = "info";
   std::string auth_token_file;
   bool watch = false;
   int watch_interval_ms = 1000;
-  CLI::App app{"circumplex-server: the gRPC service (AnalyzeEmotion, Stylize, GetModelInfo)"};
+  int malloc_arenas = 0;
+};
+
+// Declares every flag (with its environment variable) on `app`, writing to
+// `s`; the defaults shown by --help are the values `s` holds now.
+void DeclareFlags(CLI::App& app, Settings* s) {
+  Server::Options& options = s->options;
   app.add_option("--listen", options.listen_address, "host:port to listen on (port 0: any)")
       ->envname("CIRCUMPLEX_LISTEN")->capture_default_str();
   app.add_option("--bundle", options.bundle_path, "Model bundle (circumplex-offline train)")
       ->envname("CIRCUMPLEX_BUNDLE")->capture_default_str();
   app.add_option("--workers", options.workers, "Engine threads (0: hardware concurrency)")
       ->envname("CIRCUMPLEX_WORKERS")->capture_default_str();
-  int malloc_arenas = 0;
-  app.add_option("--malloc-arenas", malloc_arenas,
+  app.add_option("--malloc-arenas", s->malloc_arenas,
                  "glibc malloc arenas at most (0: glibc's default, 8 per core); fewer hold the "
                  "resident memory lower under load at some throughput (allocator_tuning.h)")
       ->envname("CIRCUMPLEX_MALLOC_ARENAS")->check(CLI::Range(0, 1024))->capture_default_str();
@@ -80,7 +87,7 @@ int Run(int argc, char** argv) {
   app.add_option("--tls-client-ca", options.tls.client_ca_file,
                  "PEM CA certificates: require client certificates signed by them (mTLS)")
       ->envname("CIRCUMPLEX_TLS_CLIENT_CA");
-  app.add_option("--auth-token-file", auth_token_file,
+  app.add_option("--auth-token-file", s->auth_token_file,
                  "File holding the bearer token Stylizer calls must present "
                  "(or the token itself in CIRCUMPLEX_AUTH_TOKEN)")
       ->envname("CIRCUMPLEX_AUTH_TOKEN_FILE");
@@ -89,64 +96,78 @@ int Run(int argc, char** argv) {
       ->envname("CIRCUMPLEX_METRICS_PORT")->capture_default_str();
   app.add_option("--metrics-host", options.metrics_host, "Address the metrics endpoint binds")
       ->envname("CIRCUMPLEX_METRICS_HOST")->capture_default_str();
-  app.add_flag("--watch", watch, "Reload the bundle when its file changes (as SIGHUP does)")
+  app.add_flag("--watch", s->watch, "Reload the bundle when its file changes (as SIGHUP does)")
       ->envname("CIRCUMPLEX_WATCH");
-  app.add_option("--watch-interval-ms", watch_interval_ms, "How often --watch looks, ms")
+  app.add_option("--watch-interval-ms", s->watch_interval_ms, "How often --watch looks, ms")
       ->envname("CIRCUMPLEX_WATCH_INTERVAL_MS")->check(CLI::Range(10, 3'600'000))
       ->capture_default_str();
-  app.add_option("--log-format", log_format, "text or json")
+  app.add_option("--log-format", s->log_format, "text or json")
       ->envname("CIRCUMPLEX_LOG_FORMAT")->check(CLI::IsMember({"text", "json"}))
       ->capture_default_str();
-  app.add_option("--log-level", log_level, "trace, debug, info, warn, error, critical, off")
+  app.add_option("--log-level", s->log_level, "trace, debug, info, warn, error, critical, off")
       ->envname("CIRCUMPLEX_LOG_LEVEL")->capture_default_str();
-  CLI11_PARSE(app, argc, argv);
+}
 
+// Applies --log-format and --log-level. False, after saying why on stderr,
+// when the level is not one spdlog knows.
+bool SetUpLogging(const Settings& s) {
   circumplex::server::LogFormat format;
-  circumplex::server::ParseLogFormat(log_format, &format);
-  const circumplex::Status logging = circumplex::server::ConfigureLogging(format, log_level);
+  circumplex::server::ParseLogFormat(s.log_format, &format);
+  const circumplex::Status logging = circumplex::server::ConfigureLogging(format, s.log_level);
   if (!logging.ok()) {
     std::fprintf(stderr, "circumplex-server: %s\n", logging.message().c_str());
-    return 2;
+    return false;
   }
+  return true;
+}
 
+// Sets the bearer token Stylizer calls must present, from --auth-token-file
+// or CIRCUMPLEX_AUTH_TOKEN (neither: authentication off). False, after
+// saying why on stderr, when the file cannot be used or both are given.
+bool SetAuthToken(Settings* s) {
   auto token = circumplex::server::ResolveAuthToken(
-      auth_token_file, std::getenv("CIRCUMPLEX_AUTH_TOKEN"));
+      s->auth_token_file, std::getenv("CIRCUMPLEX_AUTH_TOKEN"));
   if (!token.ok()) {
     std::fprintf(stderr, "circumplex-server: %s\n", token.status().message().c_str());
-    return 2;
+    return false;
   }
-  options.auth_token = *token;
+  s->options.auth_token = *token;
+  return true;
+}
 
-  // Before any thread starts (gRPC's, the pool's, the watcher's).
-  circumplex::LimitAllocatorArenas(malloc_arenas);
-
-  // Block the signals in every thread (gRPC's and the pool's inherit this
-  // mask), and take them synchronously below.
+// Blocks SIGINT, SIGTERM and SIGHUP in this thread, so in every thread
+// started after (gRPC's and the pool's inherit the mask), and returns them
+// for WaitForShutdown to take synchronously.
+sigset_t BlockSignals() {
   sigset_t signals;
   sigemptyset(&signals);
   sigaddset(&signals, SIGINT);
   sigaddset(&signals, SIGTERM);
   sigaddset(&signals, SIGHUP);
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+  return signals;
+}
 
-  auto server = Server::BuildAndStart(options);
-  if (!server.ok()) {
-    std::fprintf(stderr, "circumplex-server: %s\n", server.status().ToString().c_str());
-    return 1;
-  }
+// Prints where the server listens (and serves metrics) on stdout, which
+// scripts and tests read the ports from.
+void AnnounceAddresses(const Server& server, const Server::Options& options) {
   const std::string& address = options.listen_address;
   const std::string host = address.substr(0, address.rfind(':'));
-  std::printf("listening on %s:%d\n", host.c_str(), (*server)->port());
-  if ((*server)->metrics_port() > 0) {
-    std::printf("metrics on %s:%d\n", options.metrics_host.c_str(), (*server)->metrics_port());
+  std::printf("listening on %s:%d\n", host.c_str(), server.port());
+  if (server.metrics_port() > 0) {
+    std::printf("metrics on %s:%d\n", options.metrics_host.c_str(), server.metrics_port());
   }
   std::fflush(stdout);
+}
 
-  Server* const serving = server->get();
+// Serves until SIGINT or SIGTERM, reloading the bundle on SIGHUP (and, with
+// --watch, when its file changes). Returns the signal that ended it; the
+// watcher is stopped by then, so no reload runs during the drain.
+int WaitForShutdown(Server* serving, const Settings& s, const sigset_t& signals) {
   std::unique_ptr<circumplex::server::BundleWatcher> watcher;
-  if (watch) {
+  if (s.watch) {
     watcher = std::make_unique<circumplex::server::BundleWatcher>(
-        options.bundle_path, std::chrono::milliseconds(watch_interval_ms),
+        s.options.bundle_path, std::chrono::milliseconds(s.watch_interval_ms),
         [serving] { (void)serving->ReloadBundle(); });
   }
   int signal_number = 0;
@@ -155,7 +176,31 @@ int Run(int argc, char** argv) {
     if (signal_number != SIGHUP) break;
     (void)serving->ReloadBundle();  // logged and counted; a bad bundle leaves the old serving
   }
-  watcher.reset();  // no reload during the drain
+  return signal_number;
+}
+
+// Flags, then the steps: logging, the auth token, process set-up, start,
+// serve until a signal, drain. Exit codes: 0 after a signalled shutdown,
+// 1 when the server does not start, 2 for settings it cannot use (CLI11
+// picks its own for flags it refuses).
+int Run(int argc, char** argv) {
+  Settings settings;
+  CLI::App app{"circumplex-server: the gRPC service (AnalyzeEmotion, Stylize, GetModelInfo)"};
+  DeclareFlags(app, &settings);
+  CLI11_PARSE(app, argc, argv);
+
+  if (!SetUpLogging(settings) || !SetAuthToken(&settings)) return 2;
+  // Before any thread starts (gRPC's, the pool's, the watcher's).
+  circumplex::LimitAllocatorArenas(settings.malloc_arenas);
+  const sigset_t signals = BlockSignals();
+
+  auto server = Server::BuildAndStart(settings.options);
+  if (!server.ok()) {
+    std::fprintf(stderr, "circumplex-server: %s\n", server.status().ToString().c_str());
+    return 1;
+  }
+  AnnounceAddresses(**server, settings.options);
+  const int signal_number = WaitForShutdown(server->get(), settings, signals);
   nlohmann::ordered_json fields;
   fields["signal"] = signal_number == SIGINT ? "SIGINT" : "SIGTERM";
   circumplex::server::LogEvent(spdlog::level::info, "shutdown", fields);

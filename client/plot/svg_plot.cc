@@ -237,9 +237,13 @@ std::vector<WordLabel> LayoutWordLabels(const PlotGeometry& g) {
   return labels;
 }
 
-std::string RenderCircumplexSvg(const CircumplexPlot& plot, const PlotGeometry& g) {
-  const double size = g.size_px, c = g.CenterPx(), r = g.radius_px;
-  std::ostringstream s;
+namespace {
+
+// The document's opening: the XML declaration, the <svg> element sized to
+// the canvas, the title, the arrow heads the arrows refer to by id, and a
+// white background (so the picture reads the same on any viewer's backdrop).
+void WriteDocumentStart(std::ostream& s, const CircumplexPlot& plot, const PlotGeometry& g) {
+  const double size = g.size_px;
   s << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
     << "<svg xmlns=\"http://www.w3.org/2000/svg\" version=\"1.1\" width=\"" << Num(size, 0)
     << "\" height=\"" << Num(size, 0) << "\" viewBox=\"0 0 " << Num(size, 0) << " "
@@ -255,9 +259,13 @@ std::string RenderCircumplexSvg(const CircumplexPlot& plot, const PlotGeometry& 
   s << "</defs>\n";
   s << "<rect class=\"background\" x=\"0\" y=\"0\" width=\"" << Num(size, 0) << "\" height=\""
     << Num(size, 0) << "\" fill=\"#ffffff\"/>\n";
+}
 
-  // Quadrant tints, faint: Q1 red, Q2 yellow, Q3 green, Q4 blue (the colours
-  // people associate with anger, joy, calm and sadness).
+// Quadrant tints, faint: Q1 red, Q2 yellow, Q3 green, Q4 blue (the colours
+// people associate with anger, joy, calm and sadness), each with its name
+// and meaning written inside at mid-angle.
+void WriteQuadrants(std::ostream& s, const PlotGeometry& g) {
+  const double c = g.CenterPx(), r = g.radius_px;
   struct Quad {
     double start_deg;
     const char* fill;
@@ -280,8 +288,11 @@ std::string RenderCircumplexSvg(const CircumplexPlot& plot, const PlotGeometry& 
       << Text({label.x_px, label.y_px + 11}, q.line2, 12,
               "text-anchor=\"middle\" fill=\"#999999\"");
   }
+}
 
-  // The disk, the half-radius ring and the neutral ring.
+// The disk, the half-radius ring and the neutral ring with its name.
+void WriteRings(std::ostream& s, const PlotGeometry& g) {
+  const double c = g.CenterPx(), r = g.radius_px;
   s << "<circle class=\"disk\" cx=\"" << Num(c) << "\" cy=\"" << Num(c) << "\" r=\"" << Num(r)
     << "\" fill=\"none\" stroke=\"" << kInk << "\" stroke-width=\"1.5\"/>\n";
   s << "<circle cx=\"" << Num(c) << "\" cy=\"" << Num(c) << "\" r=\"" << Num(0.5 * r)
@@ -291,8 +302,12 @@ std::string RenderCircumplexSvg(const CircumplexPlot& plot, const PlotGeometry& 
     << "stroke-dasharray=\"2 3\"/>\n";
   s << Text({c, c + kNeutralRadius * r - 5}, "neutral", 10,
             "text-anchor=\"middle\" fill=\"#999999\"");
+}
 
-  // Axes, with their names and the meaning of each end.
+// The two axes with ticks at +-0.5 and +-1, their names, and the meaning of
+// each end.
+void WriteAxes(std::ostream& s, const PlotGeometry& g) {
+  const double c = g.CenterPx(), r = g.radius_px;
   s << "<g class=\"axes\" stroke=\"" << kInk << "\" stroke-width=\"1\">\n"
     << "<line x1=\"" << Num(c - r) << "\" y1=\"" << Num(c) << "\" x2=\"" << Num(c + r)
     << "\" y2=\"" << Num(c) << "\"/>\n"
@@ -305,10 +320,6 @@ std::string RenderCircumplexSvg(const CircumplexPlot& plot, const PlotGeometry& 
       << Num(c + 4) << "\" y2=\"" << Num(c - t * r) << "\"/>\n";
   }
   s << "</g>\n";
-  // Boxes the point labels must keep clear of: the axis names, the words.
-  std::vector<LabelBox> fixed_boxes = {
-      {c + r - 6 - EstimateTextWidthPx("valence ->", 14), c - 22, c + r - 6, c - 4},
-      {c + 8, c - r + 4, c + 8 + EstimateTextWidthPx("arousal ->", 14), c - r + 22}};
   const std::string axis_style = "fill=\"" + std::string(kInk) + "\" font-weight=\"bold\"";
   s << Text({c + r - 6, c - 8}, "valence \u2192", 14,
             "class=\"axis-label\" text-anchor=\"end\" " + axis_style)
@@ -318,10 +329,22 @@ std::string RenderCircumplexSvg(const CircumplexPlot& plot, const PlotGeometry& 
             "class=\"axis-label\" text-anchor=\"start\" " + axis_style)
     << Text({c - 8, c - r + 18}, "intense +1", 11, "text-anchor=\"end\" fill=\"#555555\"")
     << Text({c - 8, c + r - 8}, "mild \u22121", 11, "text-anchor=\"end\" fill=\"#555555\"");
+}
 
-  // Emotion words: a dot at the exact angle, a leader line, the label.
-  const std::vector<WordLabel> words = LayoutWordLabels(g);
-  for (const WordLabel& w : words) fixed_boxes.push_back(w.box);
+// The boxes of the two axis names as WriteAxes places them, for the point
+// labels to keep clear of.
+std::vector<LabelBox> AxisNameBoxes(const PlotGeometry& g) {
+  const double c = g.CenterPx(), r = g.radius_px;
+  return {{c + r - 6 - EstimateTextWidthPx("valence ->", 14), c - 22, c + r - 6, c - 4},
+          {c + 8, c - r + 4, c + 8 + EstimateTextWidthPx("arousal ->", 14), c - r + 22}};
+}
+
+// The emotion words: for each, a dot at its exact angle, a leader line to
+// where its label ended up on the rim, and the label. Words named in
+// plot.highlight_words are drawn bold in the target colour.
+void WriteWords(std::ostream& s, const CircumplexPlot& plot, const PlotGeometry& g,
+                const std::vector<WordLabel>& words) {
+  const double r = g.radius_px;
   std::vector<std::string> highlight;
   for (const std::string& h : plot.highlight_words) {
     if (const EmotionWord* w = FindWord(h)) highlight.push_back(w->name);
@@ -344,8 +367,11 @@ std::string RenderCircumplexSvg(const CircumplexPlot& plot, const PlotGeometry& 
       << EscapeXml(w.name) << "</text></g>\n";
   }
   s << "</g>\n";
+}
 
-  // Timelines under the points.
+// The clip's timeline (with its start marked) and the output's, each drawn
+// only when it has two points or more; they go under everything after them.
+void WriteTimelines(std::ostream& s, const CircumplexPlot& plot, const PlotGeometry& g) {
   if (plot.timeline.size() >= 2) {
     s << "<polyline class=\"timeline\" points=\"" << Polyline(g, plot.timeline)
       << "\" fill=\"none\" stroke=\"" << kClipColor
@@ -360,8 +386,11 @@ std::string RenderCircumplexSvg(const CircumplexPlot& plot, const PlotGeometry& 
       << "\" fill=\"none\" stroke=\"" << kAchievedColor
       << "\" stroke-opacity=\"0.5\" stroke-width=\"1.6\" stroke-linejoin=\"round\"/>\n";
   }
+}
 
-  // Arrows: input -> target dashed (asked), input -> achieved solid (got).
+// Arrows from the input: to the target dashed (what was asked), to the
+// achieved point solid (what was got).
+void WriteArrows(std::ostream& s, const CircumplexPlot& plot, const PlotGeometry& g) {
   if (plot.clip && plot.target) {
     s << Arrow(ToCanvas(g, *plot.clip), ToCanvas(g, *plot.target), kTargetRadiusPx + 1,
                "arrow-target",
@@ -375,15 +404,20 @@ std::string RenderCircumplexSvg(const CircumplexPlot& plot, const PlotGeometry& 
                "stroke=\"" + std::string(kAchievedColor) +
                    "\" stroke-width=\"3\" marker-end=\"url(#arrow-achieved)\"");
   }
+}
 
-  // Markers, then their labels, each label where it covers no marker, word
-  // or other label (markers drawn first so a label's halo never hides one).
-  struct Marker {
-    CanvasPoint at;
-    double radius_px;
-    std::string text;
-    const char* color;
-  };
+// A point drawn on the disk, with the label that is to go next to it.
+struct Marker {
+  CanvasPoint at;
+  double radius_px;
+  std::string text;
+  const char* color;
+};
+
+// The target, clip and achieved markers, in that order; returns them (in
+// the same order) for WritePointLabels.
+std::vector<Marker> WriteMarkers(std::ostream& s, const CircumplexPlot& plot,
+                                 const PlotGeometry& g) {
   std::vector<Marker> markers;
   if (plot.target) {
     const CanvasPoint t = ToCanvas(g, *plot.target);
@@ -411,6 +445,14 @@ std::string RenderCircumplexSvg(const CircumplexPlot& plot, const PlotGeometry& 
     markers.push_back(
         {a, kAchievedRadiusPx + 2, "achieved " + PointLabel(*plot.achieved), kAchievedColor});
   }
+  return markers;
+}
+
+// Each marker's label, placed where it covers no marker, none of
+// `fixed_boxes` (axis names, words) and no label placed before it. Drawn
+// after all the markers so a label's halo never hides one.
+void WritePointLabels(std::ostream& s, const std::vector<Marker>& markers,
+                      const std::vector<LabelBox>& fixed_boxes, const PlotGeometry& g) {
   std::vector<LabelBox> obstacles = fixed_boxes;
   for (const Marker& m : markers) {
     obstacles.push_back({m.at.x_px - m.radius_px, m.at.y_px - m.radius_px,
@@ -427,27 +469,42 @@ std::string RenderCircumplexSvg(const CircumplexPlot& plot, const PlotGeometry& 
                   "\" font-weight=\"bold\" stroke=\"#ffffff\" stroke-width=\"3\" "
                   "paint-order=\"stroke\"");
   }
+}
 
-  // Title, subtitle and legend.
+// The title (a default when the plot has none) and the subtitle, top left.
+void WriteTitles(std::ostream& s, const CircumplexPlot& plot) {
   s << Text({16, 28}, plot.title.empty() ? "Russell's circumplex" : plot.title, 17,
             "class=\"title\" font-weight=\"bold\" fill=\"" + std::string(kInk) + "\"");
   if (!plot.subtitle.empty()) {
     s << Text({16, 48}, plot.subtitle, 12,
               "class=\"subtitle\" fill=\"#444444\"");
   }
-  struct Entry {
-    std::string kind, text;
-  };
-  std::vector<Entry> legend;
+}
+
+// One legend row: what kind of mark it explains, and its text.
+struct LegendEntry {
+  std::string kind, text;
+};
+
+// A legend row for each thing the plot draws, always in the same order.
+std::vector<LegendEntry> LegendEntries(const CircumplexPlot& plot) {
+  std::vector<LegendEntry> legend;
   if (plot.clip) legend.push_back({"clip", plot.clip_label + " point"});
   if (plot.timeline.size() >= 2) legend.push_back({"timeline", plot.clip_label + " timeline"});
   if (plot.target) legend.push_back({"target", "target"});
   if (plot.achieved) legend.push_back({"achieved", "achieved (re-analysed)"});
   if (plot.achieved_timeline.size() >= 2) legend.push_back({"achieved-timeline", "achieved timeline"});
+  return legend;
+}
+
+// The legend, bottom left, its last row 14 px above the bottom edge: per
+// row a small copy of the mark (a marker or a line) and its text.
+void WriteLegend(std::ostream& s, const CircumplexPlot& plot, const PlotGeometry& g) {
+  const std::vector<LegendEntry> legend = LegendEntries(plot);
   const double row_px = 18, x0 = 16;
-  double y = size - 14 - row_px * (legend.size() - 1);
+  double y = g.size_px - 14 - row_px * (legend.size() - 1);
   s << "<g class=\"legend\">\n";
-  for (const Entry& e : legend) {
+  for (const LegendEntry& e : legend) {
     if (e.kind == "clip") {
       s << "<circle cx=\"" << Num(x0 + 8) << "\" cy=\"" << Num(y - 4) << "\" r=\"6\" fill=\""
         << kClipColor << "\"/>";
@@ -465,7 +522,30 @@ std::string RenderCircumplexSvg(const CircumplexPlot& plot, const PlotGeometry& 
     s << Text({x0 + 24, y}, e.text, 12, "fill=\"" + std::string(kInk) + "\"");
     y += row_px;
   }
-  s << "</g>\n</svg>\n";
+  s << "</g>\n";
+}
+
+}  // namespace
+
+// Layers from the bottom up: each later one is drawn over the earlier ones.
+std::string RenderCircumplexSvg(const CircumplexPlot& plot, const PlotGeometry& g) {
+  std::ostringstream s;
+  WriteDocumentStart(s, plot, g);
+  WriteQuadrants(s, g);
+  WriteRings(s, g);
+  WriteAxes(s, g);
+  const std::vector<WordLabel> words = LayoutWordLabels(g);
+  WriteWords(s, plot, g, words);
+  // What the point labels must keep clear of: the axis names, the words.
+  std::vector<LabelBox> fixed_boxes = AxisNameBoxes(g);
+  for (const WordLabel& w : words) fixed_boxes.push_back(w.box);
+  WriteTimelines(s, plot, g);
+  WriteArrows(s, plot, g);
+  const std::vector<Marker> markers = WriteMarkers(s, plot, g);
+  WritePointLabels(s, markers, fixed_boxes, g);
+  WriteTitles(s, plot);
+  WriteLegend(s, plot, g);
+  s << "</svg>\n";
   return s.str();
 }
 
