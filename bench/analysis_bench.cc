@@ -18,7 +18,7 @@
 #include <string>
 #include <vector>
 
-#include "engine/common/allocator_tuning.h"
+#include "bench/support/bench_data.h"
 #include "engine/model/analyzer.h"
 #include "engine/model/bundle.h"
 #include "engine/model/clip_analysis.h"
@@ -28,36 +28,16 @@
 namespace circumplex {
 namespace {
 
-constexpr int kFrames = 680;
+using bench::DataDir;
+using bench::Tiled;
 
-std::string DataDir() {
-  const char* env = std::getenv("CIRCUMPLEX_DATA_DIR");
-  return env && *env ? env : CIRCUMPLEX_DEFAULT_DATA_DIR;
-}
+constexpr int kFrames = 680;
 
 struct Input {
   std::shared_ptr<const Model> model;
   std::optional<Clip> clip;
   std::string error;
 };
-
-// The clip's frames repeated until there are `frames` of them.
-Clip Tiled(const Clip& clip, int frames) {
-  const size_t joints = static_cast<size_t>(clip.num_joints());
-  const size_t translated = static_cast<size_t>(clip.skeleton().num_translated_joints());
-  std::vector<Eigen::Quaterniond> rotations;
-  std::vector<Eigen::Vector3d> translations;
-  for (int f = 0; f < frames; ++f) {
-    const size_t src = static_cast<size_t>(f % clip.num_frames());
-    rotations.insert(rotations.end(), clip.local_rotations().begin() + src * joints,
-                     clip.local_rotations().begin() + (src + 1) * joints);
-    translations.insert(translations.end(), clip.translations().begin() + src * translated,
-                        clip.translations().begin() + (src + 1) * translated);
-  }
-  return std::move(Clip::Create(clip.skeleton(), clip.frame_time_s(), frames,
-                                std::move(rotations), std::move(translations)))
-      .value();
-}
 
 Input Load() {
   Input in;
@@ -134,13 +114,5 @@ BENCHMARK(BM_PredictClip)->Unit(benchmark::kMillisecond);
 }  // namespace
 }  // namespace circumplex
 
-// The allocator is tuned as in the server and the CLIs (allocator_tuning.h);
-// CIRCUMPLEX_DEFAULT_MALLOC=1 measures glibc's defaults instead.
-int main(int argc, char** argv) {
-  circumplex::TuneAllocatorForEngine();
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
-}
+// main(): bench/support/bench_main.cc (the allocator tuned as in the server
+// and the CLIs, then Google Benchmark).

@@ -22,7 +22,6 @@
 #include <grpcpp/grpcpp.h>
 
 #include "circumplex/v1/stylizer.grpc.pb.h"
-#include "engine/common/allocator_tuning.h"
 #include "engine/model/analyzer.h"
 #include "engine/model/bundle.h"
 #include "engine/model/emotion_space.h"
@@ -203,12 +202,5 @@ BENCHMARK(BM_StylizeRoundTrip)->Unit(benchmark::kMillisecond)->UseRealTime();
 }  // namespace
 }  // namespace circumplex
 
-// The allocator is tuned as in the server (allocator_tuning.h).
-int main(int argc, char** argv) {
-  circumplex::TuneAllocatorForEngine();
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
-}
+// main(): bench/support/bench_main.cc (the allocator tuned as in the server
+// and the CLIs, then Google Benchmark).

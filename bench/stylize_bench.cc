@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "engine/common/allocator_tuning.h"
+#include "bench/support/bench_data.h"
 #include "engine/model/bundle.h"
 #include "engine/motion/bvh.h"
 #include "engine/synthesis/stylize.h"
@@ -24,10 +24,7 @@
 namespace circumplex {
 namespace {
 
-std::string DataDir() {
-  const char* env = std::getenv("CIRCUMPLEX_DATA_DIR");
-  return env && *env ? env : CIRCUMPLEX_DEFAULT_DATA_DIR;
-}
+using bench::DataDir;
 
 const Model* BenchModel() {
   static const std::shared_ptr<const Model> model = [] {
@@ -119,13 +116,5 @@ BENCHMARK(BM_Stylize)
 }  // namespace
 }  // namespace circumplex
 
-// The allocator is tuned as in the server and the CLIs (allocator_tuning.h);
-// CIRCUMPLEX_DEFAULT_MALLOC=1 measures glibc's defaults instead.
-int main(int argc, char** argv) {
-  circumplex::TuneAllocatorForEngine();
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
-}
+// main(): bench/support/bench_main.cc (the allocator tuned as in the server
+// and the CLIs, then Google Benchmark).

@@ -2,6 +2,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 add_library(circumplex_test_support
+  support/child_process.cc
   support/run_command.cc
   support/test_data.cc
 )

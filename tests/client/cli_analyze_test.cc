@@ -7,6 +7,7 @@
 #include <memory>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -25,34 +26,10 @@ using testing::ClientTool;
 using testing::RunCommand;
 using testing::SampleClip;
 
-class CliAnalyze : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() {
-    std::string error;
-    server_ = testing::ServerProcess::Start({"--workers", "2"}, &error).release();
-    if (server_ == nullptr) start_error_ = new std::string(error);
-  }
-  static void TearDownTestSuite() {
-    delete server_;
-    server_ = nullptr;
-  }
-  void SetUp() override {
-    ASSERT_NE(server_, nullptr) << *start_error_;
-  }
-  static std::string Client(const std::string& args) {
-    return ClientTool() + " " + args + " --server " + server_->address();
-  }
-  static testing::ServerProcess* server_;
-  static std::string* start_error_;
+class CliAnalyze : public testing::SharedServerTest<CliAnalyze> {
+ public:
+  static std::vector<std::string> ServerFlags() { return {"--workers", "2"}; }
 };
-testing::ServerProcess* CliAnalyze::server_ = nullptr;
-std::string* CliAnalyze::start_error_ = nullptr;
-
-int Lines(const std::string& s) {
-  int n = 0;
-  for (const char c : s) n += c == '\n';
-  return n;
-}
 
 AnalysisReport OfflineReport(const std::string& path) {
   const auto model = LoadBundle(testing::TestBundlePath());
@@ -91,7 +68,7 @@ TEST_F(CliAnalyze, Validity_EachFailureIsOneLineWithItsReason) {
   const auto down = RunCommand(ClientTool() + " analyze " + SampleClip() +
                                " --server 127.0.0.1:" + std::to_string(testing::UnusedPort()));
   EXPECT_EQ(down.exit_code, 2) << down.out;
-  EXPECT_EQ(Lines(down.out), 1) << down.out;
+  EXPECT_EQ(testing::CountNewlines(down.out), 1) << down.out;
   EXPECT_NE(down.out.find("error: cannot reach the circumplex server at 127.0.0.1:"),
             std::string::npos)
       << down.out;
@@ -105,13 +82,13 @@ TEST_F(CliAnalyze, Validity_EachFailureIsOneLineWithItsReason) {
   std::ofstream(bad) << "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0 zero\n";
   const auto parse = RunCommand(Client("analyze " + bad));
   EXPECT_EQ(parse.exit_code, 1);
-  EXPECT_EQ(Lines(parse.out), 1) << parse.out;
+  EXPECT_EQ(testing::CountNewlines(parse.out), 1) << parse.out;
   EXPECT_NE(parse.out.find("error: " + bad + ":4:"), std::string::npos) << parse.out;
 
   // Server refusals carry the code and the server's reason.
   const auto joint = RunCommand(Client("analyze " + SampleClip() + " --override left_hand=Nope"));
   EXPECT_EQ(joint.exit_code, 1);
-  EXPECT_EQ(Lines(joint.out), 1) << joint.out;
+  EXPECT_EQ(testing::CountNewlines(joint.out), 1) << joint.out;
   EXPECT_NE(joint.out.find("error: the server refused AnalyzeEmotion: INVALID_ARGUMENT: "
                            "header.clip.humanoid_overrides[0].joint"),
             std::string::npos)

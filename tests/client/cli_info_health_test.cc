@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -32,27 +33,12 @@ TEST(CliInfoHealthValidity, UnreachableServerIsOneLineAndExitTwo) {
   EXPECT_NE(bad_flag.exit_code, 0);
 }
 
-class CliInfoHealth : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() {
-    std::string error;
-    server_ = testing::ServerProcess::Start({"--workers", "1", "--queue-length", "3"}, &error)
-                  .release();
-    if (server_ == nullptr) start_error_ = new std::string(error);
+class CliInfoHealth : public testing::SharedServerTest<CliInfoHealth> {
+ public:
+  static std::vector<std::string> ServerFlags() {
+    return {"--workers", "1", "--queue-length", "3"};
   }
-  static void TearDownTestSuite() {
-    delete server_;
-    server_ = nullptr;
-  }
-  void SetUp() override { ASSERT_NE(server_, nullptr) << *start_error_; }
-  static std::string Client(const std::string& args) {
-    return ClientTool() + " " + args + " --server " + server_->address();
-  }
-  static testing::ServerProcess* server_;
-  static std::string* start_error_;
 };
-testing::ServerProcess* CliInfoHealth::server_ = nullptr;
-std::string* CliInfoHealth::start_error_ = nullptr;
 
 TEST_F(CliInfoHealth, InfoAsJsonDescribesTheBundleWordsAndLimits) {
   const auto r = RunCommand(Client("info --json"));

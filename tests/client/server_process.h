@@ -1,7 +1,9 @@
 // A real circumplex-server for client tests: the built binary, started as a
-// child process on 127.0.0.1 port 0, its port read from the "listening on
-// host:port" line it prints once serving, stopped with SIGTERM. Its log
-// (stderr) goes to a file so a failing test can show it.
+// child process on 127.0.0.1 port 0 with the test bundle, its port read
+// from the "listening on host:port" line it prints once serving, stopped
+// with SIGTERM. Its log (stderr) goes to a file so a failing test can show
+// it. Processes, files, ports and the tools' paths:
+// tests/support/child_process.h.
 //
 // The bundle: CIRCUMPLEX_TEST_BUNDLE when set, else the committed
 // models/default.bundle, else a tiny hand-built model saved to a temporary
@@ -9,34 +11,24 @@
 #ifndef CIRCUMPLEX_TESTS_CLIENT_SERVER_PROCESS_H_
 #define CIRCUMPLEX_TESTS_CLIENT_SERVER_PROCESS_H_
 
-#include <arpa/inet.h>
-#include <fcntl.h>
-#include <netinet/in.h>
-#include <poll.h>
 #include <signal.h>
-#include <sys/socket.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <chrono>
 #include <cstdlib>
-#include <fstream>
 #include <memory>
-#include <sstream>
 #include <string>
 #include <vector>
 
+#include <gtest/gtest.h>
+
 #include "engine/model/bundle.h"
 #include "tests/engine/model/tiny_model.h"
+#include "tests/support/child_process.h"
 #include "tests/support/test_data.h"
 
 namespace circumplex::testing {
 
-inline std::string ServerTool() { return BinaryDir() + "/server/circumplex-server"; }
-inline std::string ClientTool() { return BinaryDir() + "/client/circumplex"; }
 inline std::string SampleClip() { return SourceDir() + "/samples/131_01.bvh"; }
-
-inline bool FileExists(const std::string& path) { return access(path.c_str(), R_OK) == 0; }
 
 inline std::string TestBundlePath() {
   const char* env = std::getenv("CIRCUMPLEX_TEST_BUNDLE");
@@ -51,6 +43,19 @@ inline std::string TestBundlePath() {
   return tiny;
 }
 
+// The server with the test bundle and `flags` as a bare child process (for
+// tests that need its pid, VmRSS or stderr log), stderr to `log_path`,
+// waited for up to `timeout`; *port is where it listens. Null, with the
+// reason and its log, on failure.
+inline std::unique_ptr<ChildProcess> StartServerProcess(const std::vector<std::string>& flags,
+                                                        const std::string& log_path,
+                                                        std::chrono::milliseconds timeout,
+                                                        int* port, std::string* error) {
+  std::vector<std::string> args = {"--bundle", TestBundlePath()};
+  args.insert(args.end(), flags.begin(), flags.end());
+  return StartServerBinary(args, log_path, timeout, port, error);
+}
+
 class ServerProcess final {
  public:
   // Starts the server with `flags` (e.g. "--workers 2") on port 0 and waits
@@ -59,53 +64,9 @@ class ServerProcess final {
   static std::unique_ptr<ServerProcess> Start(const std::vector<std::string>& flags,
                                               std::string* error) {
     auto server = std::unique_ptr<ServerProcess>(new ServerProcess());
-    server->log_path_ = ::testing::TempDir() + "/circumplex-server-" +
-                        std::to_string(getpid()) + "-" + std::to_string(Counter()++) + ".log";
-    int out[2];
-    if (pipe(out) != 0) {
-      *error = "pipe failed";
-      return nullptr;
-    }
-    std::vector<std::string> args = {ServerTool(), "--listen", "127.0.0.1:0", "--bundle",
-                                      TestBundlePath()};
-    args.insert(args.end(), flags.begin(), flags.end());
-    const pid_t pid = fork();
-    if (pid == 0) {
-      dup2(out[1], STDOUT_FILENO);
-      const int log = open(server->log_path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      if (log >= 0) dup2(log, STDERR_FILENO);
-      close(out[0]);
-      std::vector<char*> argv;
-      for (std::string& a : args) argv.push_back(a.data());
-      argv.push_back(nullptr);
-      execv(argv[0], argv.data());
-      _exit(127);
-    }
-    close(out[1]);
-    server->pid_ = pid;
-    server->stdout_fd_ = out[0];
-    std::string seen;
-    const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-    while (seen.find('\n') == std::string::npos) {
-      pollfd p{out[0], POLLIN, 0};
-      const int left_ms = static_cast<int>(std::chrono::duration_cast<std::chrono::milliseconds>(
-                                               give_up - std::chrono::steady_clock::now())
-                                               .count());
-      if (left_ms <= 0 || poll(&p, 1, left_ms) <= 0) break;
-      char buf[256];
-      const ssize_t n = read(out[0], buf, sizeof(buf));
-      if (n <= 0) break;
-      seen.append(buf, static_cast<size_t>(n));
-    }
-    const std::string prefix = "listening on ";
-    const size_t at = seen.find(prefix);
-    const size_t colon = seen.rfind(':', seen.find('\n'));
-    if (at == std::string::npos || colon == std::string::npos) {
-      *error = "circumplex-server did not start (" + ServerTool() + "): stdout '" + seen +
-               "', log:\n" + server->Log();
-      return nullptr;
-    }
-    server->port_ = std::atoi(seen.c_str() + colon + 1);
+    server->process_ = StartServerProcess(flags, UniqueTempPath("circumplex-server") + ".log",
+                                          std::chrono::seconds(60), &server->port_, error);
+    if (server->process_ == nullptr) return nullptr;
     return server;
   }
 
@@ -113,53 +74,54 @@ class ServerProcess final {
 
   int port() const { return port_; }
   std::string address() const { return "127.0.0.1:" + std::to_string(port_); }
-  std::string Log() const {
-    std::ifstream in(log_path_);
-    std::stringstream s;
-    s << in.rdbuf();
-    return s.str();
-  }
-  // SIGTERM, then wait; returns the exit status (0 on a clean shutdown).
+  std::string Log() const { return process_->Stderr(); }
+  // SIGTERM, then wait; returns the exit status (0 on a clean shutdown, -1
+  // when a signal ended it).
   int Stop() {
-    if (pid_ <= 0) return exit_status_;
-    kill(pid_, SIGTERM);
-    int status = 0;
-    waitpid(pid_, &status, 0);
-    exit_status_ = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    pid_ = -1;
-    if (stdout_fd_ >= 0) close(stdout_fd_);
-    stdout_fd_ = -1;
-    return exit_status_;
+    if (process_ == nullptr) return -1;
+    const int code = process_->Kill(SIGTERM);
+    return process_->killed_by_signal() ? -1 : code;
   }
 
  private:
   ServerProcess() = default;
-  static int& Counter() {
-    static int n = 0;
-    return n;
-  }
 
-  pid_t pid_ = -1;
-  int stdout_fd_ = -1;
+  std::unique_ptr<ChildProcess> process_;
   int port_ = 0;
-  int exit_status_ = -1;
-  std::string log_path_;
 };
 
-// A port with nothing listening: bound, then released (the kernel does not
-// hand it out again at once).
-inline int UnusedPort() {
-  const int fd = socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  addr.sin_port = 0;
-  bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof(addr));
-  socklen_t len = sizeof(addr);
-  getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len);
-  close(fd);
-  return ntohs(addr.sin_port);
-}
+// A test suite sharing one ServerProcess: started before its first test
+// with Suite::ServerFlags(), stopped after its last; each test fails at
+// once (with the reason) when it did not start. CRTP:
+//   class CliAnalyze : public testing::SharedServerTest<CliAnalyze> {
+//    public:
+//     static std::vector<std::string> ServerFlags() { return {"--workers", "2"}; }
+//   };
+template <typename Suite>
+class SharedServerTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    std::string error;
+    server_ = ServerProcess::Start(Suite::ServerFlags(), &error).release();
+    if (server_ == nullptr) start_error_ = new std::string(error);
+  }
+  static void TearDownTestSuite() {
+    delete server_;
+    server_ = nullptr;
+  }
+  void SetUp() override { ASSERT_NE(server_, nullptr) << *start_error_; }
+  // The `circumplex` command line for `args`, pointed at the suite's server.
+  static std::string Client(const std::string& args) {
+    return ClientTool() + " " + args + " --server " + server_->address();
+  }
+
+  static ServerProcess* server_;
+  static std::string* start_error_;
+};
+template <typename Suite>
+ServerProcess* SharedServerTest<Suite>::server_ = nullptr;
+template <typename Suite>
+std::string* SharedServerTest<Suite>::start_error_ = nullptr;
 
 }  // namespace circumplex::testing
 

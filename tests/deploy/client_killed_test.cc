@@ -9,7 +9,11 @@
 // bar says the server is at a given point of the job, not after a guessed
 // delay.
 #include <gtest/gtest.h>
+#include <poll.h>
 #include <pty.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <cctype>
@@ -18,7 +22,8 @@
 #include <string>
 #include <thread>
 
-#include "tests/deploy/child_process.h"
+#include "tests/client/server_process.h"
+#include "tests/support/child_process.h"
 #include "tests/support/run_command.h"
 
 namespace circumplex {
@@ -111,7 +116,8 @@ TEST(ClientKilledMidStream, ServerEndsTheCallAndKeepsServing) {
   std::string error;
   int port = 0;
   const std::string log = ::testing::TempDir() + "/killed-client-server.log";
-  auto server = testing::StartServer({"--workers", "1"}, log, &port, &error);
+  auto server = testing::StartServerProcess({"--workers", "1"}, log, std::chrono::seconds(120),
+                                            &port, &error);
   ASSERT_NE(server, nullptr) << error;
   const std::string address = "127.0.0.1:" + std::to_string(port);
   const std::string clip = LongClip(12);  // ~12k frames: seconds of engine work

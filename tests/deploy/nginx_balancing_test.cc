@@ -7,6 +7,8 @@
 //
 // Skips, saying so, without nginx (scripts/setup-deps installs it).
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <chrono>
@@ -21,7 +23,8 @@
 #include <grpcpp/grpcpp.h>
 
 #include "circumplex/v1/stylizer.grpc.pb.h"
-#include "tests/deploy/child_process.h"
+#include "tests/client/server_process.h"
+#include "tests/support/child_process.h"
 
 namespace circumplex {
 namespace {
@@ -185,7 +188,9 @@ class NginxBalancing : public ::testing::Test {
     for (int i = 0; i < 2; ++i) {
       const std::string log = ::testing::TempDir() + "/nginx-upstream-" + std::to_string(i) +
                               "-" + std::to_string(getpid()) + ".log";
-      servers_.push_back(testing::StartServer({"--workers", "1"}, log, &ports_[i], &error));
+      servers_.push_back(testing::StartServerProcess({"--workers", "1"}, log,
+                                                     std::chrono::seconds(120), &ports_[i],
+                                                     &error));
       ASSERT_NE(servers_.back(), nullptr) << error;
     }
     nginx_ = Nginx::Start({ports_[0], ports_[1]}, &error);

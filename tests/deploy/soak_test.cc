@@ -12,6 +12,8 @@
 // other tests' load it once measured +10.04%. What the server holds once
 // idle, after returning its free memory, is printed beside it.
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <cmath>
@@ -22,7 +24,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "tests/deploy/child_process.h"
+#include "tests/client/server_process.h"
+#include "tests/support/child_process.h"
 #include "tests/support/run_command.h"
 #include "tests/support/time_scale.h"
 
@@ -81,8 +84,9 @@ TEST(Soak, MixedLoadForMinutesWithoutErrorsCrashOrGrowth) {
   std::string error;
   int port = 0;
   const std::string log = ::testing::TempDir() + "/soak-server-" + std::to_string(getpid()) + ".log";
-  auto server = testing::StartServer(
-      {"--workers", "2", "--idle-trim-ms", std::to_string(kIdleTrimMs)}, log, &port, &error);
+  auto server = testing::StartServerProcess(
+      {"--workers", "2", "--idle-trim-ms", std::to_string(kIdleTrimMs)}, log,
+      std::chrono::seconds(120), &port, &error);
   ASSERT_NE(server, nullptr) << error;
   const std::string address = "127.0.0.1:" + std::to_string(port);
   const long rss_start = server->ResidentKiB();

@@ -55,16 +55,7 @@ RawBvh Repeated(const RawBvh& raw, int times) {
   return out;
 }
 
-class AnalyzeTest : public ::testing::Test {
- protected:
-  void SetUp() override {
-    server_ = StartServer();
-    ASSERT_NE(server_, nullptr);
-    stub_ = MakeStub(server_->port());
-  }
-  std::unique_ptr<Server> server_;
-  std::unique_ptr<pb::Stylizer::Stub> stub_;
-};
+class AnalyzeTest : public ServerStubTest {};
 
 TEST_F(AnalyzeTest, RealClipOverManyBatchesEqualsOfflineEngine) {
   CIRCUMPLEX_REQUIRE_DATA();

@@ -1,107 +1,44 @@
 // The built circumplex-server as a child process, for tests that need the
 // real binary (signals, exit codes, flags): started on 127.0.0.1 port 0 with
-// the caller's flags and environment, the gRPC port (and the metrics port,
-// with --metrics-port) read from its stdout, its stderr kept in a file.
-// Also: HTTP GET over a raw socket (for /metrics), the `circumplex` client
-// binary, and openssl-made certificates.
+// the caller's flags and environment (no bundle of its own), the gRPC port
+// (and the metrics port, with --metrics-port) read from its stdout, its
+// stderr kept in a file. Also: HTTP GET over a raw socket (for /metrics) and
+// openssl-made certificates. Processes, files, temp dirs and the tools'
+// paths: tests/support/child_process.h.
 #ifndef CIRCUMPLEX_TESTS_SERVER_SERVER_CHILD_H_
 #define CIRCUMPLEX_TESTS_SERVER_SERVER_CHILD_H_
 
-#include <arpa/inet.h>
-#include <fcntl.h>
-#include <netinet/in.h>
 #include <poll.h>
-#include <signal.h>
 #include <sys/socket.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
 #include <cstdio>
-#include <fstream>
 #include <memory>
 #include <sstream>
-#include <cstring>
 #include <string>
-#include <thread>
 #include <vector>
 
-#include <gtest/gtest.h>
-
+#include "tests/support/child_process.h"
 #include "tests/support/run_command.h"
 #include "tests/support/test_data.h"
 
 namespace circumplex::testing {
 
-inline std::string ServerBinaryPath() { return BinaryDir() + "/server/circumplex-server"; }
-inline std::string ClientBinaryPath() { return BinaryDir() + "/client/circumplex"; }
-
-inline bool PathExists(const std::string& path) { return access(path.c_str(), F_OK) == 0; }
-
-inline std::string ReadWholeFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-inline void WriteWholeFile(const std::string& path, const std::string& bytes) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  out << bytes;
-}
-
-// A fresh directory under the test temp dir.
-inline std::string MakeTempDir(const std::string& stem) {
-  static int counter = 0;
-  const std::string dir = ::testing::TempDir() + "/" + stem + "_" + std::to_string(getpid()) +
-                          "_" + std::to_string(counter++);
-  RunCommand("rm -rf '" + dir + "' && mkdir -p '" + dir + "'");
-  return dir;
-}
-
 class ServerChild final {
  public:
   // Null (with the reason in *error) when the binary does not say where it
-  // listens within 60 s.
+  // listens within 60 s (or, with --metrics-port, its metrics port 10 s on).
   static std::unique_ptr<ServerChild> Start(const std::vector<std::string>& flags,
                                             const std::vector<std::string>& env,
                                             std::string* error) {
     std::unique_ptr<ServerChild> child(new ServerChild());
-    static int counter = 0;
-    child->log_path_ = ::testing::TempDir() + "/server_child_" + std::to_string(getpid()) + "_" +
-                       std::to_string(counter++) + ".log";
-    int out[2];
-    if (pipe(out) != 0) {
-      *error = "pipe failed";
-      return nullptr;
-    }
-    std::vector<std::string> args = {ServerBinaryPath(), "--listen", "127.0.0.1:0"};
-    args.insert(args.end(), flags.begin(), flags.end());
-    const pid_t pid = fork();
-    if (pid == 0) {
-      dup2(out[1], STDOUT_FILENO);
-      const int log = open(child->log_path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      if (log >= 0) dup2(log, STDERR_FILENO);
-      close(out[0]);
-      close(out[1]);
-      for (const std::string& e : env) putenv(strdup(e.c_str()));
-      std::vector<char*> argv;
-      for (std::string& a : args) argv.push_back(a.data());
-      argv.push_back(nullptr);
-      execv(argv[0], argv.data());
-      _exit(127);
-    }
-    close(out[1]);
-    child->pid_ = pid;
-    child->stdout_fd_ = out[0];
-    const std::string line = child->ReadLine(std::chrono::seconds(60));
-    if (std::sscanf(line.c_str(), "listening on 127.0.0.1:%d", &child->port_) != 1) {
-      *error = "circumplex-server did not start: stdout '" + line + "', log:\n" + child->Log();
-      return nullptr;
-    }
+    child->process_ = StartServerBinary(flags, UniqueTempPath("server_child") + ".log",
+                                        std::chrono::seconds(60), &child->port_, error, env);
+    if (child->process_ == nullptr) return nullptr;
     for (const std::string& f : flags) {
       if (f == "--metrics-port") {
-        const std::string metrics = child->ReadLine(std::chrono::seconds(10));
+        const std::string metrics = child->process_->ReadLine(std::chrono::seconds(10));
         char host[64];
         if (std::sscanf(metrics.c_str(), "metrics on %63[^:]:%d", host, &child->metrics_port_) !=
             2) {
@@ -113,73 +50,29 @@ class ServerChild final {
     return child;
   }
 
-  ~ServerChild() {
-    if (pid_ > 0) {
-      kill(pid_, SIGKILL);
-      waitpid(pid_, nullptr, 0);
-    }
-    if (stdout_fd_ >= 0) close(stdout_fd_);
-  }
-
-  pid_t pid() const { return pid_; }
+  pid_t pid() const { return process_->pid(); }
   int port() const { return port_; }
   int metrics_port() const { return metrics_port_; }
   std::string address() const { return "127.0.0.1:" + std::to_string(port_); }
-  std::string Log() const { return ReadWholeFile(log_path_); }
-  void Signal(int sig) const { kill(pid_, sig); }
-
+  std::string Log() const { return process_->Stderr(); }
+  void Signal(int sig) const { process_->Signal(sig); }
   // Waits up to `limit` for the process to exit; its exit code, 128 + signal
   // when killed, or -1 when it is still running.
-  int WaitExit(std::chrono::milliseconds limit) {
-    const auto give_up = std::chrono::steady_clock::now() + limit;
-    while (pid_ > 0) {
-      int status = 0;
-      const pid_t r = waitpid(pid_, &status, WNOHANG);
-      if (r == pid_) {
-        pid_ = -1;
-        return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-      }
-      if (std::chrono::steady_clock::now() > give_up) return -1;
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
-    return -1;
-  }
+  int WaitExit(std::chrono::milliseconds limit) { return process_->WaitExit(limit); }
 
  private:
   ServerChild() = default;
 
-  std::string ReadLine(std::chrono::milliseconds limit) {
-    std::string line;
-    const auto give_up = std::chrono::steady_clock::now() + limit;
-    for (;;) {
-      const int left = static_cast<int>(std::chrono::duration_cast<std::chrono::milliseconds>(
-                                            give_up - std::chrono::steady_clock::now())
-                                            .count());
-      pollfd p{stdout_fd_, POLLIN, 0};
-      if (left <= 0 || poll(&p, 1, left) <= 0) return line;
-      char c;
-      if (read(stdout_fd_, &c, 1) != 1 || c == '\n') return line;
-      line += c;
-    }
-  }
-
-  pid_t pid_ = -1;
-  int stdout_fd_ = -1;
+  std::unique_ptr<ChildProcess> process_;  // SIGKILLed when still running at the end
   int port_ = 0;
   int metrics_port_ = 0;
-  std::string log_path_;
 };
 
 // GET http://127.0.0.1:port/path over a plain socket; the body, or "" with
 // *status_line set to what went wrong.
 inline std::string HttpGet(int port, const std::string& path, std::string* status_line) {
-  const int fd = socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  addr.sin_port = htons(static_cast<uint16_t>(port));
-  if (connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)) != 0) {
-    close(fd);
+  const int fd = ConnectLoopback(port);
+  if (fd < 0) {
     *status_line = "connect failed";
     return "";
   }

@@ -57,7 +57,7 @@ double WaitForMetric(int port, const std::string& prefix, double at_least) {
 class ServerLifecycle : public ::testing::Test {
  protected:
   void SetUp() override {
-    if (!PathExists(ServerBinaryPath())) GTEST_SKIP() << "no " << ServerBinaryPath();
+    if (!FileExists(ServerTool())) GTEST_SKIP() << "no " << ServerTool();
     dir_ = MakeTempDir("lifecycle");
     bundle_ = SavedBundle(dir_, *TestModel(), "serving.bundle");
   }

@@ -199,8 +199,8 @@ TEST_F(ServerSecurity, BadTlsConfigurationFailsStartUpNamingTheProblem) {
 }
 
 TEST_F(ServerSecurity, TheCircumplexClientSpeaksTlsClientCertificatesAndTokens) {
-  const std::string cli = ClientBinaryPath();
-  if (!PathExists(cli)) GTEST_SKIP() << "no client binary at " << cli << " (build `circumplex`)";
+  const std::string cli = ClientTool();
+  if (!FileExists(cli)) GTEST_SKIP() << "no client binary at " << cli << " (build `circumplex`)";
   auto server = StartServer(TlsOptions(/*mutual=*/true, kToken));
   ASSERT_NE(server, nullptr);
   const std::string base = cli + " info --server 127.0.0.1:" + std::to_string(server->port()) +

@@ -21,16 +21,7 @@ pb::StylizeHeader WordTarget(const std::string& word) {
   return h;
 }
 
-class StylizeTest : public ::testing::Test {
- protected:
-  void SetUp() override {
-    server_ = StartServer();
-    ASSERT_NE(server_, nullptr);
-    stub_ = MakeStub(server_->port());
-  }
-  std::unique_ptr<Server> server_;
-  std::unique_ptr<pb::Stylizer::Stub> stub_;
-};
+class StylizeTest : public ServerStubTest {};
 
 TEST_F(StylizeTest, StreamedResultEqualsOfflineEngine) {
   CIRCUMPLEX_REQUIRE_DATA();

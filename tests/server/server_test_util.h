@@ -84,6 +84,19 @@ inline std::unique_ptr<pb::Stylizer::Stub> MakeStub(int port) {
   return pb::Stylizer::NewStub(Connect(port));
 }
 
+// A test with its own in-process server (StartServer(): TestOptions(), the
+// test model) and a stub on it.
+class ServerStubTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    server_ = StartServer();
+    ASSERT_NE(server_, nullptr);
+    stub_ = MakeStub(server_->port());
+  }
+  std::unique_ptr<Server> server_;
+  std::unique_ptr<pb::Stylizer::Stub> stub_;
+};
+
 inline std::vector<pb::AnalyzeRequest> AnalyzeRequestsFor(const RawBvh& raw,
                                                           int frames_per_batch,
                                                           const std::string& clip_id = "clip") {
