@@ -3,6 +3,7 @@
 
 add_library(circumplex_common
   common/allocator_tuning.cc
+  common/interval.cc
   common/status.cc
   common/stop_token.cc
 )

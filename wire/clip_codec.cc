@@ -5,6 +5,7 @@
 #include <utility>
 #include <vector>
 
+#include "engine/common/interval.h"
 #include "engine/model/emotion_space.h"
 
 namespace circumplex::server {
@@ -18,22 +19,6 @@ std::string Index(const std::string& field, int i) {
 
 bool IsFiniteVec(const pb::Vec3& v) {
   return std::isfinite(v.x()) && std::isfinite(v.y()) && std::isfinite(v.z());
-}
-
-Status CheckRange(double v, double lo, double hi, const std::string& field) {
-  if (!std::isfinite(v) || v < lo || v > hi) {
-    return InvalidArgumentError(field + " must be in [" + Num(lo) + ", " + Num(hi) + "], got " +
-                                Num(v));
-  }
-  return Status::Ok();
-}
-
-Status CheckRange(int v, int lo, int hi, const std::string& field) {
-  if (v < lo || v > hi) {
-    return InvalidArgumentError(field + " must be in [" + std::to_string(lo) + ", " +
-                                std::to_string(hi) + "], got " + std::to_string(v));
-  }
-  return Status::Ok();
 }
 
 // Joint and channel of flat channel index `c` within a frame, for messages.
@@ -204,8 +189,8 @@ Status ClipReceiver::AcceptHeader(const pb::ClipHeader& header, const std::strin
       break;
     }
     case pb::ClipHeader::kSkeleton: {
-      CIRCUMPLEX_RETURN_IF_ERROR(CheckRange(header.frame_time_s(), 1e-5, 10.0,
-                                            field + ".frame_time_s"));
+      CIRCUMPLEX_RETURN_IF_ERROR(
+          CheckIn(field + ".frame_time_s", header.frame_time_s(), {1e-5, 10.0}));
       if (header.num_frames() < 1) {
         return InvalidArgumentError(field + ".num_frames must be >= 1 (the frames that will "
                                     "follow), got " + std::to_string(header.num_frames()));
@@ -317,28 +302,22 @@ Result<AnalyzeOptions> AnalyzeOptionsFromProto(const pb::AnalyzeHeader& header,
   options.overrides = std::move(overrides);
   options.window_stride = header.window_stride() == 0 ? 1 : header.window_stride();
   CIRCUMPLEX_RETURN_IF_ERROR(
-      CheckRange(options.window_stride, 1, 1000, "header.window_stride"));
-  Status valid = options.Validate();
-  if (!valid.ok()) return valid.WithContext("header");
+      options.Validate([](std::string_view field) { return "header." + std::string(field); }));
   return options;
 }
 
 namespace {
 
-// A coefficient range over the defaults in *min / *max: each set field
-// within [floor, ceiling], the minimum at most 1 and the maximum at least 1.
-Status RangeFromProto(const pb::CoefficientRange& range, double floor, double ceiling,
-                      const std::string& field, double* min, double* max) {
-  if (range.has_min()) {
-    CIRCUMPLEX_RETURN_IF_ERROR(CheckRange(range.min(), floor, 1.0, field + ".min"));
-    *min = range.min();
-  }
-  if (range.has_max()) {
-    CIRCUMPLEX_RETURN_IF_ERROR(CheckRange(range.max(), 1.0, ceiling, field + ".max"));
-    *max = range.max();
-  }
-  return Status::Ok();
+// The fields of a coefficient range that are set, over the defaults in
+// *range (StylizeOptions::Validate checks the result).
+void RangeFromProto(const pb::CoefficientRange& range, Interval<double>* out) {
+  if (range.has_min()) out->min = range.min();
+  if (range.has_max()) out->max = range.max();
 }
+
+// Server policy caps (StylizeOptionsFromProto).
+constexpr Interval<int> kKeyframeStridePolicy{1, 30};
+constexpr Interval<int> kSolverIterationsPolicy{1, 200};
 
 }  // namespace
 
@@ -352,8 +331,10 @@ Result<StylizeRequestOptions> StylizeOptionsFromProto(const pb::StylizeHeader& h
       return InvalidArgumentError("header: set target_point or target_word");
     case pb::StylizeHeader::kTargetPoint: {
       const pb::AffectPoint& p = header.target_point();
-      CIRCUMPLEX_RETURN_IF_ERROR(CheckRange(p.valence(), -1.0, 1.0, "header.target_point.valence"));
-      CIRCUMPLEX_RETURN_IF_ERROR(CheckRange(p.arousal(), -1.0, 1.0, "header.target_point.arousal"));
+      CIRCUMPLEX_RETURN_IF_ERROR(
+          CheckIn("header.target_point.valence", p.valence(), {-1.0, 1.0}));
+      CIRCUMPLEX_RETURN_IF_ERROR(
+          CheckIn("header.target_point.arousal", p.arousal(), {-1.0, 1.0}));
       o.target = AffectPoint{p.valence(), p.arousal()};
       if (Radius(o.target) > 1.0 + 1e-9) {
         return InvalidArgumentError("header.target_point must lie in the unit disk; (" +
@@ -375,44 +356,31 @@ Result<StylizeRequestOptions> StylizeOptionsFromProto(const pb::StylizeHeader& h
       break;
     }
   }
-  if (header.has_strength()) {
-    CIRCUMPLEX_RETURN_IF_ERROR(CheckRange(header.strength(), 0.0, 2.0, "header.strength"));
-    o.strength = header.strength();
-  }
+  // Server policy, narrower than the engine's limits (stylize.h): fewer
+  // keyframes than one a second and more solver iterations than 200 only
+  // cost time on a shared server. Every other limit is the engine's,
+  // checked by Validate below with the field's name.
   if (header.has_keyframe_stride()) {
     CIRCUMPLEX_RETURN_IF_ERROR(
-        CheckRange(header.keyframe_stride(), 1, 30, "header.keyframe_stride"));
+        CheckIn("header.keyframe_stride", header.keyframe_stride(), kKeyframeStridePolicy));
     o.keyframe_stride = header.keyframe_stride();
   }
   if (header.has_max_solver_iterations()) {
-    CIRCUMPLEX_RETURN_IF_ERROR(
-        CheckRange(header.max_solver_iterations(), 1, 200, "header.max_solver_iterations"));
+    CIRCUMPLEX_RETURN_IF_ERROR(CheckIn("header.max_solver_iterations",
+                                       header.max_solver_iterations(), kSolverIterationsPolicy));
     o.max_solver_iterations = header.max_solver_iterations();
   }
+  if (header.has_strength()) o.strength = header.strength();
   if (header.has_pin_feet()) o.pin_feet = header.pin_feet();
-  if (header.has_max_passes()) {
-    CIRCUMPLEX_RETURN_IF_ERROR(CheckRange(header.max_passes(), 1, 10, "header.max_passes"));
-    o.max_passes = header.max_passes();
-  }
-  if (header.has_pass_tolerance()) {
-    CIRCUMPLEX_RETURN_IF_ERROR(
-        CheckRange(header.pass_tolerance(), 0.0, 2.0, "header.pass_tolerance"));
-    o.pass_tolerance = header.pass_tolerance();
-  }
+  if (header.has_max_passes()) o.max_passes = header.max_passes();
+  if (header.has_pass_tolerance()) o.pass_tolerance = header.pass_tolerance();
   if (header.has_edit_tempo()) o.edit_tempo = header.edit_tempo();
   if (header.has_exemplar_guidance()) o.exemplar_guidance = header.exemplar_guidance();
   if (header.has_cue_guard()) o.cue_guard = header.cue_guard();
-  CIRCUMPLEX_RETURN_IF_ERROR(RangeFromProto(header.pelvis_range(), kMinRuleCoefficient,
-                                            kMaxRuleCoefficient, "header.pelvis_range",
-                                            &o.pelvis_min, &o.pelvis_max));
-  CIRCUMPLEX_RETURN_IF_ERROR(RangeFromProto(header.torso_range(), kMinRuleCoefficient,
-                                            kMaxRuleCoefficient, "header.torso_range",
-                                            &o.torso_min, &o.torso_max));
-  CIRCUMPLEX_RETURN_IF_ERROR(RangeFromProto(header.hand_range(), kMinRuleCoefficient,
-                                            kMaxRuleCoefficient, "header.hand_range",
-                                            &o.hand_min, &o.hand_max));
-  CIRCUMPLEX_RETURN_IF_ERROR(RangeFromProto(header.tempo_range(), kMinTempo, kMaxTempo,
-                                            "header.tempo_range", &o.tempo_min, &o.tempo_max));
+  RangeFromProto(header.pelvis_range(), &o.pelvis_range);
+  RangeFromProto(header.torso_range(), &o.torso_range);
+  RangeFromProto(header.hand_range(), &o.hand_range);
+  RangeFromProto(header.tempo_range(), &o.tempo_range);
   if (header.output_frames_per_batch() < 0) {
     return InvalidArgumentError("header.output_frames_per_batch must be >= 0 (0: server's "
                                 "choice), got " +
@@ -420,8 +388,8 @@ Result<StylizeRequestOptions> StylizeOptionsFromProto(const pb::StylizeHeader& h
   }
   out.return_bvh_text = header.return_bvh_text();
   out.output_frames_per_batch = header.output_frames_per_batch();
-  Status valid = o.Validate();
-  if (!valid.ok()) return valid.WithContext("header");
+  CIRCUMPLEX_RETURN_IF_ERROR(
+      o.Validate([](std::string_view field) { return "header." + std::string(field); }));
   return out;
 }
 

@@ -7,9 +7,12 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -36,28 +39,39 @@ struct StylizeArgs {
   client::CoefficientRangeFlags ranges;
 };
 
-// The --*-range flags given, into the options; an error names the flag.
-Status ApplyRanges(const client::CoefficientRangeFlags& ranges, StylizeOptions* o) {
-  auto apply = [](const char* flag, const std::vector<double>& range, double floor,
-                  double ceiling, double* min, double* max) -> Status {
-    if (range.size() != 2) return Status::Ok();
-    if (!(range[0] >= floor && range[0] <= 1.0 && range[1] >= 1.0 && range[1] <= ceiling)) {
-      return InvalidArgumentError(std::string(flag) + " must satisfy " + MessageNumber(floor) +
-                                  " <= MIN <= 1 <= MAX <= " + MessageNumber(ceiling) + ", got " +
-                                  MessageNumber(range[0]) + " " + MessageNumber(range[1]));
-    }
-    *min = range[0];
-    *max = range[1];
-    return Status::Ok();
+// The --*-range flags given, into the options (checked with the rest in
+// StylizeOptions::Validate, which names the flag through StylizeFlag).
+void ApplyRanges(const client::CoefficientRangeFlags& ranges, StylizeOptions* o) {
+  auto apply = [](const std::vector<double>& range, Interval<double>* out) {
+    if (range.size() == 2) *out = {range[0], range[1]};
   };
-  CIRCUMPLEX_RETURN_IF_ERROR(apply("--pelvis-range", ranges.pelvis, kMinRuleCoefficient,
-                                   kMaxRuleCoefficient, &o->pelvis_min, &o->pelvis_max));
-  CIRCUMPLEX_RETURN_IF_ERROR(apply("--torso-range", ranges.torso, kMinRuleCoefficient,
-                                   kMaxRuleCoefficient, &o->torso_min, &o->torso_max));
-  CIRCUMPLEX_RETURN_IF_ERROR(apply("--hand-range", ranges.hand, kMinRuleCoefficient,
-                                   kMaxRuleCoefficient, &o->hand_min, &o->hand_max));
-  return apply("--tempo-range", ranges.tempo, kMinTempo, kMaxTempo, &o->tempo_min,
-               &o->tempo_max);
+  apply(ranges.pelvis, &o->pelvis_range);
+  apply(ranges.torso, &o->torso_range);
+  apply(ranges.hand, &o->hand_range);
+  apply(ranges.tempo, &o->tempo_range);
+}
+
+// The flag that sets a StylizeOptions field, for Validate's messages
+// ("--tempo-range MIN must be in [0.25, 1], got 0.2").
+std::string StylizeFlag(std::string_view field) {
+  static const std::map<std::string_view, std::string_view> kFlags = {
+      {"target", "the target (--to or --valence/--arousal)"},
+      {"strength", "--strength"},
+      {"keyframe_stride", "--keyframe-stride"},
+      {"max_passes", "--passes"},
+      {"pass_tolerance", "--pass-tolerance"},
+      {"max_new_step_deg", "--max-new-step-deg"},
+      {"pelvis_range.min", "--pelvis-range MIN"},
+      {"pelvis_range.max", "--pelvis-range MAX"},
+      {"torso_range.min", "--torso-range MIN"},
+      {"torso_range.max", "--torso-range MAX"},
+      {"hand_range.min", "--hand-range MIN"},
+      {"hand_range.max", "--hand-range MAX"},
+      {"tempo_range.min", "--tempo-range MIN"},
+      {"tempo_range.max", "--tempo-range MAX"},
+  };
+  const auto it = kFlags.find(field);
+  return it != kFlags.end() ? std::string(it->second) : "StylizeOptions." + std::string(field);
 }
 
 Result<AffectPoint> Target(const StylizeArgs& args) {
@@ -93,8 +107,8 @@ nlohmann::ordered_json PointJson(const AffectPoint& p) {
 Status RunStylize(StylizeArgs& args) {
   CIRCUMPLEX_ASSIGN_OR_RETURN(args.options.target, Target(args));
   CIRCUMPLEX_ASSIGN_OR_RETURN(args.options.overrides, LoadOverridesFile(args.map_file));
-  CIRCUMPLEX_RETURN_IF_ERROR(ApplyRanges(args.ranges, &args.options));
-  CIRCUMPLEX_RETURN_IF_ERROR(args.options.Validate());
+  ApplyRanges(args.ranges, &args.options);
+  CIRCUMPLEX_RETURN_IF_ERROR(args.options.Validate(StylizeFlag));
   CIRCUMPLEX_ASSIGN_OR_RETURN(const std::shared_ptr<const Model> model, LoadBundle(args.model));
   CIRCUMPLEX_ASSIGN_OR_RETURN(const RawBvh raw, ReadBvhFile(args.input));
   CIRCUMPLEX_ASSIGN_OR_RETURN(const Clip clip, BuildClip(raw));
@@ -176,7 +190,10 @@ void AddStylizeCommand(CLI::App& app) {
   cmd->add_option("--to", args->word, "Target emotion word (e.g. happy, sad, angry, tired)");
   cmd->add_option("--valence", args->valence, "Target valence, with --arousal (unit disk)");
   cmd->add_option("--arousal", args->arousal, "Target arousal, with --valence");
-  cmd->add_option("--strength", args->options.strength, "s in f* = f + s (RCMF(e*) - RCMF(e)), [0, 2]")
+  cmd->add_option("--strength", args->options.strength,
+                  "s in f* = f + s (RCMF(e*) - RCMF(e)), in [" +
+                      MessageNumber(kStrengthLimits.min) + ", " +
+                      MessageNumber(kStrengthLimits.max) + "]")
       ->capture_default_str();
   cmd->add_option("--keyframe-stride", args->options.keyframe_stride,
                   "30 Hz frames between keyframes")

@@ -2,12 +2,9 @@
 
 namespace circumplex {
 
-Status AnalyzeOptions::Validate() const {
-  if (window_stride < 1 || window_stride > 1000) {
-    return InvalidArgumentError("window stride must be in 1..1000, got " +
-                                std::to_string(window_stride));
-  }
-  return Status::Ok();
+Status AnalyzeOptions::Validate(const OptionNamer& name) const {
+  return CheckIn(name ? name("window_stride") : "AnalyzeOptions.window_stride", window_stride,
+                 kWindowStrideLimits);
 }
 
 Result<AnalysisReport> AnalyzeClip(const Model& model, const Clip& clip,

@@ -11,9 +11,12 @@
 #ifndef CIRCUMPLEX_ENGINE_MODEL_ANALYZER_H_
 #define CIRCUMPLEX_ENGINE_MODEL_ANALYZER_H_
 
+#include <functional>
 #include <string>
+#include <string_view>
 #include <vector>
 
+#include "engine/common/interval.h"
 #include "engine/common/status.h"
 #include "engine/model/clip_analysis.h"
 #include "engine/model/emotion_space.h"
@@ -23,11 +26,18 @@
 
 namespace circumplex {
 
+// The limit of AnalyzeOptions::window_stride, defined once (the server and
+// the CLIs name their own field or flag in the error).
+inline constexpr Interval<int> kWindowStrideLimits{1, 1000};
+
 struct AnalyzeOptions {
   HumanoidOverrides overrides;
-  int window_stride = 1;  // 30 Hz frames between timeline windows, 1..1000
+  int window_stride = 1;  // 30 Hz frames between timeline windows
 
-  Status Validate() const;
+  // An error names the option as `name` maps its field ("window_stride");
+  // by default "AnalyzeOptions.window_stride".
+  using OptionNamer = std::function<std::string(std::string_view field)>;
+  Status Validate(const OptionNamer& name = {}) const;
 };
 
 struct AnalysisReport {

@@ -294,20 +294,20 @@ Result<KeyframeCoefficients> SolveSpatialRules(const BodyTrack& track, const Rul
   auto frame = [&](int f) { return window.positions.data() + static_cast<size_t>(f) * kNumBodyParts; };
 
   CIRCUMPLEX_RETURN_IF_ERROR(SolveRule<RuleId::kPelvis>(
-      body, window, SpatialColumns(RuleId::kPelvis, keyframe, normalization), b.pelvis_min,
-      b.pelvis_max, options, warm_start ? &warm_start->pelvis : nullptr, &c.pelvis, s));
+      body, window, SpatialColumns(RuleId::kPelvis, keyframe, normalization), b.pelvis.min,
+      b.pelvis.max, options, warm_start ? &warm_start->pelvis : nullptr, &c.pelvis, s));
   if (c.pelvis != 1.0) {
     for (int f = 0; f < window.num_frames; ++f) ApplyPelvisRule(body, c.pelvis, frame(f));
   }
   CIRCUMPLEX_RETURN_IF_ERROR(SolveRule<RuleId::kTorso>(
-      body, window, SpatialColumns(RuleId::kTorso, keyframe, normalization), b.torso_min,
-      b.torso_max, options, warm_start ? &warm_start->torso : nullptr, &c.torso, s));
+      body, window, SpatialColumns(RuleId::kTorso, keyframe, normalization), b.torso.min,
+      b.torso.max, options, warm_start ? &warm_start->torso : nullptr, &c.torso, s));
   if (c.torso != 1.0) {
     for (int f = 0; f < window.num_frames; ++f) ApplyTorsoRule(body, c.torso, frame(f));
   }
   CIRCUMPLEX_RETURN_IF_ERROR(SolveRule<RuleId::kHands>(
-      body, window, SpatialColumns(RuleId::kHands, keyframe, normalization), b.hand_min,
-      b.hand_max, options, warm_start ? warm_start->hands.data() : nullptr, c.hands.data(), s));
+      body, window, SpatialColumns(RuleId::kHands, keyframe, normalization), b.hand.min,
+      b.hand.max, options, warm_start ? warm_start->hands.data() : nullptr, c.hands.data(), s));
   return c;
 }
 
@@ -403,8 +403,8 @@ Result<double> SolveTempoRule(const BodyTrack& track, const RuleBody& body,
   const double prior = std::sqrt(kCoefficientPrior * static_cast<double>(targets.size()));
   ceres::Problem problem;
   problem.AddResidualBlock(RuleTempoCost::Create(std::move(residuals), prior), nullptr, &c4);
-  problem.SetParameterLowerBound(&c4, 0, options.bounds.tempo_min);
-  problem.SetParameterUpperBound(&c4, 0, options.bounds.tempo_max);
+  problem.SetParameterLowerBound(&c4, 0, options.bounds.tempo.min);
+  problem.SetParameterUpperBound(&c4, 0, options.bounds.tempo.max);
   CIRCUMPLEX_RETURN_IF_ERROR(
       RunSolve(options, &problem, &c4, 1, stats != nullptr ? stats : &local));
   return c4;

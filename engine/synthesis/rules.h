@@ -49,6 +49,7 @@
 
 #include <Eigen/Core>
 
+#include "engine/common/interval.h"
 #include "engine/common/span.h"
 #include "engine/common/status.h"
 #include "engine/common/stop_token.h"
@@ -284,11 +285,18 @@ inline void ApplySpatialRules(const RuleBody& body, const KeyframeCoefficients& 
 //------------------------------------------------------------------------------
 // Solving.
 
+// The default bounds of each rule's coefficients (c = 1 is the identity);
+// StylizeOptions starts from them too.
+inline constexpr Interval<double> kDefaultPelvisRange{0.7, 1.5};  // g1
+inline constexpr Interval<double> kDefaultTorsoRange{0.7, 1.5};   // g2
+inline constexpr Interval<double> kDefaultHandRange{0.5, 1.5};    // g3, each of the 8
+inline constexpr Interval<double> kDefaultTempoRange{0.6, 1.6};   // g4
+
 struct RuleBounds {
-  double pelvis_min = 0.7, pelvis_max = 1.5;
-  double torso_min = 0.7, torso_max = 1.5;
-  double hand_min = 0.5, hand_max = 1.5;
-  double tempo_min = 0.6, tempo_max = 1.6;
+  Interval<double> pelvis = kDefaultPelvisRange;
+  Interval<double> torso = kDefaultTorsoRange;
+  Interval<double> hand = kDefaultHandRange;
+  Interval<double> tempo = kDefaultTempoRange;
 };
 
 struct RuleSolveOptions {

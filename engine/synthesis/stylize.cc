@@ -37,15 +37,12 @@ double Seconds(Clock::time_point a, Clock::time_point b) {
 
 // A rule coefficient's bounds: they must hold c = 1 (the identity, where
 // every solve starts) and stay within [floor, ceiling].
-Status CheckBounds(const char* name, double lo, double hi, double floor, double ceiling) {
-  if (!std::isfinite(lo) || !std::isfinite(hi) || !(lo >= floor) || !(lo <= 1.0) ||
-      !(hi >= 1.0) || !(hi <= ceiling)) {
-    return InvalidArgumentError(std::string("StylizeOptions.") + name + "_min/_max must satisfy " +
-                                MessageNumber(floor) + " <= min <= 1 <= max <= " +
-                                MessageNumber(ceiling) + ", got [" + MessageNumber(lo) + ", " +
-                                MessageNumber(hi) + "]");
-  }
-  return Status::Ok();
+// A rule's bounds: within `limits` and holding 1, each end named on its own
+// (`min_name` for "pelvis_range.min", `max_name` for "pelvis_range.max").
+Status CheckCoefficientRange(const std::string& min_name, const std::string& max_name,
+                             const Interval<double>& range, const Interval<double>& limits) {
+  CIRCUMPLEX_RETURN_IF_ERROR(CheckIn(min_name, range.min, {limits.min, 1.0}));
+  return CheckIn(max_name, range.max, {1.0, limits.max});
 }
 
 // The caller's cancel flag and deadline as one token, for this file's checks
@@ -147,50 +144,39 @@ std::optional<Eigen::VectorXd> ExemplarShift(const ClusterModel& cm, Predictor p
 
 }  // namespace
 
-Status StylizeOptions::Validate() const {
+Status StylizeOptions::Validate(const OptionNamer& name) const {
+  const auto field = [&name](std::string_view f) {
+    return name ? name(f) : "StylizeOptions." + std::string(f);
+  };
   if (!std::isfinite(target.valence) || !std::isfinite(target.arousal) ||
       Radius(target) > 1.0 + 1e-9) {
-    return InvalidArgumentError("StylizeOptions.target must lie in the unit disk, got (" +
-                                std::to_string(target.valence) + ", " +
-                                std::to_string(target.arousal) + ")");
+    return InvalidArgumentError(field("target") + " must lie in the unit disk, got (" +
+                                MessageNumber(target.valence) + ", " +
+                                MessageNumber(target.arousal) + ")");
   }
-  if (!std::isfinite(strength) || strength < 0.0 || strength > 2.0) {
-    return InvalidArgumentError("StylizeOptions.strength must lie in [0, 2], got " +
-                                std::to_string(strength));
-  }
-  if (keyframe_stride < 1 || keyframe_stride > 1000) {
-    return InvalidArgumentError("StylizeOptions.keyframe_stride must lie in [1, 1000], got " +
-                                std::to_string(keyframe_stride));
-  }
+  CIRCUMPLEX_RETURN_IF_ERROR(CheckIn(field("strength"), strength, kStrengthLimits));
   CIRCUMPLEX_RETURN_IF_ERROR(
-      CheckBounds("pelvis", pelvis_min, pelvis_max, kMinRuleCoefficient, kMaxRuleCoefficient));
-  CIRCUMPLEX_RETURN_IF_ERROR(
-      CheckBounds("torso", torso_min, torso_max, kMinRuleCoefficient, kMaxRuleCoefficient));
-  CIRCUMPLEX_RETURN_IF_ERROR(
-      CheckBounds("hand", hand_min, hand_max, kMinRuleCoefficient, kMaxRuleCoefficient));
-  CIRCUMPLEX_RETURN_IF_ERROR(CheckBounds("tempo", tempo_min, tempo_max, kMinTempo, kMaxTempo));
-  if (!std::isfinite(coefficient_smoothing_keyframes) || coefficient_smoothing_keyframes < 0.0 ||
-      coefficient_smoothing_keyframes > 100.0) {
-    return InvalidArgumentError(
-        "StylizeOptions.coefficient_smoothing_keyframes must lie in [0, 100], got " +
-        std::to_string(coefficient_smoothing_keyframes));
+      CheckIn(field("keyframe_stride"), keyframe_stride, kKeyframeStrideLimits));
+  const auto check_range = [&field](std::string_view f, const Interval<double>& range,
+                                    const Interval<double>& limits) {
+    return CheckCoefficientRange(field(std::string(f) + ".min"), field(std::string(f) + ".max"),
+                                 range, limits);
+  };
+  CIRCUMPLEX_RETURN_IF_ERROR(check_range("pelvis_range", pelvis_range, kRuleCoefficientLimits));
+  CIRCUMPLEX_RETURN_IF_ERROR(check_range("torso_range", torso_range, kRuleCoefficientLimits));
+  CIRCUMPLEX_RETURN_IF_ERROR(check_range("hand_range", hand_range, kRuleCoefficientLimits));
+  CIRCUMPLEX_RETURN_IF_ERROR(check_range("tempo_range", tempo_range, kTempoLimits));
+  CIRCUMPLEX_RETURN_IF_ERROR(CheckIn(field("coefficient_smoothing_keyframes"),
+                                     coefficient_smoothing_keyframes, kCoefficientSmoothingLimits));
+  CIRCUMPLEX_RETURN_IF_ERROR(CheckIn(field("max_passes"), max_passes, kMaxPassesLimits));
+  CIRCUMPLEX_RETURN_IF_ERROR(CheckIn(field("pass_tolerance"), pass_tolerance, kPassToleranceLimits));
+  if (!kMaxNewStepDegLimits.Contains(max_new_step_deg) || max_new_step_deg == 0.0) {
+    return InvalidArgumentError(field("max_new_step_deg") + " must be in (0, " +
+                                MessageNumber(kMaxNewStepDegLimits.max) + "], got " +
+                                MessageNumber(max_new_step_deg));
   }
-  if (max_passes < 1 || max_passes > 10) {
-    return InvalidArgumentError("StylizeOptions.max_passes must lie in [1, 10], got " +
-                                std::to_string(max_passes));
-  }
-  if (!std::isfinite(pass_tolerance) || pass_tolerance < 0.0 || pass_tolerance > 2.0) {
-    return InvalidArgumentError("StylizeOptions.pass_tolerance must lie in [0, 2], got " +
-                                std::to_string(pass_tolerance));
-  }
-  if (!std::isfinite(max_new_step_deg) || !(max_new_step_deg > 0.0) || max_new_step_deg > 180.0) {
-    return InvalidArgumentError("StylizeOptions.max_new_step_deg must lie in (0, 180], got " +
-                                std::to_string(max_new_step_deg));
-  }
-  if (max_solver_iterations < 1 || max_solver_iterations > 1000) {
-    return InvalidArgumentError("StylizeOptions.max_solver_iterations must lie in [1, 1000], got " +
-                                std::to_string(max_solver_iterations));
-  }
+  CIRCUMPLEX_RETURN_IF_ERROR(CheckIn(field("max_solver_iterations"), max_solver_iterations,
+                                     kSolverIterationsLimits));
   return Status::Ok();
 }
 
@@ -407,9 +393,8 @@ Status SolveRules(PassContext* p, StylizeDiagnostics* diag) {
   const StylizeOptions& options = p->options;
   const ClipPrediction& prediction = p->input.prediction;
   RuleSolveOptions rule_options;
-  rule_options.bounds = {options.pelvis_min, options.pelvis_max, options.torso_min,
-                         options.torso_max,  options.hand_min,   options.hand_max,
-                         options.tempo_min,  options.tempo_max};
+  rule_options.bounds = {options.pelvis_range, options.torso_range, options.hand_range,
+                         options.tempo_range};
   rule_options.max_iterations = options.max_solver_iterations;
   rule_options.tempo = options.edit_tempo;
   rule_options.stop = StopOf(p->control);
@@ -726,9 +711,9 @@ Result<bool> LaterPassIsUnnatural(const Clip& reference, const Clip& output,
 
 // The options with the spatial rules held at identity: only the tempo moves.
 StylizeOptions TempoOnly(StylizeOptions options) {
-  options.pelvis_min = options.pelvis_max = 1.0;
-  options.torso_min = options.torso_max = 1.0;
-  options.hand_min = options.hand_max = 1.0;
+  options.pelvis_range.min = options.pelvis_range.max = 1.0;
+  options.torso_range.min = options.torso_range.max = 1.0;
+  options.hand_range.min = options.hand_range.max = 1.0;
   return options;
 }
 
@@ -737,20 +722,20 @@ StylizeOptions TempoOnly(StylizeOptions options) {
 // a higher-arousal one never slower, whatever the analyser says.
 StylizeOptions CueGuardedOptions(StylizeOptions options, const CueRequest& request) {
   if (!options.cue_guard) return options;
-  if (request.arousal < 0) options.tempo_max = 1.0;
-  if (request.arousal > 0) options.tempo_min = 1.0;
+  if (request.arousal < 0) options.tempo_range.max = 1.0;
+  if (request.arousal > 0) options.tempo_range.min = 1.0;
   return options;
 }
 
 // The tempo bounds hold for the whole edit, not per pass: a pass gets what
-// the earlier passes' warps (`pass_tempos`) left of [tempo_min, tempo_max].
+// the earlier passes' warps (`pass_tempos`) left of tempo_range.
 StylizeOptions PassOptions(const StylizeOptions& edit_options,
                            const std::vector<double>& pass_tempos) {
   StylizeOptions pass_options = edit_options;
   double tempo_so_far = 1.0;
   for (double t : pass_tempos) tempo_so_far *= t;
-  pass_options.tempo_min = std::min(1.0, edit_options.tempo_min / tempo_so_far);
-  pass_options.tempo_max = std::max(1.0, edit_options.tempo_max / tempo_so_far);
+  pass_options.tempo_range.min = std::min(1.0, edit_options.tempo_range.min / tempo_so_far);
+  pass_options.tempo_range.max = std::max(1.0, edit_options.tempo_range.max / tempo_so_far);
   return pass_options;
 }
 

@@ -22,32 +22,48 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
+#include "engine/common/interval.h"
 #include "engine/common/status.h"
 #include "engine/model/emotion_space.h"
 #include "engine/model/model.h"
 #include "engine/motion/clip.h"
 #include "engine/motion/humanoid.h"
+#include "engine/synthesis/rules.h"
 
 namespace circumplex {
 
-constexpr double kMinRuleCoefficient = 0.1, kMaxRuleCoefficient = 10.0;
-constexpr double kMinTempo = 0.25, kMaxTempo = 4.0;
+// The limits of StylizeOptions, each defined here once and checked once, in
+// StylizeOptions::Validate. The server narrows some by policy and names the
+// proto field (wire/clip_codec.cc); the CLIs name their flags
+// (StylizeOptions::Validate's `name`).
+inline constexpr Interval<double> kStrengthLimits{0.0, 2.0};
+inline constexpr Interval<int> kKeyframeStrideLimits{1, 1000};
+// A spatial rule's bounds lie in this and hold 1 (min <= 1 <= max).
+inline constexpr Interval<double> kRuleCoefficientLimits{0.1, 10.0};
+// The tempo's bounds lie in this and hold 1: the output lasts 1 / c4 of the
+// input, so the floor also bounds how many frames an edit can add.
+inline constexpr Interval<double> kTempoLimits{0.25, 4.0};
+inline constexpr Interval<int> kSolverIterationsLimits{1, 1000};
+inline constexpr Interval<double> kCoefficientSmoothingLimits{0.0, 100.0};
+inline constexpr Interval<int> kMaxPassesLimits{1, 10};
+inline constexpr Interval<double> kPassToleranceLimits{0.0, 2.0};
+// Excluding 0: (0, 180].
+inline constexpr Interval<double> kMaxNewStepDegLimits{0.0, 180.0};
 
 struct StylizeOptions {
   AffectPoint target;       // in the unit disk (|target| <= 1)
-  double strength = 1.0;    // s in f* = f + s * (RCMF(e*) - RCMF(e)); [0, 2]
-  int keyframe_stride = 5;  // 30 Hz frames between keyframes, >= 1
-  // Rule coefficient bounds (c = 1 is the identity): each pair must hold
-  // 1, the spatial ones within [kMinRuleCoefficient, kMaxRuleCoefficient],
-  // the tempo within [kMinTempo, kMaxTempo] (the output lasts 1 / c4 of the
-  // input, so the floor also bounds how many frames an edit can add).
-  double pelvis_min = 0.7, pelvis_max = 1.5;  // g1
-  double torso_min = 0.7, torso_max = 1.5;    // g2
-  double hand_min = 0.5, hand_max = 1.5;      // g3, each of the 8
-  double tempo_min = 0.6, tempo_max = 1.6;    // g4
-  int max_solver_iterations = 5;              // per rule per keyframe (warm starts converge in ~2)
+  double strength = 1.0;    // s in f* = f + s * (RCMF(e*) - RCMF(e))
+  int keyframe_stride = 5;  // 30 Hz frames between keyframes
+  // Rule coefficient bounds (c = 1 is the identity), within
+  // kRuleCoefficientLimits (kTempoLimits for the tempo) and holding 1.
+  Interval<double> pelvis_range = kDefaultPelvisRange;  // g1
+  Interval<double> torso_range = kDefaultTorsoRange;    // g2
+  Interval<double> hand_range = kDefaultHandRange;      // g3, each of the 8
+  Interval<double> tempo_range = kDefaultTempoRange;    // g4
+  int max_solver_iterations = 5;  // per rule per keyframe (warm starts converge in ~2)
   bool pin_feet = true;                       // hold feet in ground contact where they were
   HumanoidOverrides overrides;
   bool edit_tempo = true;  // false: g4 is skipped (c4 = 1, the duration is kept)
@@ -69,8 +85,8 @@ struct StylizeOptions {
   // a second model judges as many closer after 1, 2, 3 or 6 passes (42),
   // its mean distance reduction growing 7, 10, 12, 14%, and the time with
   // the passes (a 680-frame clip: 40 ms a pass, bench/stylize_bench).
-  int max_passes = 2;           // [1, 10]
-  double pass_tolerance = 0.1;  // distance in the disk, [0, 2]
+  int max_passes = 2;
+  double pass_tolerance = 0.1;  // distance in the disk
   // When no pass of the loop ends closer to the target than the input, the
   // loop runs once more, and after its first stalled pass (one gaining
   // less than 0.01) every pass aims the cluster's selected features at the
@@ -86,7 +102,7 @@ struct StylizeOptions {
   // frame-to-frame joint rotation step above this many degrees where the
   // input played at the same tempo has none is discarded and ends the loop
   // (passes compound the edit; the first pass is always kept, so a first
-  // pass that adds one is redone with the tempo alone). (0, 180].
+  // pass that adds one is redone with the tempo alone).
   // With pin_feet, a further pass whose planted feet slide more than 10%
   // faster than the input's at the same tempo is discarded the same way.
   double max_new_step_deg = 30.0;
@@ -99,7 +115,12 @@ struct StylizeOptions {
   // analyser misreads.
   bool cue_guard = true;
 
-  Status Validate() const;  // the message names the option and its range
+  // Checks every option against its limits. An error names the option as
+  // `name` maps its field ("strength", "pelvis_range.min", "target"): the
+  // default gives "StylizeOptions.strength must be in [0, 2], got 3"; the
+  // server passes "header." + field, a CLI its flag.
+  using OptionNamer = std::function<std::string(std::string_view field)>;
+  Status Validate(const OptionNamer& name = {}) const;
 };
 
 enum class StylizeStage { kAnalysis, kRules, kIk, kInterpolation, kValidation };

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -26,32 +27,10 @@ using testing::ClientTool;
 using testing::RunCommand;
 using testing::SampleClip;
 
-class CliStylize : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() {
-    std::string error;
-    server_ = testing::ServerProcess::Start({"--workers", "2"}, &error).release();
-    if (server_ == nullptr) start_error_ = new std::string(error);
-  }
-  static void TearDownTestSuite() {
-    delete server_;
-    server_ = nullptr;
-  }
-  void SetUp() override { ASSERT_NE(server_, nullptr) << *start_error_; }
-  static std::string Client(const std::string& args) {
-    return ClientTool() + " " + args + " --server " + server_->address();
-  }
-  static testing::ServerProcess* server_;
-  static std::string* start_error_;
+class CliStylize : public testing::SharedServerTest<CliStylize> {
+ public:
+  static std::vector<std::string> ServerFlags() { return {"--workers", "2"}; }
 };
-testing::ServerProcess* CliStylize::server_ = nullptr;
-std::string* CliStylize::start_error_ = nullptr;
-
-int Lines(const std::string& s) {
-  int n = 0;
-  for (const char c : s) n += c == '\n';
-  return n;
-}
 
 struct Offline {
   StylizeResult result;
@@ -81,14 +60,14 @@ TEST_F(CliStylize, Validity_EachFailureIsOneLineWithItsReason) {
   const auto both = RunCommand(
       Client("stylize " + SampleClip() + " --to happy --valence 0.5 --arousal 0 -o " + out));
   EXPECT_EQ(both.exit_code, 1);
-  EXPECT_EQ(Lines(both.out), 1) << both.out;
+  EXPECT_EQ(testing::CountNewlines(both.out), 1) << both.out;
   const auto half = RunCommand(Client("stylize " + SampleClip() + " --valence 0.5 -o " + out));
   EXPECT_EQ(half.exit_code, 1);
   EXPECT_NE(half.out.find("--valence and --arousal go together"), std::string::npos) << half.out;
 
   const auto word = RunCommand(Client("stylize " + SampleClip() + " --to jolly -o " + out));
   EXPECT_EQ(word.exit_code, 1);
-  EXPECT_EQ(Lines(word.out), 1) << word.out;
+  EXPECT_EQ(testing::CountNewlines(word.out), 1) << word.out;
   EXPECT_NE(word.out.find("error: the server refused Stylize: INVALID_ARGUMENT: "),
             std::string::npos)
       << word.out;
@@ -143,11 +122,11 @@ TEST_F(CliStylize, OnePassKeepingTheTempoEqualsTheOfflineEngine) {
 TEST_F(CliStylize, CoefficientRangesReachTheEngineAndBadOnesAreNamed) {
   StylizeOptions options;
   options.max_passes = 1;
-  options.tempo_min = 0.9;
-  options.tempo_max = 1.1;
-  options.hand_min = 0.8;
-  options.hand_max = 1.2;
-  options.pelvis_max = 1.2;
+  options.tempo_range.min = 0.9;
+  options.tempo_range.max = 1.1;
+  options.hand_range.min = 0.8;
+  options.hand_range.max = 1.2;
+  options.pelvis_range.max = 1.2;
   const Offline offline = OfflineStylize(SampleClip(), WordPoint(*FindWord("tired")), options);
   const std::string out = ::testing::TempDir() + "/cli_tired_ranges.bvh";
   std::remove(out.c_str());

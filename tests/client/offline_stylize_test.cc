@@ -43,10 +43,10 @@ TEST(OfflineStylize, RangesAndPassesReachTheEngine) {
   StylizeOptions o;
   o.target = WordPoint(*FindWord("calm"));
   o.max_passes = 2;
-  o.tempo_min = 0.8;
-  o.tempo_max = 1.05;
-  o.torso_min = 0.9;
-  o.torso_max = 1.1;
+  o.tempo_range.min = 0.8;
+  o.tempo_range.max = 1.05;
+  o.torso_range.min = 0.9;
+  o.torso_range.max = 1.1;
   auto want = Stylize(**model, *clip, o);
   ASSERT_TRUE(want.ok()) << want.status().ToString();
   EXPECT_DOUBLE_EQ(j["tempo"].get<double>(), want->diagnostics.tempo);
@@ -65,17 +65,17 @@ TEST(OfflineStylizeValidity, BadFlagsNameTheFlag) {
                            " -o " + ::testing::TempDir() + "/offline_bad.bvh ";
   const auto tempo = RunCommand(base + "--to sad --tempo-range 0.2 1.5");
   EXPECT_EQ(tempo.exit_code, 1);
-  EXPECT_NE(tempo.out.find("--tempo-range must satisfy 0.25 <= MIN <= 1 <= MAX <= 4, got 0.2 1.5"),
+  EXPECT_NE(tempo.out.find("--tempo-range MIN must be in [0.25, 1], got 0.2"),
             std::string::npos)
       << tempo.out;
   const auto hand = RunCommand(base + "--to sad --hand-range 1.1 1.5");
   EXPECT_EQ(hand.exit_code, 1);
-  EXPECT_NE(hand.out.find("--hand-range must satisfy 0.1 <= MIN <= 1 <= MAX <= 10, got 1.1 1.5"),
+  EXPECT_NE(hand.out.find("--hand-range MIN must be in [0.1, 1], got 1.1"),
             std::string::npos)
       << hand.out;
   const auto passes = RunCommand(base + "--to sad --passes 0");
   EXPECT_EQ(passes.exit_code, 1);
-  EXPECT_NE(passes.out.find("max_passes must lie in [1, 10], got 0"), std::string::npos)
+  EXPECT_NE(passes.out.find("--passes must be in [1, 10], got 0"), std::string::npos)
       << passes.out;
   const auto word = RunCommand(base + "--to jolly");
   EXPECT_EQ(word.exit_code, 1);

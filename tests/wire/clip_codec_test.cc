@@ -182,14 +182,14 @@ TEST(StylizeOptionsFromProto, CoefficientRangesOverTheDefaults) {
   auto o = StylizeOptionsFromProto(h, {});
   ASSERT_TRUE(o.ok()) << o.status().ToString();
   const StylizeOptions defaults;
-  EXPECT_EQ(o->engine.tempo_min, 0.9);
-  EXPECT_EQ(o->engine.tempo_max, defaults.tempo_max);
-  EXPECT_EQ(o->engine.hand_min, 0.8);
-  EXPECT_EQ(o->engine.hand_max, 1.2);
-  EXPECT_EQ(o->engine.pelvis_min, defaults.pelvis_min);
-  EXPECT_EQ(o->engine.pelvis_max, 1.0);
-  EXPECT_EQ(o->engine.torso_min, 1.0);
-  EXPECT_EQ(o->engine.torso_max, defaults.torso_max);
+  EXPECT_EQ(o->engine.tempo_range.min, 0.9);
+  EXPECT_EQ(o->engine.tempo_range.max, defaults.tempo_range.max);
+  EXPECT_EQ(o->engine.hand_range.min, 0.8);
+  EXPECT_EQ(o->engine.hand_range.max, 1.2);
+  EXPECT_EQ(o->engine.pelvis_range.min, defaults.pelvis_range.min);
+  EXPECT_EQ(o->engine.pelvis_range.max, 1.0);
+  EXPECT_EQ(o->engine.torso_range.min, 1.0);
+  EXPECT_EQ(o->engine.torso_range.max, defaults.torso_range.max);
 
   auto refused = [](auto edit, const std::string& message) {
     pb::StylizeHeader bad;

@@ -58,7 +58,7 @@ TEST(AnalyzerValidity, RefusesBadOptionsAndClips) {
   const Model model = testing::TinyModel();
   AnalyzeOptions bad;
   bad.window_stride = 0;
-  EXPECT_EQ(bad.Validate().message(), "window stride must be in 1..1000, got 0");
+  EXPECT_EQ(bad.Validate().message(), "AnalyzeOptions.window_stride must be in [1, 1000], got 0");
   // A skeleton that is not a humanoid.
   std::vector<JointDesc> joints(1);
   joints[0].name = "Box";

@@ -419,8 +419,8 @@ TEST_F(RulesRealDataTest, SpatialRulesMoveFeaturesTowardsTheirTargets) {
   EXPECT_LT(std::abs(normalised(hands, after[1]) - kf.desired[hands]), 0.5 * 0.08);
   // Bounds hold.
   for (double h : c->hands) {
-    EXPECT_GE(h, options.bounds.hand_min);
-    EXPECT_LE(h, options.bounds.hand_max);
+    EXPECT_GE(h, options.bounds.hand.min);
+    EXPECT_LE(h, options.bounds.hand.max);
   }
 }
 

@@ -74,16 +74,17 @@ TEST(StylizeOptionsTest, ValidateNamesTheOption) {
   refused([](StylizeOptions& o) { o.strength = -0.1; }, "strength");
   refused([](StylizeOptions& o) { o.strength = 2.5; }, "strength");
   refused([](StylizeOptions& o) { o.keyframe_stride = 0; }, "keyframe_stride");
-  refused([](StylizeOptions& o) { o.pelvis_min = 1.1; }, "pelvis");
-  refused([](StylizeOptions& o) { o.torso_max = 0.9; }, "torso");
-  refused([](StylizeOptions& o) { o.hand_min = 0.0; }, "hand");
-  refused([](StylizeOptions& o) { o.tempo_max = std::nan(""); }, "tempo");
-  refused([](StylizeOptions& o) { o.hand_max = 10.5; }, "hand_min/_max must satisfy 0.1 <= min");
-  refused([](StylizeOptions& o) { o.pelvis_min = 0.05; }, "pelvis");
+  refused([](StylizeOptions& o) { o.pelvis_range.min = 1.1; }, "pelvis");
+  refused([](StylizeOptions& o) { o.torso_range.max = 0.9; }, "torso");
+  refused([](StylizeOptions& o) { o.hand_range.min = 0.0; }, "hand");
+  refused([](StylizeOptions& o) { o.tempo_range.max = std::nan(""); }, "tempo");
+  refused([](StylizeOptions& o) { o.hand_range.max = 10.5; },
+          "StylizeOptions.hand_range.max must be in [1, 10], got 10.5");
+  refused([](StylizeOptions& o) { o.pelvis_range.min = 0.05; }, "pelvis");
   // A tempo floor bounds how many frames an edit can add.
-  refused([](StylizeOptions& o) { o.tempo_min = 0.2; },
-          "tempo_min/_max must satisfy 0.25 <= min <= 1 <= max <= 4, got [0.2, 1.6]");
-  refused([](StylizeOptions& o) { o.tempo_max = 4.5; }, "tempo");
+  refused([](StylizeOptions& o) { o.tempo_range.min = 0.2; },
+          "StylizeOptions.tempo_range.min must be in [0.25, 1], got 0.2");
+  refused([](StylizeOptions& o) { o.tempo_range.max = 4.5; }, "tempo");
   refused([](StylizeOptions& o) { o.max_solver_iterations = 0; }, "max_solver_iterations");
   refused([](StylizeOptions& o) { o.max_passes = 0; }, "max_passes");
   refused([](StylizeOptions& o) { o.pass_tolerance = -1; }, "pass_tolerance");
@@ -91,6 +92,16 @@ TEST(StylizeOptionsTest, ValidateNamesTheOption) {
   refused([](StylizeOptions& o) { o.max_new_step_deg = 181; }, "max_new_step_deg");
   refused([](StylizeOptions& o) { o.coefficient_smoothing_keyframes = -1; }, "smoothing");
   EXPECT_STREQ(StylizeStageName(StylizeStage::kIk), "ik");
+}
+
+TEST(StylizeOptionsTest, ValidateNamesTheFieldAsTheCallerSays) {
+  StylizeOptions o;
+  o.strength = 3;
+  auto flag = [](std::string_view field) { return "--" + std::string(field); };
+  EXPECT_EQ(o.Validate(flag).message(), "--strength must be in [0, 2], got 3");
+  o.strength = 1;
+  o.pelvis_range = {0.7, 0.9};
+  EXPECT_EQ(o.Validate(flag).message(), "--pelvis_range.max must be in [1, 10], got 0.9");
 }
 
 TEST_F(StylizeTest, StrengthZeroReturnsTheInput) {
@@ -147,8 +158,8 @@ TEST_F(StylizeTest, SeveralPassesReportTheirCompoundTempo) {
     reference = std::move(warped).value();
   }
   EXPECT_NEAR(d.tempo, product, 1e-12);
-  EXPECT_GE(d.tempo, o.tempo_min - 1e-9);
-  EXPECT_LE(d.tempo, o.tempo_max + 1e-9);
+  EXPECT_GE(d.tempo, o.tempo_range.min - 1e-9);
+  EXPECT_LE(d.tempo, o.tempo_range.max + 1e-9);
   EXPECT_EQ(reference.num_frames(), r->clip.num_frames());
   EXPECT_NEAR(r->output_duration_s, r->clip.duration_s(), 1e-12);
 }
@@ -202,10 +213,10 @@ TEST_F(StylizeTest, NarrowCoefficientRangesBoundTheEdit) {
   const Clip clip = Load(Bandai("walk_normal_001"));
   StylizeOptions o;
   o.target = WordPoint(*FindWord("tired"));
-  o.pelvis_min = o.torso_min = o.hand_min = 0.95;
-  o.pelvis_max = o.torso_max = o.hand_max = 1.05;
-  o.tempo_min = 0.9;
-  o.tempo_max = 1.1;
+  o.pelvis_range.min = o.torso_range.min = o.hand_range.min = 0.95;
+  o.pelvis_range.max = o.torso_range.max = o.hand_range.max = 1.05;
+  o.tempo_range.min = 0.9;
+  o.tempo_range.max = 1.1;
   const Result<StylizeResult> narrow = Stylize(*model_, clip, o);
   ASSERT_TRUE(narrow.ok()) << narrow.status().ToString();
   // Each pass's tempo and their product stay inside the range.
