@@ -80,11 +80,9 @@ struct StylizeOptions {
   // up to max_passes in all; the pass closest to the target is returned.
   // 1 is the paper's single pass. A pass that lands within the tolerance
   // ends the loop, so the cap only costs where the edit keeps missing; the
-  // guards below end it early too. models/README.md has the figures.
-  // Two by default: on 44 edits of unseen clips (stylize_unseen_test.cc)
-  // a second model judges as many closer after 1, 2, 3 or 6 passes (42),
-  // its mean distance reduction growing 7, 10, 12, 14%, and the time with
-  // the passes (a 680-frame clip: 40 ms a pass, bench/stylize_bench).
+  // guards below end it early too. Two by default: each further pass
+  // moves unseen clips a little further by a model that did not steer them,
+  // and costs as much as the first (models/README.md has the figures).
   int max_passes = 2;
   double pass_tolerance = 0.1;  // distance in the disk
   // When no pass of the loop ends closer to the target than the input, the
