@@ -38,8 +38,9 @@ std::string SyntheticClip() {
   std::string text = "HIERARCHY\nROOT J0\n{\n";
   for (int j = 0; j < kJoints; ++j) {
     if (j > 0) text += "JOINT J" + std::to_string(j) + "\n{\n";
-    text += "OFFSET 1.5 -2.25 3.125\n"
-            "CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n";
+    text +=
+        "OFFSET 1.5 -2.25 3.125\n"
+        "CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n";
   }
   text += "End Site\n{\nOFFSET 0 1 0\n}\n";
   for (int j = 0; j < kJoints; ++j) text += "}\n";

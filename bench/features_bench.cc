@@ -185,14 +185,26 @@ using Jet8 = ceres::Jet<double, 8>;
 // A plausible cluster's selection: Body, Effort, Shape and Space columns.
 std::vector<int> Subset20() {
   std::vector<int> columns;
-  for (const char* name :
-       {"hip_ground_distance.mean", "hip_ground_minus_foot_hip.std", "hand_hand_distance.max",
-        "hand_head_distance_left.mean", "hand_head_distance_right.min",
-        "hand_hip_distance_left.std", "hand_chest_distance_right.mean", "torso_height.mean",
-        "hand_speed_left.max", "hand_speed_right.mean", "pelvis_speed.std",
-        "hand_acceleration_left.max", "jerk.std", "volume_5_joints.mean", "volume_upper_body.max",
-        "volume_all_joints.std", "area_per_second.mean", "total_distance.value",
-        "total_volume.value", "deceleration_peaks.value"}) {
+  for (const char* name : {"hip_ground_distance.mean",
+                           "hip_ground_minus_foot_hip.std",
+                           "hand_hand_distance.max",
+                           "hand_head_distance_left.mean",
+                           "hand_head_distance_right.min",
+                           "hand_hip_distance_left.std",
+                           "hand_chest_distance_right.mean",
+                           "torso_height.mean",
+                           "hand_speed_left.max",
+                           "hand_speed_right.mean",
+                           "pelvis_speed.std",
+                           "hand_acceleration_left.max",
+                           "jerk.std",
+                           "volume_5_joints.mean",
+                           "volume_upper_body.max",
+                           "volume_all_joints.std",
+                           "area_per_second.mean",
+                           "total_distance.value",
+                           "total_volume.value",
+                           "deceleration_peaks.value"}) {
     columns.push_back(FindFeature(name));
   }
   return columns;
@@ -297,14 +309,14 @@ void RunRule(benchmark::State& state, const WindowTrack& base, const std::vector
 void BM_RuleHandsJet8Subset20(benchmark::State& state) {
   const std::vector<int> columns = Subset20();
   const WindowTrack base = BaseWindow(columns);
-  RunRule(state, base, columns, PartBit(BodyPart::kLeftHand) | PartBit(BodyPart::kRightHand),
-          false, HandsJetWindow(base));
+  RunRule(state, base, columns, PartBit(BodyPart::kLeftHand) | PartBit(BodyPart::kRightHand), false,
+          HandsJetWindow(base));
 }
 void BM_RuleHandsJet8All(benchmark::State& state) {
   const std::vector<int> columns = AllFeatureColumns();
   const WindowTrack base = BaseWindow(columns);
-  RunRule(state, base, columns, PartBit(BodyPart::kLeftHand) | PartBit(BodyPart::kRightHand),
-          false, HandsJetWindow(base));
+  RunRule(state, base, columns, PartBit(BodyPart::kLeftHand) | PartBit(BodyPart::kRightHand), false,
+          HandsJetWindow(base));
 }
 void BM_RulePelvisJet1Subset20(benchmark::State& state) {
   const std::vector<int> columns = Subset20();
@@ -328,7 +340,10 @@ BENCHMARK(BM_RuleHandsJet8Subset20)
     ->Unit(benchmark::kMicrosecond)
     ->Repetitions(5)
     ->ReportAggregatesOnly();
-BENCHMARK(BM_RuleHandsJet8All)->Unit(benchmark::kMicrosecond)->Repetitions(5)->ReportAggregatesOnly();
+BENCHMARK(BM_RuleHandsJet8All)
+    ->Unit(benchmark::kMicrosecond)
+    ->Repetitions(5)
+    ->ReportAggregatesOnly();
 BENCHMARK(BM_RulePelvisJet1Subset20)
     ->Unit(benchmark::kMicrosecond)
     ->Repetitions(5)
@@ -338,7 +353,10 @@ BENCHMARK(BM_RuleTempoJet1Subset20)
     ->Repetitions(5)
     ->ReportAggregatesOnly();
 
-BENCHMARK(BM_WindowDoubleAll)->Unit(benchmark::kMicrosecond)->Repetitions(5)->ReportAggregatesOnly();
+BENCHMARK(BM_WindowDoubleAll)
+    ->Unit(benchmark::kMicrosecond)
+    ->Repetitions(5)
+    ->ReportAggregatesOnly();
 BENCHMARK(BM_WindowDoubleSubset20)
     ->Unit(benchmark::kMicrosecond)
     ->Repetitions(5)
@@ -348,7 +366,10 @@ BENCHMARK(BM_WindowJet8Subset20)
     ->Unit(benchmark::kMicrosecond)
     ->Repetitions(5)
     ->ReportAggregatesOnly();
-BENCHMARK(BM_WindowJet8Build)->Unit(benchmark::kMicrosecond)->Repetitions(5)->ReportAggregatesOnly();
+BENCHMARK(BM_WindowJet8Build)
+    ->Unit(benchmark::kMicrosecond)
+    ->Repetitions(5)
+    ->ReportAggregatesOnly();
 
 }  // namespace
 }  // namespace circumplex

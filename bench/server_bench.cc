@@ -77,7 +77,8 @@ void BM_AnalyzeOffline(benchmark::State& state) {
     auto clip = BuildClip(raw);
     auto report = AnalyzeClip(*model, *clip);
     benchmark::DoNotOptimize(report);
-    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+                     .count());
   }
   SetPercentiles(state, ms);
 }
@@ -139,7 +140,8 @@ void BM_AnalyzeRoundTrip(benchmark::State& state) {
     writer->WritesDone();
     const grpc::Status status = writer->Finish();
     if (!status.ok()) return state.SkipWithError(status.error_message().c_str());
-    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+                     .count());
   }
   SetPercentiles(state, ms);
 }
@@ -158,7 +160,8 @@ void BM_StylizeOffline(benchmark::State& state) {
     auto result = Stylize(*model, *clip, options);
     if (!result.ok()) return state.SkipWithError(result.status().ToString().c_str());
     benchmark::DoNotOptimize(result);
-    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+                     .count());
   }
   SetPercentiles(state, ms);
 }
@@ -193,7 +196,8 @@ void BM_StylizeRoundTrip(benchmark::State& state) {
     const grpc::Status status = stream->Finish();
     if (!status.ok()) return state.SkipWithError(status.error_message().c_str());
     benchmark::DoNotOptimize(frames);
-    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+                     .count());
   }
   SetPercentiles(state, ms);
 }

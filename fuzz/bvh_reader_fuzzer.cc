@@ -44,8 +44,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     Check(raw.status().message().rfind("fuzz", 0) == 0);  // names the source
     return 0;
   }
-  Check(raw->values.size() ==
-        static_cast<size_t>(raw->num_frames) * raw->skeleton.num_channels());
+  Check(raw->values.size() == static_cast<size_t>(raw->num_frames) * raw->skeleton.num_channels());
 
   // Parsed values are finite, so building a clip cannot fail.
   Result<circumplex::Clip> clip = circumplex::BuildClip(*raw);

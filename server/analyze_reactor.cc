@@ -31,7 +31,8 @@ void AnalyzeReactor::OnIdle() {
   uploading_ = false;
   // gRPC runs neither OnReadDone nor OnDone inside Finish, so holding mu_
   // here is safe; the pending read then completes with ok == false.
-  FinishWith(StreamIdleError(env_.options->stream_idle_timeout_ms, upload_.receiver().frames_received()));
+  FinishWith(
+      StreamIdleError(env_.options->stream_idle_timeout_ms, upload_.receiver().frames_received()));
 }
 
 Status AnalyzeReactor::HandleMessage() {

@@ -27,8 +27,8 @@
 #include "circumplex/v1/stylizer.grpc.pb.h"
 #include "engine/model/analyzer.h"
 #include "server/call_env.h"
-#include "server/request_stream.h"
 #include "server/request_log.h"
+#include "server/request_stream.h"
 #include "wire/clip_codec.h"
 
 namespace circumplex::server {
@@ -55,8 +55,8 @@ class AnalyzeReactor final : public grpc::ServerReadReactor<pb::AnalyzeRequest> 
   std::chrono::steady_clock::time_point posted_;
   std::atomic<bool> cancelled_{false};
   std::atomic<bool> finished_{false};
-  std::mutex mu_;           // read callbacks vs. the idle watchdog
-  bool uploading_ = true;   // guarded by mu_: until the job is posted or the call ends
+  std::mutex mu_;          // read callbacks vs. the idle watchdog
+  bool uploading_ = true;  // guarded by mu_: until the job is posted or the call ends
   std::shared_ptr<IdleWatch> watch_;
 
   // Declared before the clip's buffers, so they are freed before the place.

@@ -11,8 +11,8 @@ Result<std::string> ReadTokenFile(const std::string& path) {
   std::stringstream text;
   text << in.rdbuf();
   std::string token = text.str();
-  while (!token.empty() && (token.back() == '\n' || token.back() == '\r' ||
-                            token.back() == ' ' || token.back() == '\t')) {
+  while (!token.empty() && (token.back() == '\n' || token.back() == '\r' || token.back() == ' ' ||
+                            token.back() == '\t')) {
     token.pop_back();
   }
   if (token.empty()) return InvalidArgumentError("the auth token file " + path + " is empty");
@@ -51,17 +51,20 @@ grpc::Status CheckBearerToken(const std::multimap<grpc::string_ref, grpc::string
   if (expected.empty()) return grpc::Status::OK;
   const auto it = metadata.find(kAuthorizationMetadataKey);
   if (it == metadata.end()) {
-    return grpc::Status(grpc::StatusCode::UNAUTHENTICATED, 
+    return grpc::Status(
+        grpc::StatusCode::UNAUTHENTICATED,
         "missing 'authorization: Bearer <token>' metadata; this server requires a token");
   }
   const std::string_view value(it->second.data(), it->second.size());
   const std::string_view prefix(kBearerPrefix);
   if (value.size() < prefix.size() || value.substr(0, prefix.size()) != prefix) {
-    return grpc::Status(grpc::StatusCode::UNAUTHENTICATED, "the authorization metadata is not a bearer token "
-                                "(expected 'Bearer <token>')");
+    return grpc::Status(grpc::StatusCode::UNAUTHENTICATED,
+                        "the authorization metadata is not a bearer token "
+                        "(expected 'Bearer <token>')");
   }
   if (!ConstantTimeEquals(value.substr(prefix.size()), expected)) {
-    return grpc::Status(grpc::StatusCode::UNAUTHENTICATED, "the bearer token is not valid for this server");
+    return grpc::Status(grpc::StatusCode::UNAUTHENTICATED,
+                        "the bearer token is not valid for this server");
   }
   return grpc::Status::OK;
 }

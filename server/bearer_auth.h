@@ -45,7 +45,7 @@ bool ConstantTimeEquals(std::string_view a, std::string_view b);
 // was wrong (missing, not a bearer token, wrong token), never the token.
 // (A grpc::Status: the engine's codes have no UNAUTHENTICATED.)
 grpc::Status CheckBearerToken(const std::multimap<grpc::string_ref, grpc::string_ref>& metadata,
-                        const std::string& expected);
+                              const std::string& expected);
 
 }  // namespace circumplex::server
 

@@ -12,8 +12,8 @@ std::chrono::steady_clock::time_point EngineDeadline(const grpc::CallbackServerC
   const auto deadline = context.deadline();
   // Far future (or an absurd distance) means the client set no deadline.
   if (deadline - system_now > std::chrono::hours(24 * 365)) return fallback;
-  const auto remaining = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-      deadline - system_now);
+  const auto remaining =
+      std::chrono::duration_cast<std::chrono::steady_clock::duration>(deadline - system_now);
   return std::min(fallback, steady_now + remaining);
 }
 
@@ -35,8 +35,7 @@ Status ClientStatusForEngineError(const Status& engine, bool client_cancelled,
     case StatusCode::kNotFound:
     case StatusCode::kFailedPrecondition:
       return FailedPreconditionError("the clip cannot be processed: " + engine.message());
-    default:
-      return engine;
+    default: return engine;
   }
 }
 
@@ -58,8 +57,11 @@ void ReportCall(const CallEnv& env, const RequestRecord& record) {
 
 Status StreamIdleError(int64_t timeout_ms, int frames_received) {
   return DeadlineExceededError(
-      "no request message for " + std::to_string(timeout_ms) + " ms (the server's stream idle "
-      "limit) after " + std::to_string(frames_received) + " frames; the stream was closed. Send "
+      "no request message for " + std::to_string(timeout_ms) +
+      " ms (the server's stream idle "
+      "limit) after " +
+      std::to_string(frames_received) +
+      " frames; the stream was closed. Send "
       "the header at once, the frame batches without pauses, then half-close");
 }
 

@@ -40,8 +40,8 @@ grpc::ServerReadReactor<pb::AnalyzeRequest>* CircumplexService::AnalyzeEmotion(
     grpc::CallbackServerContext* context, pb::EmotionReport* reply) {
   grpc::Status auth = CheckBearerToken(context->client_metadata(), options_.auth_token);
   if (!auth.ok()) {
-    return new RefusedCall<grpc::ServerReadReactor<pb::AnalyzeRequest>>(
-        context, "AnalyzeEmotion", std::move(auth), Env());
+    return new RefusedCall<grpc::ServerReadReactor<pb::AnalyzeRequest>>(context, "AnalyzeEmotion",
+                                                                        std::move(auth), Env());
   }
   return new AnalyzeReactor(context, reply, Env());
 }

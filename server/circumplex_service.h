@@ -37,8 +37,8 @@ class CircumplexService final : public pb::Stylizer::CallbackService {
   std::shared_ptr<const LoadedModel> model() const;
   const ServiceOptions& options() const { return options_; }
 
-  grpc::ServerReadReactor<pb::AnalyzeRequest>* AnalyzeEmotion(
-      grpc::CallbackServerContext* context, pb::EmotionReport* reply) override;
+  grpc::ServerReadReactor<pb::AnalyzeRequest>* AnalyzeEmotion(grpc::CallbackServerContext* context,
+                                                              pb::EmotionReport* reply) override;
   grpc::ServerBidiReactor<pb::StylizeRequest, pb::StylizeResponse>* Stylize(
       grpc::CallbackServerContext* context) override;
   grpc::ServerUnaryReactor* GetModelInfo(grpc::CallbackServerContext* context,

@@ -6,8 +6,7 @@
 namespace circumplex::server {
 
 IdleMemoryTrimmer::IdleMemoryTrimmer(std::chrono::milliseconds idle_delay,
-                                     std::function<Activity()> activity,
-                                     std::function<void()> trim)
+                                     std::function<Activity()> activity, std::function<void()> trim)
     : idle_delay_(std::max(idle_delay, std::chrono::milliseconds(1))),
       activity_(std::move(activity)),
       trim_(std::move(trim)) {
@@ -32,7 +31,7 @@ void IdleMemoryTrimmer::Run() {
   using Clock = std::chrono::steady_clock;
   const auto tick = std::max(idle_delay_ / 4, std::chrono::milliseconds(50));
   const Activity start = activity_();
-  int64_t seen = start.completed;       // completions when last looked
+  int64_t seen = start.completed;        // completions when last looked
   int64_t trimmed_at = start.completed;  // completions at the last trim
   Clock::time_point idle_since = Clock::now();
   std::unique_lock<std::mutex> lock(mu_);

@@ -24,8 +24,8 @@ namespace circumplex::server {
 class IdleMemoryTrimmer final {
  public:
   struct Activity {
-    int pending = 0;         // work reserved, queued or running now
-    int64_t completed = 0;   // work finished so far (monotonic)
+    int pending = 0;        // work reserved, queued or running now
+    int64_t completed = 0;  // work finished so far (monotonic)
   };
 
   // idle_delay > 0. `activity` and `trim` are called from the trimmer's

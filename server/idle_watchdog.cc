@@ -58,10 +58,9 @@ std::shared_ptr<IdleWatch> IdleWatchdog::Watch(std::function<void()> on_idle) {
 
 void IdleWatchdog::Run() {
   // Scanning a few times per timeout bounds the overshoot to a quarter of it.
-  const auto tick = std::clamp(timeout_ / 4, std::chrono::milliseconds(5),
-                               std::chrono::milliseconds(250));
-  const int64_t timeout_ns =
-      std::chrono::duration_cast<std::chrono::nanoseconds>(timeout_).count();
+  const auto tick =
+      std::clamp(timeout_ / 4, std::chrono::milliseconds(5), std::chrono::milliseconds(250));
+  const int64_t timeout_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(timeout_).count();
   std::unique_lock<std::mutex> lock(mu_);
   while (!stopping_) {
     cv_.wait_for(lock, tick, [this] { return stopping_; });

@@ -71,7 +71,7 @@ class IdleWatchdog final {
   const std::chrono::milliseconds timeout_;
   std::mutex mu_;
   std::condition_variable cv_;
-  bool stopping_ = false;                          // guarded by mu_
+  bool stopping_ = false;                            // guarded by mu_
   std::vector<std::shared_ptr<IdleWatch>> watches_;  // guarded by mu_
   std::thread thread_;
 };

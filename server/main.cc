@@ -41,45 +41,62 @@ struct Settings {
 void DeclareFlags(CLI::App& app, Settings* s) {
   Server::Options& options = s->options;
   app.add_option("--listen", options.listen_address, "host:port to listen on (port 0: any)")
-      ->envname("CIRCUMPLEX_LISTEN")->capture_default_str();
+      ->envname("CIRCUMPLEX_LISTEN")
+      ->capture_default_str();
   app.add_option("--bundle", options.bundle_path, "Model bundle (circumplex-offline train)")
-      ->envname("CIRCUMPLEX_BUNDLE")->capture_default_str();
+      ->envname("CIRCUMPLEX_BUNDLE")
+      ->capture_default_str();
   app.add_option("--workers", options.workers, "Engine threads (0: hardware concurrency)")
-      ->envname("CIRCUMPLEX_WORKERS")->capture_default_str();
+      ->envname("CIRCUMPLEX_WORKERS")
+      ->capture_default_str();
   app.add_option("--malloc-arenas", s->malloc_arenas,
                  "glibc malloc arenas at most (0: glibc's default, 8 per core); fewer hold the "
                  "resident memory lower under load at some throughput (allocator_tuning.h)")
-      ->envname("CIRCUMPLEX_MALLOC_ARENAS")->check(CLI::Range(0, 1024))->capture_default_str();
+      ->envname("CIRCUMPLEX_MALLOC_ARENAS")
+      ->check(CLI::Range(0, 1024))
+      ->capture_default_str();
   app.add_option("--queue-length", options.queue_length,
                  "Calls that may wait for a worker; beyond: RESOURCE_EXHAUSTED")
-      ->envname("CIRCUMPLEX_QUEUE_LENGTH")->capture_default_str();
+      ->envname("CIRCUMPLEX_QUEUE_LENGTH")
+      ->capture_default_str();
   app.add_option("--max-frames", options.limits.max_frames, "Frames per clip")
-      ->envname("CIRCUMPLEX_MAX_FRAMES")->capture_default_str();
+      ->envname("CIRCUMPLEX_MAX_FRAMES")
+      ->capture_default_str();
   app.add_option("--max-joints", options.limits.max_joints, "Joints per skeleton")
-      ->envname("CIRCUMPLEX_MAX_JOINTS")->capture_default_str();
+      ->envname("CIRCUMPLEX_MAX_JOINTS")
+      ->capture_default_str();
   app.add_option("--max-values", options.limits.max_values, "Frames x channels per clip")
-      ->envname("CIRCUMPLEX_MAX_VALUES")->capture_default_str();
+      ->envname("CIRCUMPLEX_MAX_VALUES")
+      ->capture_default_str();
   app.add_option("--max-clip-seconds", options.limits.max_clip_seconds, "Clip duration, seconds")
-      ->envname("CIRCUMPLEX_MAX_CLIP_SECONDS")->capture_default_str();
+      ->envname("CIRCUMPLEX_MAX_CLIP_SECONDS")
+      ->capture_default_str();
   app.add_option("--max-message-bytes", options.max_message_bytes,
                  "Largest received message, bytes (clients split frames into batches)")
-      ->envname("CIRCUMPLEX_MAX_MESSAGE_BYTES")->capture_default_str();
+      ->envname("CIRCUMPLEX_MAX_MESSAGE_BYTES")
+      ->capture_default_str();
   app.add_option("--default-deadline-ms", options.default_deadline_ms,
                  "Engine time for calls that set no deadline, ms")
-      ->envname("CIRCUMPLEX_DEFAULT_DEADLINE_MS")->capture_default_str();
+      ->envname("CIRCUMPLEX_DEFAULT_DEADLINE_MS")
+      ->capture_default_str();
   app.add_option("--shutdown-grace-ms", options.shutdown_grace_ms,
                  "On SIGTERM, time given to calls in flight before they are cancelled, ms")
-      ->envname("CIRCUMPLEX_SHUTDOWN_GRACE_MS")->capture_default_str();
+      ->envname("CIRCUMPLEX_SHUTDOWN_GRACE_MS")
+      ->capture_default_str();
   app.add_option("--idle-trim-ms", options.idle_trim_ms,
                  "Return free memory to the kernel once no call has run for this long, ms "
                  "(0: never)")
-      ->envname("CIRCUMPLEX_IDLE_TRIM_MS")->check(CLI::NonNegativeNumber)->capture_default_str();
+      ->envname("CIRCUMPLEX_IDLE_TRIM_MS")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   app.add_option("--stream-idle-timeout-ms", options.stream_idle_timeout_ms,
                  "Longest pause in a request stream before the call is closed, ms (0: none)")
-      ->envname("CIRCUMPLEX_STREAM_IDLE_TIMEOUT_MS")->capture_default_str();
+      ->envname("CIRCUMPLEX_STREAM_IDLE_TIMEOUT_MS")
+      ->capture_default_str();
   app.add_option("--max-concurrent-streams", options.max_concurrent_streams,
                  "Calls one connection may have open at once (HTTP/2 streams)")
-      ->envname("CIRCUMPLEX_MAX_CONCURRENT_STREAMS")->capture_default_str();
+      ->envname("CIRCUMPLEX_MAX_CONCURRENT_STREAMS")
+      ->capture_default_str();
   app.add_option("--tls-cert", options.tls.cert_file, "PEM certificate chain: serve TLS")
       ->envname("CIRCUMPLEX_TLS_CERT");
   app.add_option("--tls-key", options.tls.key_file, "PEM private key of --tls-cert")
@@ -93,19 +110,24 @@ void DeclareFlags(CLI::App& app, Settings* s) {
       ->envname("CIRCUMPLEX_AUTH_TOKEN_FILE");
   app.add_option("--metrics-port", options.metrics_port,
                  "Serve Prometheus metrics on http://HOST:PORT/metrics (-1: off, 0: any port)")
-      ->envname("CIRCUMPLEX_METRICS_PORT")->capture_default_str();
+      ->envname("CIRCUMPLEX_METRICS_PORT")
+      ->capture_default_str();
   app.add_option("--metrics-host", options.metrics_host, "Address the metrics endpoint binds")
-      ->envname("CIRCUMPLEX_METRICS_HOST")->capture_default_str();
+      ->envname("CIRCUMPLEX_METRICS_HOST")
+      ->capture_default_str();
   app.add_flag("--watch", s->watch, "Reload the bundle when its file changes (as SIGHUP does)")
       ->envname("CIRCUMPLEX_WATCH");
   app.add_option("--watch-interval-ms", s->watch_interval_ms, "How often --watch looks, ms")
-      ->envname("CIRCUMPLEX_WATCH_INTERVAL_MS")->check(CLI::Range(10, 3'600'000))
+      ->envname("CIRCUMPLEX_WATCH_INTERVAL_MS")
+      ->check(CLI::Range(10, 3'600'000))
       ->capture_default_str();
   app.add_option("--log-format", s->log_format, "text or json")
-      ->envname("CIRCUMPLEX_LOG_FORMAT")->check(CLI::IsMember({"text", "json"}))
+      ->envname("CIRCUMPLEX_LOG_FORMAT")
+      ->check(CLI::IsMember({"text", "json"}))
       ->capture_default_str();
   app.add_option("--log-level", s->log_level, "trace, debug, info, warn, error, critical, off")
-      ->envname("CIRCUMPLEX_LOG_LEVEL")->capture_default_str();
+      ->envname("CIRCUMPLEX_LOG_LEVEL")
+      ->capture_default_str();
 }
 
 // Applies --log-format and --log-level. False, after saying why on stderr,
@@ -125,8 +147,8 @@ bool SetUpLogging(const Settings& s) {
 // or CIRCUMPLEX_AUTH_TOKEN (neither: authentication off). False, after
 // saying why on stderr, when the file cannot be used or both are given.
 bool SetAuthToken(Settings* s) {
-  auto token = circumplex::server::ResolveAuthToken(
-      s->auth_token_file, std::getenv("CIRCUMPLEX_AUTH_TOKEN"));
+  auto token = circumplex::server::ResolveAuthToken(s->auth_token_file,
+                                                    std::getenv("CIRCUMPLEX_AUTH_TOKEN"));
   if (!token.ok()) {
     std::fprintf(stderr, "circumplex-server: %s\n", token.status().message().c_str());
     return false;

@@ -62,8 +62,7 @@ void Histogram::Observe(double seconds) {
   ++count_;
 }
 
-void Histogram::Write(const std::string& name, const std::string& labels,
-                      std::string* out) const {
+void Histogram::Write(const std::string& name, const std::string& labels, std::string* out) const {
   const std::string prefix = labels.empty() ? "" : labels + ",";
   uint64_t cumulative = 0;
   for (size_t i = 0; i < bounds_->size(); ++i) {
@@ -80,7 +79,7 @@ void Histogram::Write(const std::string& name, const std::string& labels,
 // minutes: the buckets span both.
 Metrics::Metrics()
     : latency_bounds_{0.001, 0.0025, 0.005, 0.01, 0.025, 0.05, 0.1, 0.25, 0.5,
-                      1,     2.5,    5,     10,   30,    60,   120, 300, 600} {}
+                      1,     2.5,    5,     10,   30,    60,   120, 300,  600} {}
 
 void Metrics::ObserveRequest(const RequestRecord& record) {
   std::lock_guard<std::mutex> lock(mu_);
@@ -102,9 +101,8 @@ void Metrics::SetBundle(const std::string& path, const std::string& hash, int fo
   bundle_hash_ = hash;
   bundle_format_ = format_version;
   bundle_load_s_ = load_seconds;
-  bundle_loaded_at_ = std::chrono::duration<double>(
-                          std::chrono::system_clock::now().time_since_epoch())
-                          .count();
+  bundle_loaded_at_ =
+      std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
 }
 
 void Metrics::CountReload(bool ok) {
@@ -152,8 +150,7 @@ std::string Metrics::Render(const WorkPool* pool) const {
     const int busy = pool->busy();
     Header("circumplex_queue_depth", "gauge",
            "Calls holding a worker place but not running (uploading or waiting).", &out);
-    Sample("circumplex_queue_depth", "", std::to_string(std::max(0, pool->pending() - busy)),
-           &out);
+    Sample("circumplex_queue_depth", "", std::to_string(std::max(0, pool->pending() - busy)), &out);
     Header("circumplex_busy_workers", "gauge", "Engine threads running a call.", &out);
     Sample("circumplex_busy_workers", "", std::to_string(busy), &out);
     Header("circumplex_workers", "gauge", "Engine threads.", &out);

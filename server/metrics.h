@@ -35,7 +35,8 @@ namespace circumplex::server {
 // Cumulative-bucket histogram in seconds.
 class Histogram final {
  public:
-  explicit Histogram(const std::vector<double>* bounds) : bounds_(bounds), counts_(bounds->size()) {}
+  explicit Histogram(const std::vector<double>* bounds)
+      : bounds_(bounds), counts_(bounds->size()) {}
   void Observe(double seconds);
   // Appends the _bucket, _sum and _count lines; `labels` is "" or `k="v",...`.
   void Write(const std::string& name, const std::string& labels, std::string* out) const;

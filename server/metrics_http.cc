@@ -25,13 +25,12 @@ Result<std::unique_ptr<MetricsHttpServer>> MetricsHttpServer::Start(
     const int yes = 1;
     setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof(yes));
   });
-  http.Get("/metrics", [render = std::move(render)](const httplib::Request&,
-                                                    httplib::Response& res) {
-    res.set_content(render(), "text/plain; version=0.0.4; charset=utf-8");
-  });
-  const int bound = port == 0 ? http.bind_to_any_port(host) : (http.bind_to_port(host, port)
-                                                                   ? port
-                                                                   : -1);
+  http.Get("/metrics",
+           [render = std::move(render)](const httplib::Request&, httplib::Response& res) {
+             res.set_content(render(), "text/plain; version=0.0.4; charset=utf-8");
+           });
+  const int bound =
+      port == 0 ? http.bind_to_any_port(host) : (http.bind_to_port(host, port) ? port : -1);
   if (bound <= 0) {
     return Status(StatusCode::kUnavailable, "cannot listen for metrics on " + host + ":" +
                                                 std::to_string(port) +

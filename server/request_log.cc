@@ -44,11 +44,13 @@ Status ConfigureLogging(LogFormat format, std::string_view level) {
   const spdlog::level::level_enum lvl = spdlog::level::from_str(std::string(level));
   // from_str maps unknown names to "off"; only "off" itself may mean that.
   if (lvl == spdlog::level::off && level != "off") {
-    return InvalidArgumentError("log level must be trace, debug, info, warn, error, critical "
-                                "or off, got '" + std::string(level) + "'");
+    return InvalidArgumentError(
+        "log level must be trace, debug, info, warn, error, critical "
+        "or off, got '" +
+        std::string(level) + "'");
   }
-  auto logger = std::make_shared<spdlog::logger>(
-      "circumplex", std::make_shared<spdlog::sinks::stderr_sink_mt>());
+  auto logger = std::make_shared<spdlog::logger>("circumplex",
+                                                 std::make_shared<spdlog::sinks::stderr_sink_mt>());
   // JSON lines carry time and level as fields; the event's fields follow.
   logger->set_pattern(format == LogFormat::kJson
                           ? R"({"time":"%Y-%m-%dT%H:%M:%S.%e%z","level":"%l",%v})"
@@ -109,11 +111,8 @@ void LogRequest(const RequestRecord& record) {
     case grpc::StatusCode::INTERNAL:
     case grpc::StatusCode::UNAVAILABLE:
     case grpc::StatusCode::UNKNOWN:
-    case grpc::StatusCode::DATA_LOSS:
-      level = spdlog::level::warn;
-      break;
-    default:
-      break;
+    case grpc::StatusCode::DATA_LOSS: level = spdlog::level::warn; break;
+    default: break;
   }
   LogEvent(level, "request", RequestFields(record));
 }

@@ -15,8 +15,8 @@
 #include <vector>
 
 #include <grpcpp/support/status.h>
-#include <nlohmann/json.hpp>
 #include <spdlog/common.h>
+#include <nlohmann/json.hpp>
 
 #include "engine/common/status.h"
 #include "wire/grpc_code_names.h"  // GrpcCodeName, for the status field
@@ -48,8 +48,8 @@ struct RequestRecord {
   int frames_in = 0;   // frames received
   int frames_out = 0;  // frames sent (Stylize)
   grpc::StatusCode code = grpc::StatusCode::OK;
-  std::string message;  // the status message sent, when not OK
-  double queue_ms = 0;  // waiting for a worker
+  std::string message;     // the status message sent, when not OK
+  double queue_ms = 0;     // waiting for a worker
   double duration_ms = 0;  // from the call's start to its status
   // (stage, seconds) for the metrics: "queue", "analysis", Stylize's stages.
   std::vector<std::pair<std::string, double>> stages;

@@ -61,10 +61,9 @@ Result<std::unique_ptr<Server>> Server::BuildAndStart(const Options& options) {
   service_options.default_deadline_ms = options.default_deadline_ms;
   service_options.stream_idle_timeout_ms = options.stream_idle_timeout_ms;
   service_options.auth_token = options.auth_token;
-  server->service_ = std::make_unique<CircumplexService>(service_options, server->pool_.get(),
-                                                         &server->metrics_);
-  Result<std::shared_ptr<grpc::ServerCredentials>> credentials =
-      MakeServerCredentials(options.tls);
+  server->service_ =
+      std::make_unique<CircumplexService>(service_options, server->pool_.get(), &server->metrics_);
+  Result<std::shared_ptr<grpc::ServerCredentials>> credentials = MakeServerCredentials(options.tls);
   if (!credentials.ok()) return credentials.status();
 
   grpc::EnableDefaultHealthCheckService(true);
@@ -115,13 +114,14 @@ Result<std::unique_ptr<Server>> Server::BuildAndStart(const Options& options) {
   fields["stream_idle_timeout_ms"] = options.stream_idle_timeout_ms;
   fields["max_concurrent_streams"] = options.max_concurrent_streams;
   fields["idle_trim_ms"] = options.idle_trim_ms;
-  fields["tls"] = !options.tls.enabled() ? "off" : options.tls.client_ca_file.empty() ? "tls" : "mtls";
+  fields["tls"] = !options.tls.enabled()               ? "off"
+                  : options.tls.client_ca_file.empty() ? "tls"
+                                                       : "mtls";
   fields["auth"] = options.auth_token.empty() ? "off" : "bearer";
   if (options.metrics_port >= 0) {
-    auto http = MetricsHttpServer::Start(options.metrics_host, options.metrics_port,
-                                         [s = server.get()] {
-                                           return s->metrics_.Render(s->pool_.get());
-                                         });
+    auto http =
+        MetricsHttpServer::Start(options.metrics_host, options.metrics_port,
+                                 [s = server.get()] { return s->metrics_.Render(s->pool_.get()); });
     if (!http.ok()) {
       server->Shutdown();
       return http.status();
@@ -138,7 +138,9 @@ Result<std::unique_ptr<Server>> Server::BuildAndStart(const Options& options) {
     WorkPool* pool = server->pool_.get();
     server->trimmer_ = std::make_unique<IdleMemoryTrimmer>(
         std::chrono::milliseconds(options.idle_trim_ms),
-        [pool] { return IdleMemoryTrimmer::Activity{pool->pending(), pool->completed()}; },
+        [pool] {
+          return IdleMemoryTrimmer::Activity{pool->pending(), pool->completed()};
+        },
         [] { ReleaseFreeMemory(); });
   }
   LogEvent(spdlog::level::info, "startup", fields);

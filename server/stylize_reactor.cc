@@ -33,7 +33,8 @@ void StylizeReactor::OnIdle() {
     finish_called_ = true;
   }
   // The pending read completes with ok == false and finds finish_called_.
-  FinishWith(StreamIdleError(env_.options->stream_idle_timeout_ms, upload_.receiver().frames_received()));
+  FinishWith(
+      StreamIdleError(env_.options->stream_idle_timeout_ms, upload_.receiver().frames_received()));
 }
 
 Status StylizeReactor::HandleMessage() {
@@ -131,8 +132,8 @@ Status StylizeReactor::RunEngine() {
     }
   }
   frames_per_batch_ =
-      OutputFramesPerBatch(output_raw_->skeleton.num_channels(),
-                           options_.output_frames_per_batch, env_.options->max_message_bytes);
+      OutputFramesPerBatch(output_raw_->skeleton.num_channels(), options_.output_frames_per_batch,
+                           env_.options->max_message_bytes);
   SummaryToProto(*result, clip_id_, options_.target_word, queue_s_, &summary_);
   const StylizeTimings& t = result->timings;
   record_.stages.insert(record_.stages.end(), {{"analysis", t.analysis_s},
@@ -176,7 +177,7 @@ StylizeReactor::Action StylizeReactor::DecideLocked() {
     return Action::kWrite;
   }
   if (!result_ready_) return Action::kNone;  // still uploading
-  mailbox_.reset();  // the result supersedes any progress not yet sent
+  mailbox_.reset();                          // the result supersedes any progress not yet sent
   if (write_failed_) {
     finish_status_ = CancelledError("the client stopped receiving");
   } else if (!final_status_.ok()) {
@@ -194,8 +195,7 @@ StylizeReactor::Action StylizeReactor::DecideLocked() {
 
 void StylizeReactor::Perform(Action action) {
   switch (action) {
-    case Action::kNone:
-      return;
+    case Action::kNone: return;
     case Action::kWrite:
       if (!write_.has_progress()) NextOutput();
       StartWrite(&write_);
@@ -220,7 +220,7 @@ void StylizeReactor::NextOutput() {
                           options_.return_bvh_text ? &output_text_ : nullptr,
                           write_.mutable_output_header());
       phase_ = options_.return_bvh_text || output_raw_->num_frames == 0 ? OutputPhase::kSummary
-                                                                      : OutputPhase::kFrames;
+                                                                        : OutputPhase::kFrames;
       return;
     case OutputPhase::kFrames: {
       const int count = std::min(frames_per_batch_, output_raw_->num_frames - next_frame_);
@@ -234,8 +234,7 @@ void StylizeReactor::NextOutput() {
       phase_ = OutputPhase::kDone;
       output_raw_.reset();
       return;
-    case OutputPhase::kDone:
-      return;
+    case OutputPhase::kDone: return;
   }
 }
 

@@ -37,8 +37,8 @@
 #include "circumplex/v1/stylizer.grpc.pb.h"
 #include "engine/synthesis/stylize.h"
 #include "server/call_env.h"
-#include "server/request_stream.h"
 #include "server/request_log.h"
+#include "server/request_stream.h"
 #include "wire/clip_codec.h"
 
 namespace circumplex::server {
@@ -110,14 +110,14 @@ class StylizeReactor final
 
   // Hand-over state.
   std::mutex mu_;
-  bool write_in_flight_ = false;  // guarded by mu_; its holder owns write_
-  bool job_pending_ = false;      // guarded by mu_: posted and not finished
-  bool result_ready_ = false;     // guarded by mu_
-  bool write_failed_ = false;     // guarded by mu_
-  bool finish_called_ = false;    // guarded by mu_
-  bool uploading_ = true;         // guarded by mu_: until the half-close
-  Status final_status_;           // guarded by mu_: the job's outcome
-  Status finish_status_;          // guarded by mu_: what Finish will send
+  bool write_in_flight_ = false;         // guarded by mu_; its holder owns write_
+  bool job_pending_ = false;             // guarded by mu_: posted and not finished
+  bool result_ready_ = false;            // guarded by mu_
+  bool write_failed_ = false;            // guarded by mu_
+  bool finish_called_ = false;           // guarded by mu_
+  bool uploading_ = true;                // guarded by mu_: until the half-close
+  Status final_status_;                  // guarded by mu_: the job's outcome
+  Status finish_status_;                 // guarded by mu_: what Finish will send
   std::optional<pb::Progress> mailbox_;  // guarded by mu_
   pb::StylizeResponse write_;            // owned by the write_in_flight_ claimant
 

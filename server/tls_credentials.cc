@@ -12,7 +12,8 @@ Status TlsFiles::Validate() const {
     return InvalidArgumentError("--tls-cert and --tls-key go together (TLS needs both)");
   }
   if (!client_ca_file.empty() && cert_file.empty()) {
-    return InvalidArgumentError("--tls-client-ca needs --tls-cert and --tls-key (mutual TLS is TLS)");
+    return InvalidArgumentError(
+        "--tls-client-ca needs --tls-cert and --tls-key (mutual TLS is TLS)");
   }
   return Status::Ok();
 }
@@ -40,8 +41,7 @@ Result<std::shared_ptr<grpc::ServerCredentials>> MakeServerCredentials(const Tls
   if (!files.client_ca_file.empty()) {
     CIRCUMPLEX_ASSIGN_OR_RETURN(options.pem_root_certs,
                                 ReadPemFile(files.client_ca_file, "TLS client CA"));
-    options.client_certificate_request =
-        GRPC_SSL_REQUEST_AND_REQUIRE_CLIENT_CERTIFICATE_AND_VERIFY;
+    options.client_certificate_request = GRPC_SSL_REQUEST_AND_REQUIRE_CLIENT_CERTIFICATE_AND_VERIFY;
   } else {
     options.client_certificate_request = GRPC_SSL_DONT_REQUEST_CLIENT_CERTIFICATE;
   }

@@ -5,8 +5,7 @@
 
 namespace circumplex::server {
 
-WorkPool::WorkPool(int num_threads, int queue_length)
-    : queue_length_(std::max(0, queue_length)) {
+WorkPool::WorkPool(int num_threads, int queue_length) : queue_length_(std::max(0, queue_length)) {
   num_threads = std::max(1, num_threads);
   capacity_ = num_threads + queue_length_;
   threads_.reserve(num_threads);

@@ -13,9 +13,7 @@ namespace {
 
 std::string Num(double v) { return MessageNumber(v); }
 
-std::string Index(const std::string& field, int i) {
-  return field + "[" + std::to_string(i) + "]";
-}
+std::string Index(const std::string& field, int i) { return field + "[" + std::to_string(i) + "]"; }
 
 bool IsFiniteVec(const pb::Vec3& v) {
   return std::isfinite(v.x()) && std::isfinite(v.y()) && std::isfinite(v.z());
@@ -130,8 +128,7 @@ Result<HumanoidOverrides> OverridesFromProto(
                                   "left_shoulder, left_elbow, left_hand, ..., right_toe)");
     }
     if (seen[static_cast<int>(part)]) {
-      return InvalidArgumentError(where + ".body_part '" + o.body_part() +
-                                  "' is overridden twice");
+      return InvalidArgumentError(where + ".body_part '" + o.body_part() + "' is overridden twice");
     }
     seen[static_cast<int>(part)] = true;
     if (skeleton.FindJoint(o.joint()) < 0) {
@@ -162,11 +159,13 @@ Status ClipReceiver::AcceptHeader(const pb::ClipHeader& header, const std::strin
   }
   switch (header.motion_case()) {
     case pb::ClipHeader::MOTION_NOT_SET:
-      return InvalidArgumentError(field + ": set either skeleton (frame batches follow) or "
+      return InvalidArgumentError(field +
+                                  ": set either skeleton (frame batches follow) or "
                                   "bvh_text (a whole BVH file)");
     case pb::ClipHeader::kBvhText: {
       if (header.frame_time_s() != 0 || header.num_frames() != 0) {
-        return InvalidArgumentError(field + ": frame_time_s and num_frames must be 0 with "
+        return InvalidArgumentError(field +
+                                    ": frame_time_s and num_frames must be 0 with "
                                     "bvh_text (the file gives them)");
       }
       if (header.bvh_text().size() > limits_.max_bvh_text_bytes) {
@@ -192,41 +191,41 @@ Status ClipReceiver::AcceptHeader(const pb::ClipHeader& header, const std::strin
       CIRCUMPLEX_RETURN_IF_ERROR(
           CheckIn(field + ".frame_time_s", header.frame_time_s(), {1e-5, 10.0}));
       if (header.num_frames() < 1) {
-        return InvalidArgumentError(field + ".num_frames must be >= 1 (the frames that will "
-                                    "follow), got " + std::to_string(header.num_frames()));
+        return InvalidArgumentError(field +
+                                    ".num_frames must be >= 1 (the frames that will "
+                                    "follow), got " +
+                                    std::to_string(header.num_frames()));
       }
       if (header.num_frames() > limits_.max_frames) {
-        return ResourceExhaustedError(field + ".num_frames is " +
-                                      std::to_string(header.num_frames()) +
-                                      ", over this server's limit of " +
-                                      std::to_string(limits_.max_frames));
+        return ResourceExhaustedError(
+            field + ".num_frames is " + std::to_string(header.num_frames()) +
+            ", over this server's limit of " + std::to_string(limits_.max_frames));
       }
       CIRCUMPLEX_ASSIGN_OR_RETURN(
           Skeleton skeleton,
           SkeletonFromProto(header.skeleton(), limits_.max_joints, field + ".skeleton"));
       if (skeleton.num_channels() == 0) {
-        return InvalidArgumentError(field + ".skeleton has no channels, so frames cannot "
+        return InvalidArgumentError(field +
+                                    ".skeleton has no channels, so frames cannot "
                                     "carry motion");
       }
       const int64_t values = int64_t{header.num_frames()} * skeleton.num_channels();
       if (values > limits_.max_values) {
-        return ResourceExhaustedError(field + ": " + std::to_string(header.num_frames()) +
-                                      " frames x " + std::to_string(skeleton.num_channels()) +
-                                      " channels is " + std::to_string(values) +
-                                      " values, over this server's limit of " +
-                                      std::to_string(limits_.max_values));
+        return ResourceExhaustedError(
+            field + ": " + std::to_string(header.num_frames()) + " frames x " +
+            std::to_string(skeleton.num_channels()) + " channels is " + std::to_string(values) +
+            " values, over this server's limit of " + std::to_string(limits_.max_values));
       }
-      CIRCUMPLEX_RETURN_IF_ERROR(
-          CheckDuration(header.num_frames(), header.frame_time_s(), field));
+      CIRCUMPLEX_RETURN_IF_ERROR(CheckDuration(header.num_frames(), header.frame_time_s(), field));
       raw_.emplace(RawBvh{std::move(skeleton), header.frame_time_s(), 0, {}});
       expected_frames_ = header.num_frames();
       from_text_ = false;
       break;
     }
   }
-  CIRCUMPLEX_ASSIGN_OR_RETURN(
-      overrides_, OverridesFromProto(header.humanoid_overrides(), raw_->skeleton,
-                                     field + ".humanoid_overrides"));
+  CIRCUMPLEX_ASSIGN_OR_RETURN(overrides_,
+                              OverridesFromProto(header.humanoid_overrides(), raw_->skeleton,
+                                                 field + ".humanoid_overrides"));
   clip_id_ = header.clip_id();
   has_header_ = true;
   return Status::Ok();
@@ -235,11 +234,13 @@ Status ClipReceiver::AcceptHeader(const pb::ClipHeader& header, const std::strin
 Status ClipReceiver::AcceptBatch(const pb::FrameBatch& batch) {
   const std::string where = "frames (batch " + std::to_string(batches_) + ")";
   if (!has_header_) {
-    return InvalidArgumentError(where + " arrived before the header; the first message must "
+    return InvalidArgumentError(where +
+                                " arrived before the header; the first message must "
                                 "be the header");
   }
   if (from_text_) {
-    return InvalidArgumentError(where + ": the header carried bvh_text, so no frame batches "
+    return InvalidArgumentError(where +
+                                ": the header carried bvh_text, so no frame batches "
                                 "may follow");
   }
   if (batch.first_frame() != raw_->num_frames) {
@@ -279,8 +280,9 @@ Status ClipReceiver::AcceptBatch(const pb::FrameBatch& batch) {
 
 Result<ReceivedClip> ClipReceiver::Finish() {
   if (!has_header_) {
-    return InvalidArgumentError("the stream ended without a header; the first message must be "
-                                "the header");
+    return InvalidArgumentError(
+        "the stream ended without a header; the first message must be "
+        "the header");
   }
   if (raw_->num_frames != expected_frames_) {
     return InvalidArgumentError("the stream ended after " + std::to_string(raw_->num_frames) +
@@ -331,10 +333,8 @@ Result<StylizeRequestOptions> StylizeOptionsFromProto(const pb::StylizeHeader& h
       return InvalidArgumentError("header: set target_point or target_word");
     case pb::StylizeHeader::kTargetPoint: {
       const pb::AffectPoint& p = header.target_point();
-      CIRCUMPLEX_RETURN_IF_ERROR(
-          CheckIn("header.target_point.valence", p.valence(), {-1.0, 1.0}));
-      CIRCUMPLEX_RETURN_IF_ERROR(
-          CheckIn("header.target_point.arousal", p.arousal(), {-1.0, 1.0}));
+      CIRCUMPLEX_RETURN_IF_ERROR(CheckIn("header.target_point.valence", p.valence(), {-1.0, 1.0}));
+      CIRCUMPLEX_RETURN_IF_ERROR(CheckIn("header.target_point.arousal", p.arousal(), {-1.0, 1.0}));
       o.target = AffectPoint{p.valence(), p.arousal()};
       if (Radius(o.target) > 1.0 + 1e-9) {
         return InvalidArgumentError("header.target_point must lie in the unit disk; (" +
@@ -347,7 +347,8 @@ Result<StylizeRequestOptions> StylizeOptionsFromProto(const pb::StylizeHeader& h
       const EmotionWord* word = FindWord(header.target_word());
       if (word == nullptr) {
         std::string known;
-        for (const EmotionWord& w : EmotionWords()) known += std::string(known.empty() ? "" : ", ") + w.name;
+        for (const EmotionWord& w : EmotionWords())
+          known += std::string(known.empty() ? "" : ", ") + w.name;
         return InvalidArgumentError("header.target_word '" + header.target_word().substr(0, 64) +
                                     "' is not an emotion word; one of: " + known);
       }
@@ -382,9 +383,10 @@ Result<StylizeRequestOptions> StylizeOptionsFromProto(const pb::StylizeHeader& h
   RangeFromProto(header.hand_range(), &o.hand_range);
   RangeFromProto(header.tempo_range(), &o.tempo_range);
   if (header.output_frames_per_batch() < 0) {
-    return InvalidArgumentError("header.output_frames_per_batch must be >= 0 (0: server's "
-                                "choice), got " +
-                                std::to_string(header.output_frames_per_batch()));
+    return InvalidArgumentError(
+        "header.output_frames_per_batch must be >= 0 (0: server's "
+        "choice), got " +
+        std::to_string(header.output_frames_per_batch()));
   }
   out.return_bvh_text = header.return_bvh_text();
   out.output_frames_per_batch = header.output_frames_per_batch();

@@ -45,7 +45,7 @@ namespace pb = ::circumplex::v1;
 struct RequestLimits {
   int max_frames = 200'000;
   int max_joints = Skeleton::kMaxJoints;
-  int64_t max_values = 30'000'000;  // frames x channels: 240 MB of doubles
+  int64_t max_values = 30'000'000;   // frames x channels: 240 MB of doubles
   double max_clip_seconds = 1800.0;  // 30 minutes
   size_t max_bvh_text_bytes = size_t{4} << 20;
 
@@ -149,8 +149,7 @@ constexpr size_t kOutputBatchBytes = size_t{1} << 20;
 int OutputFramesPerBatch(int num_channels, int requested, size_t max_message_bytes);
 
 void SummaryToProto(const StylizeResult& result, const std::string& clip_id,
-                    const std::string& target_word, double queue_s,
-                    pb::StylizeSummary* out);
+                    const std::string& target_word, double queue_s, pb::StylizeSummary* out);
 
 // The bundle's own description for GetModelInfo (limits are the caller's).
 struct BundleInfo {

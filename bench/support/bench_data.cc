@@ -23,8 +23,8 @@ Clip Tiled(const Clip& clip, int frames) {
     translations.insert(translations.end(), clip.translations().begin() + src * translated,
                         clip.translations().begin() + (src + 1) * translated);
   }
-  return std::move(Clip::Create(clip.skeleton(), clip.frame_time_s(), frames,
-                                std::move(rotations), std::move(translations)))
+  return std::move(Clip::Create(clip.skeleton(), clip.frame_time_s(), frames, std::move(rotations),
+                                std::move(translations)))
       .value();
 }
 

@@ -50,8 +50,8 @@ void PrintReport(const pb::EmotionReport& r, double step_s) {
   for (const pb::WindowEmotion& w : r.timeline()) {
     if (step_s > 0 && w.time_s() < next_s - 1e-9) continue;
     next_s = w.time_s() + step_s;
-    std::printf("  %9.2f %+8.3f %+8.3f %7d\n", w.time_s(), w.point().valence(),
-                w.point().arousal(), w.cluster());
+    std::printf("  %9.2f %+8.3f %+8.3f %7d\n", w.time_s(), w.point().valence(), w.point().arousal(),
+                w.cluster());
   }
 }
 

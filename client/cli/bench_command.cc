@@ -62,12 +62,9 @@ const char* const kKindNames[] = {"analyze", "stylize", "info", "cancel", "malfo
 
 bool Expected(Kind kind, grpc::StatusCode code) {
   switch (kind) {
-    case Kind::kCancel:
-      return code == grpc::StatusCode::CANCELLED || code == grpc::StatusCode::OK;
-    case Kind::kMalformed:
-      return code == grpc::StatusCode::INVALID_ARGUMENT;
-    default:
-      return code == grpc::StatusCode::OK;
+    case Kind::kCancel: return code == grpc::StatusCode::CANCELLED || code == grpc::StatusCode::OK;
+    case Kind::kMalformed: return code == grpc::StatusCode::INVALID_ARGUMENT;
+    default: return code == grpc::StatusCode::OK;
   }
 }
 
@@ -88,9 +85,9 @@ std::vector<std::vector<pb::AnalyzeRequest>> MalformedStreams(
   bad.emplace_back(good.begin() + 1, good.end());  // frames before any header
   bad.push_back(good);                             // a NaN channel value
   bad.back()[1].mutable_frames()->set_values(0, std::numeric_limits<double>::quiet_NaN());
-  bad.push_back(good);                             // a batch at the wrong frame
+  bad.push_back(good);  // a batch at the wrong frame
   bad.back()[1].mutable_frames()->set_first_frame(7);
-  bad.push_back(good);                             // fewer frames than declared
+  bad.push_back(good);  // fewer frames than declared
   bad.back().pop_back();
   return bad;
 }
@@ -116,7 +113,6 @@ grpc::Status CallCancelledStylize(pb::Stylizer::Stub& stub, grpc::ClientContext*
   canceller.join();
   return status;
 }
-
 
 double Percentile(const std::vector<double>& sorted, double p) {
   if (sorted.empty()) return 0.0;
@@ -162,8 +158,8 @@ Result<PreparedCalls> PrepareCalls(const BenchArgs& args, const ConnectionFlags&
   const bool needs_clip = used.size() > used.count(Kind::kInfo);
   if (needs_clip) {
     if (args.file.empty()) {
-      return InvalidArgumentError(
-          (args.mix.empty() ? "--rpc " + args.rpc : std::string("--mix")) + " needs a BVH file");
+      return InvalidArgumentError((args.mix.empty() ? "--rpc " + args.rpc : std::string("--mix")) +
+                                  " needs a BVH file");
     }
     Result<ClipUpload> upload = LoadClipUpload(args.file, args.upload);
     if (!upload.ok()) return upload.status();
@@ -175,9 +171,8 @@ Result<PreparedCalls> PrepareCalls(const BenchArgs& args, const ConnectionFlags&
       calls.stylize = StylizeRequests(*upload, options);
     }
   }
-  calls.deadline_s =
-      DeadlineSeconds(connection, used.count(Kind::kStylize) || used.count(Kind::kCancel) ? 600.0
-                                                                                          : 120.0);
+  calls.deadline_s = DeadlineSeconds(
+      connection, used.count(Kind::kStylize) || used.count(Kind::kCancel) ? 600.0 : 120.0);
   calls.cancel_after = std::chrono::microseconds(std::llround(args.cancel_after_ms * 1e3));
   return calls;
 }
@@ -289,7 +284,7 @@ struct BenchTally {
   std::vector<double> latencies_ms;  // successful calls only, sorted
   ErrorTally errors;
   int measured = 0, failed = 0, unexpected = 0;
-  double window_s = 0.0;  // from the end of the warm-up to the last call's end
+  double window_s = 0.0;    // from the end of the warm-up to the last call's end
   double throughput = 0.0;  // successful calls per second of the window
   double mean_ms = 0.0;     // of the successful calls
 };
@@ -339,16 +334,15 @@ nlohmann::ordered_json ErrorsJson(const ErrorTally& errors) {
 nlohmann::ordered_json KindsJson(const std::map<Kind, KindStats>& by_kind) {
   nlohmann::ordered_json kinds_json = nlohmann::ordered_json::object();
   for (const auto& [kind, k] : by_kind) {
-    kinds_json[kKindNames[static_cast<int>(kind)]] = {
-        {"calls", k.calls},
-        {"ok", k.ok},
-        {"expected_errors", k.expected_errors},
-        {"unexpected_errors", k.unexpected},
-        {"latency_ms",
-         {{"p50", Percentile(k.latencies_ms, 0.50)},
-          {"p90", Percentile(k.latencies_ms, 0.90)},
-          {"p99", Percentile(k.latencies_ms, 0.99)}}},
-        {"errors_by_code", ErrorsJson(k.errors)}};
+    kinds_json[kKindNames[static_cast<int>(kind)]] = {{"calls", k.calls},
+                                                      {"ok", k.ok},
+                                                      {"expected_errors", k.expected_errors},
+                                                      {"unexpected_errors", k.unexpected},
+                                                      {"latency_ms",
+                                                       {{"p50", Percentile(k.latencies_ms, 0.50)},
+                                                        {"p90", Percentile(k.latencies_ms, 0.90)},
+                                                        {"p99", Percentile(k.latencies_ms, 0.99)}}},
+                                                      {"errors_by_code", ErrorsJson(k.errors)}};
   }
   return kinds_json;
 }
@@ -390,8 +384,8 @@ void PrintTextReport(const BenchArgs& args, const ConnectionFlags& connection,
     for (size_t i = 0; i < args.mix.size(); ++i) what += (i ? "," : " ") + args.mix[i];
   }
   std::printf("bench %s %s: concurrency %d, %.1f s (after %.1f s warm-up) against %s\n",
-              what.c_str(), args.file.c_str(), args.concurrency, args.duration_s,
-              args.warmup_s, connection.server.c_str());
+              what.c_str(), args.file.c_str(), args.concurrency, args.duration_s, args.warmup_s,
+              connection.server.c_str());
   std::printf("  calls       %d (%zu ok, %d errors, %d unexpected) in %.2f s\n", t.measured,
               t.latencies_ms.size(), t.failed, t.unexpected, t.window_s);
   std::printf("  throughput  %.2f calls/s\n", t.throughput);
@@ -401,11 +395,12 @@ void PrintTextReport(const BenchArgs& args, const ConnectionFlags& connection,
               t.latencies_ms.empty() ? 0.0 : t.latencies_ms.back());
   if (!args.mix.empty()) {
     for (const auto& [kind, k] : t.by_kind) {
-      std::printf("  %-10s  %d calls (%d ok, %d expected errors, %d unexpected)  p50 %.1f ms  "
-                  "p90 %.1f ms  p99 %.1f ms\n",
-                  kKindNames[static_cast<int>(kind)], k.calls, k.ok, k.expected_errors,
-                  k.unexpected, Percentile(k.latencies_ms, 0.50),
-                  Percentile(k.latencies_ms, 0.90), Percentile(k.latencies_ms, 0.99));
+      std::printf(
+          "  %-10s  %d calls (%d ok, %d expected errors, %d unexpected)  p50 %.1f ms  "
+          "p90 %.1f ms  p99 %.1f ms\n",
+          kKindNames[static_cast<int>(kind)], k.calls, k.ok, k.expected_errors, k.unexpected,
+          Percentile(k.latencies_ms, 0.50), Percentile(k.latencies_ms, 0.90),
+          Percentile(k.latencies_ms, 0.99));
     }
   }
   for (const auto& [code, e] : t.errors) {

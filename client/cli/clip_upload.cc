@@ -55,8 +55,8 @@ Result<ClipUpload> MakeClipUpload(RawBvh raw, const std::string& clip_id,
   }
 
   const int frames = upload.raw.num_frames;
-  const int per_batch = server::OutputFramesPerBatch(
-      upload.raw.skeleton.num_channels(), flags.frames_per_batch, kServerMessageBytes);
+  const int per_batch = server::OutputFramesPerBatch(upload.raw.skeleton.num_channels(),
+                                                     flags.frames_per_batch, kServerMessageBytes);
   for (int first = 0; first < frames; first += per_batch) {
     server::FramesToProto(upload.raw, first, std::min(per_batch, frames - first),
                           &upload.batches.emplace_back());

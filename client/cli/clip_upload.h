@@ -45,8 +45,7 @@ struct ClipUpload {
 Result<ClipUpload> LoadClipUpload(const std::string& path, const UploadFlags& flags);
 // The same for a clip already in memory (e.g. a stylised output to
 // re-analyse); `raw` must be a valid clip (BuildClip succeeds).
-Result<ClipUpload> MakeClipUpload(RawBvh raw, const std::string& clip_id,
-                                  const UploadFlags& flags);
+Result<ClipUpload> MakeClipUpload(RawBvh raw, const std::string& clip_id, const UploadFlags& flags);
 
 // The request streams, built once (bench sends the same ones many times).
 std::vector<pb::AnalyzeRequest> AnalyzeRequests(const ClipUpload& upload, int window_stride);

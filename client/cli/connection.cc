@@ -81,8 +81,8 @@ std::string BearerToken(const ConnectionFlags& flags) {
   } else if (const char* env = std::getenv("CIRCUMPLEX_TOKEN")) {
     token = env;
   }
-  while (!token.empty() && (token.back() == '\n' || token.back() == '\r' ||
-                            token.back() == ' ' || token.back() == '\t')) {
+  while (!token.empty() && (token.back() == '\n' || token.back() == '\r' || token.back() == ' ' ||
+                            token.back() == '\t')) {
     token.pop_back();
   }
   return token;
@@ -100,18 +100,23 @@ void AddConnectionFlags(CLI::App& app, ConnectionFlags* flags) {
   app.add_flag("--json", flags->json, "Print the server's reply as JSON");
   app.add_flag("--tls", flags->tls, "Connect with TLS (server verified against system roots)")
       ->envname("CIRCUMPLEX_TLS");
-  app.add_option("--tls-ca", flags->tls_ca, "PEM CA certificates to verify the server (implies --tls)")
-      ->envname("CIRCUMPLEX_TLS_CA")->check(CLI::ExistingFile);
+  app.add_option("--tls-ca", flags->tls_ca,
+                 "PEM CA certificates to verify the server (implies --tls)")
+      ->envname("CIRCUMPLEX_TLS_CA")
+      ->check(CLI::ExistingFile);
   app.add_option("--tls-cert", flags->tls_cert, "PEM client certificate, for mutual TLS")
-      ->envname("CIRCUMPLEX_CLIENT_CERT")->check(CLI::ExistingFile);
+      ->envname("CIRCUMPLEX_CLIENT_CERT")
+      ->check(CLI::ExistingFile);
   app.add_option("--tls-key", flags->tls_key, "PEM private key of --tls-cert")
-      ->envname("CIRCUMPLEX_CLIENT_KEY")->check(CLI::ExistingFile);
+      ->envname("CIRCUMPLEX_CLIENT_KEY")
+      ->check(CLI::ExistingFile);
   app.add_option("--tls-server-name", flags->tls_server_name,
                  "Name the server's certificate must carry, if not the --server host")
       ->envname("CIRCUMPLEX_TLS_SERVER_NAME");
   app.add_option("--token-file", flags->token_file,
                  "File with the bearer token to send (else env CIRCUMPLEX_TOKEN)")
-      ->envname("CIRCUMPLEX_TOKEN_FILE")->check(CLI::ExistingFile);
+      ->envname("CIRCUMPLEX_TOKEN_FILE")
+      ->check(CLI::ExistingFile);
 }
 
 std::shared_ptr<grpc::Channel> MakeChannel(const ConnectionFlags& flags) {
@@ -160,16 +165,15 @@ int ReportRpcError(const std::string& rpc, const grpc::Status& status, grpc::Cha
                    const ConnectionFlags& flags, double deadline_s) {
   const std::string code = GrpcCodeName(status.error_code());
   const std::string message = OneLine(status.error_message());
-  const bool connected =
-      channel != nullptr && channel->GetState(false) == GRPC_CHANNEL_READY;
+  const bool connected = channel != nullptr && channel->GetState(false) == GRPC_CHANNEL_READY;
   int exit_code = kExitRefused;
   std::string line;
   switch (status.error_code()) {
     case grpc::StatusCode::UNAVAILABLE:
       exit_code = kExitUnreachable;
-      line = connected ? rpc + ": the server is not ready (UNAVAILABLE: " + message + ")"
-                       : "cannot reach the circumplex server at " + flags.server + " (" +
-                             message + ")";
+      line = connected
+                 ? rpc + ": the server is not ready (UNAVAILABLE: " + message + ")"
+                 : "cannot reach the circumplex server at " + flags.server + " (" + message + ")";
       break;
     case grpc::StatusCode::DEADLINE_EXCEEDED:
       exit_code = kExitUnreachable;
@@ -188,8 +192,7 @@ int ReportRpcError(const std::string& rpc, const grpc::Status& status, grpc::Cha
       line = "the server refused " + rpc + ": " + code + ": " + message +
              " (pass --token-file FILE or set CIRCUMPLEX_TOKEN)";
       break;
-    default:
-      line = "the server refused " + rpc + ": " + code + ": " + message;
+    default: line = "the server refused " + rpc + ": " + code + ": " + message;
   }
   std::fprintf(stderr, "error: %s\n", line.c_str());
   return exit_code;

@@ -18,9 +18,9 @@
 #include <memory>
 #include <string>
 
-#include <CLI/CLI.hpp>
 #include <google/protobuf/message.h>
 #include <grpcpp/grpcpp.h>
+#include <CLI/CLI.hpp>
 
 #include "engine/common/status.h"
 #include "wire/grpc_code_names.h"
@@ -29,14 +29,14 @@ namespace circumplex::cli {
 
 struct ConnectionFlags {
   std::string server = "localhost:50051";  // host:port
-  double deadline_s = 0.0;  // per call; 0: the command's own default
-  bool json = false;        // print the reply as JSON (proto field names)
-  bool tls = false;         // TLS; implied by any tls_* file
-  std::string tls_ca;       // PEM CAs to verify the server (empty: system roots)
-  std::string tls_cert;     // PEM client certificate (mutual TLS)
-  std::string tls_key;      // its private key
-  std::string tls_server_name;  // name to verify instead of the --server host
-  std::string token_file;   // bearer token file; else env CIRCUMPLEX_TOKEN
+  double deadline_s = 0.0;                 // per call; 0: the command's own default
+  bool json = false;                       // print the reply as JSON (proto field names)
+  bool tls = false;                        // TLS; implied by any tls_* file
+  std::string tls_ca;                      // PEM CAs to verify the server (empty: system roots)
+  std::string tls_cert;                    // PEM client certificate (mutual TLS)
+  std::string tls_key;                     // its private key
+  std::string tls_server_name;             // name to verify instead of the --server host
+  std::string token_file;                  // bearer token file; else env CIRCUMPLEX_TOKEN
 
   bool UsesTls() const { return tls || !tls_ca.empty() || !tls_cert.empty(); }
 };

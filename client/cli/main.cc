@@ -23,8 +23,9 @@ int ExitCode() { return exit_code; }
 
 int main(int argc, char** argv) {
   namespace cli = circumplex::cli;
-  CLI::App app{"circumplex: analyse and edit the emotion of motion-capture clips on a "
-               "circumplex-server"};
+  CLI::App app{
+      "circumplex: analyse and edit the emotion of motion-capture clips on a "
+      "circumplex-server"};
   app.require_subcommand(1);
   // Connection flags are accepted before or after the subcommand.
   app.fallthrough();

@@ -30,9 +30,8 @@ plot::CircumplexPlot AnalysisPlot(const pb::EmotionReport& report, const std::st
   std::snprintf(sub, sizeof(sub),
                 "valence %+.2f, arousal %+.2f \u00b7 %s \u00b7 nearest word '%s' \u00b7 "
                 "%d windows over %.1f s",
-                report.point().valence(), report.point().arousal(),
-                report.quadrant_name().c_str(), report.nearest_word().c_str(),
-                report.timeline_size(), report.duration_s());
+                report.point().valence(), report.point().arousal(), report.quadrant_name().c_str(),
+                report.nearest_word().c_str(), report.timeline_size(), report.duration_s());
   p.subtitle = sub;
   if (report.has_confidence()) {
     std::snprintf(sub, sizeof(sub), " \u00b7 confidence %.2f%s", report.confidence(),
@@ -47,8 +46,7 @@ plot::CircumplexPlot AnalysisPlot(const pb::EmotionReport& report, const std::st
 
 plot::CircumplexPlot StylizePlot(const pb::StylizeSummary& summary,
                                  const pb::EmotionReport* input_report,
-                                 const pb::EmotionReport* output_report,
-                                 const std::string& title) {
+                                 const pb::EmotionReport* output_report, const std::string& title) {
   plot::CircumplexPlot p;
   p.title = title;
   p.subtitle = "input " + Point(summary.input(), summary.input_word()) + "  \u2192  target " +

@@ -18,8 +18,7 @@ plot::CircumplexPlot AnalysisPlot(const pb::EmotionReport& report, const std::st
 // (and the output's) when their reports are given.
 plot::CircumplexPlot StylizePlot(const pb::StylizeSummary& summary,
                                  const pb::EmotionReport* input_report,
-                                 const pb::EmotionReport* output_report,
-                                 const std::string& title);
+                                 const pb::EmotionReport* output_report, const std::string& title);
 
 }  // namespace circumplex::cli
 

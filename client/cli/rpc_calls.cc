@@ -80,8 +80,7 @@ grpc::Status CallStylize(pb::Stylizer::Stub& stub, grpc::ClientContext* context,
         have_summary = true;
         outcome->summary = response.summary();
         break;
-      default:
-        bad = BadReply("an empty StylizeResponse");
+      default: bad = BadReply("an empty StylizeResponse");
     }
     if (!accepted.ok()) bad = BadReply(accepted);
     if (have_summary && response.kind_case() != pb::StylizeResponse::kSummary) {
@@ -136,7 +135,8 @@ grpc::Status CallHealthCheck(const std::shared_ptr<grpc::Channel>& channel,
   std::vector<grpc::Slice> slices;
   std::string bytes;
   if (response.Dump(&slices).ok()) {
-    for (const grpc::Slice& s : slices) bytes.append(reinterpret_cast<const char*>(s.begin()), s.size());
+    for (const grpc::Slice& s : slices)
+      bytes.append(reinterpret_cast<const char*>(s.begin()), s.size());
   }
   google::protobuf::io::CodedInputStream in(reinterpret_cast<const uint8_t*>(bytes.data()),
                                             static_cast<int>(bytes.size()));

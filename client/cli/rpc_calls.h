@@ -47,9 +47,9 @@ grpc::Status CallGetModelInfo(pb::Stylizer::Stub& stub, grpc::ClientContext* con
 // health proto is not shipped with Debian's gRPC, so its two one-field
 // messages are encoded by hand over the generic stub. `serving` is true for
 // SERVING only.
-grpc::Status CallHealthCheck(const std::shared_ptr<grpc::Channel>& channel, grpc::ClientContext* context,
-                             const std::string& service, bool* serving,
-                             std::string* status_name);
+grpc::Status CallHealthCheck(const std::shared_ptr<grpc::Channel>& channel,
+                             grpc::ClientContext* context, const std::string& service,
+                             bool* serving, std::string* status_name);
 
 }  // namespace circumplex::cli
 

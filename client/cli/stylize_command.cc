@@ -30,9 +30,9 @@ struct StylizeArgs {
   double valence = NAN;
   double arousal = NAN;
   double strength = 1.0;
-  int keyframe_stride = 0;  // 0: the server's default
-  int max_iterations = 0;   // 0: the server's default
-  int passes = 0;           // 0: the server's default
+  int keyframe_stride = 0;      // 0: the server's default
+  int max_iterations = 0;       // 0: the server's default
+  int passes = 0;               // 0: the server's default
   double pass_tolerance = NAN;  // NaN: the server's default
   bool keep_tempo = false;
   bool no_guidance = false;
@@ -104,15 +104,16 @@ void PrintSummary(const pb::StylizeSummary& s, const std::string& output, int fr
   const double before = std::hypot(s.target().valence() - s.input().valence(),
                                    s.target().arousal() - s.input().arousal());
   const double after = std::hypot(s.target().valence() - s.achieved().valence(),
-                                   s.target().arousal() - s.achieved().arousal());
+                                  s.target().arousal() - s.achieved().arousal());
   std::printf("  distance   to target %.3f -> %.3f\n", before, after);
   std::printf("  duration   %.2f s -> %.2f s (tempo %.2f, %d pass%s)\n", s.input_duration_s(),
               s.output_duration_s(), s.tempo(), s.passes(), s.passes() == 1 ? "" : "es");
   const pb::StageSeconds& t = s.seconds();
-  std::printf("  seconds    analysis %.2f, rules %.2f, ik %.2f, interpolation %.2f, "
-              "validation %.2f, total %.2f (queued %.2f)\n",
-              t.analysis_s(), t.rules_s(), t.ik_s(), t.interpolation_s(), t.validation_s(),
-              t.total_s(), s.queue_s());
+  std::printf(
+      "  seconds    analysis %.2f, rules %.2f, ik %.2f, interpolation %.2f, "
+      "validation %.2f, total %.2f (queued %.2f)\n",
+      t.analysis_s(), t.rules_s(), t.ik_s(), t.interpolation_s(), t.validation_s(), t.total_s(),
+      s.queue_s());
   std::printf("  wrote      %s (%d frames)\n", output.c_str(), frames);
 }
 
@@ -148,11 +149,10 @@ int RunStylize(const StylizeArgs& args, const ConnectionFlags& connection) {
   grpc::Status status;
   {
     ProgressBar bar(!args.no_progress && !connection.json);
-    status = CallStylize(*stub, &context, StylizeRequests(*upload, *options),
-                         [&bar](const pb::Progress& p) {
-                           bar.Update(StageName(p.stage()), p.fraction());
-                         },
-                         &outcome);
+    status = CallStylize(
+        *stub, &context, StylizeRequests(*upload, *options),
+        [&bar](const pb::Progress& p) { bar.Update(StageName(p.stage()), p.fraction()); },
+        &outcome);
   }
   if (!status.ok()) return ReportRpcError("Stylize", status, channel.get(), connection, deadline_s);
 
@@ -163,19 +163,17 @@ int RunStylize(const StylizeArgs& args, const ConnectionFlags& connection) {
     Result<ClipUpload> output_upload =
         MakeClipUpload(*outcome.output, "stylized " + upload->header.clip_id(), args.upload);
     pb::EmotionReport output_report;
-    grpc::Status s = output_upload.ok()
-                         ? Analyze(*stub, *output_upload, connection, &output_report)
-                         : grpc::Status(grpc::StatusCode::INTERNAL,
-                                        output_upload.status().message());
+    grpc::Status s = output_upload.ok() ? Analyze(*stub, *output_upload, connection, &output_report)
+                                        : grpc::Status(grpc::StatusCode::INTERNAL,
+                                                       output_upload.status().message());
     if (!s.ok()) {
       return ReportRpcError("AnalyzeEmotion", s, channel.get(), connection,
                             DeadlineSeconds(connection, kAnalyzeDeadlineS));
     }
-    const std::string title = upload->header.clip_id() + " \u2192 " +
-                              outcome.summary.target_word();
-    const Status written = plot::WriteSvgFile(
-        args.plot, plot::RenderCircumplexSvg(
-                       StylizePlot(outcome.summary, &input_report, &output_report, title)));
+    const std::string title = upload->header.clip_id() + " \u2192 " + outcome.summary.target_word();
+    const Status written =
+        plot::WriteSvgFile(args.plot, plot::RenderCircumplexSvg(StylizePlot(
+                                          outcome.summary, &input_report, &output_report, title)));
     if (!written.ok()) return ReportLocalError(written);
   }
   const Status wrote = WriteBvhFile(args.output, *outcome.output);
@@ -194,8 +192,8 @@ int RunStylize(const StylizeArgs& args, const ConnectionFlags& connection) {
 
 void AddStylizeCommand(CLI::App& app, const ConnectionFlags& connection) {
   auto args = std::make_shared<StylizeArgs>();
-  CLI::App* cmd = app.add_subcommand(
-      "stylize", "Re-perform a clip towards another emotion (Stylize)");
+  CLI::App* cmd =
+      app.add_subcommand("stylize", "Re-perform a clip towards another emotion (Stylize)");
   cmd->add_option("file", args->file, "BVH file")->required();
   cmd->add_option("-o,--output", args->output, "Where to write the edited BVH")->required();
   cmd->add_option("--to", args->word, "Target emotion word (happy, sad, calm, ...; see info)");

@@ -79,8 +79,7 @@ void PrintReport(const std::string& file, const AnalysisReport& r, double step_s
   for (size_t c = 0; c < r.cluster_occupancy.size(); ++c) {
     std::printf(" %zu:%.0f%%", c, 100 * r.cluster_occupancy[c]);
   }
-  std::printf("\n  timeline   %zu windows%s\n", r.timeline.size(),
-              step_s > 0 ? " (sampled)" : "");
+  std::printf("\n  timeline   %zu windows%s\n", r.timeline.size(), step_s > 0 ? " (sampled)" : "");
   std::printf("  %9s %8s %8s %7s\n", "time_s", "valence", "arousal", "cluster");
   double next_s = -1e300;
   for (const WindowPrediction& w : r.timeline) {
@@ -135,13 +134,10 @@ void AddAnalyzeCommand(CLI::App& app) {
   auto args = std::make_shared<AnalyzeArgs>();
   CLI::App* cmd = app.add_subcommand(
       "analyze", "Where each clip's motion sits in the circumplex, with a timeline");
-  cmd->add_option("--model", args->model, "Model bundle (circumplex-offline train)")
-      ->required();
+  cmd->add_option("--model", args->model, "Model bundle (circumplex-offline train)")->required();
   cmd->add_option("files", args->files, "BVH files")->required();
-  cmd->add_option("--map", args->map_file,
-                  "Humanoid map overrides: lines 'left_hand = JointName'");
-  cmd->add_option("--window-stride", args->window_stride,
-                  "30 Hz frames between timeline windows")
+  cmd->add_option("--map", args->map_file, "Humanoid map overrides: lines 'left_hand = JointName'");
+  cmd->add_option("--window-stride", args->window_stride, "30 Hz frames between timeline windows")
       ->capture_default_str();
   cmd->add_option("--timeline-step", args->timeline_step_s,
                   "Text output: seconds between printed timeline rows (0: every window)")

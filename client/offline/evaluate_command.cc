@@ -125,9 +125,8 @@ nlohmann::ordered_json SkippedToJson(const std::vector<SkippedClip>& skipped) {
 }
 
 nlohmann::ordered_json AccuracyToJson(const AxisAccuracy& a) {
-  return {{"pairs", a.num_pairs},
-          {"correct", a.num_correct},
-          {"accuracy", NumberOrNull(a.accuracy())}};
+  return {
+      {"pairs", a.num_pairs}, {"correct", a.num_correct}, {"accuracy", NumberOrNull(a.accuracy())}};
 }
 
 nlohmann::ordered_json ChecksToJson(const DevSetReport& dev) {
@@ -247,8 +246,7 @@ nlohmann::ordered_json CrossDatasetToJson(const GeneralizationReport& r,
 std::string Ratio(const AxisAccuracy& a) {
   char buf[64];
   if (a.num_pairs == 0) return "0/0 (no pairs)";
-  std::snprintf(buf, sizeof(buf), "%d/%d (%.0f%%)", a.num_correct, a.num_pairs,
-                100 * a.accuracy());
+  std::snprintf(buf, sizeof(buf), "%d/%d (%.0f%%)", a.num_correct, a.num_pairs, 100 * a.accuracy());
   return buf;
 }
 
@@ -307,8 +305,8 @@ void PrintCrossDataset(const GeneralizationReport& r, const GeneralizationOption
   std::fprintf(out, "  noise     %g mm: displacement median %.4f, max %.4f over %zu clips\n",
                options.noise_std_mm, p.noise.median, p.noise.max, p.files.size());
   std::fprintf(out, "  trim      %d frame%s: displacement median %.4f, max %.4f over %zu clips\n",
-               options.trim_frames, options.trim_frames == 1 ? "" : "s", p.trim.median,
-               p.trim.max, p.files.size());
+               options.trim_frames, options.trim_frames == 1 ? "" : "s", p.trim.median, p.trim.max,
+               p.files.size());
   PrintSkipped(p.skipped, out);
   std::fprintf(out, "  snapping  %.1f%% of windows (%d/%d) within %g of a training label point\n",
                100 * dev.snapped_fraction(), dev.snapped_windows, dev.timeline_windows,
@@ -326,8 +324,7 @@ Status RunBundleOnDev(const EvaluateArgs& args) {
   const int threads = TrainingThreads(args.flags.options);
   CIRCUMPLEX_ASSIGN_OR_RETURN(const CrossDatasetInputs inputs, ListCrossDatasetInputs(args));
   CIRCUMPLEX_ASSIGN_OR_RETURN(const std::shared_ptr<const Model> model, LoadBundle(args.bundle));
-  CIRCUMPLEX_ASSIGN_OR_RETURN(const HumanoidOverrides overrides,
-                              LoadOverridesFile(args.map_file));
+  CIRCUMPLEX_ASSIGN_OR_RETURN(const HumanoidOverrides overrides, LoadOverridesFile(args.map_file));
   const auto start = std::chrono::steady_clock::now();
   GeneralizationOptions options;
   CIRCUMPLEX_ASSIGN_OR_RETURN(const GeneralizationReport report,
@@ -354,14 +351,12 @@ Status RunManifest(EvaluateArgs& args) {
   CIRCUMPLEX_RETURN_IF_ERROR(FinishTrainingFlags(&args.flags));
   TrainingOptions options = args.flags.options;
   if (!args.model.empty()) {
-    CIRCUMPLEX_ASSIGN_OR_RETURN(const std::shared_ptr<const Model> model,
-                                LoadBundle(args.model));
+    CIRCUMPLEX_ASSIGN_OR_RETURN(const std::shared_ptr<const Model> model, LoadBundle(args.model));
     const int threads = options.num_threads;
     options = model->options;
     options.num_threads = threads;
   }
-  CIRCUMPLEX_ASSIGN_OR_RETURN(const HumanoidOverrides overrides,
-                              LoadOverridesFile(args.map_file));
+  CIRCUMPLEX_ASSIGN_OR_RETURN(const HumanoidOverrides overrides, LoadOverridesFile(args.map_file));
   // Listed first so a mistyped --dev or --sweep fails before minutes of
   // training rather than after.
   CrossDatasetInputs inputs;

@@ -32,8 +32,7 @@ Status PrintClipFeatures(const std::string& file, const Clip& clip, double speed
   CIRCUMPLEX_ASSIGN_OR_RETURN(const ClipFeatures f, ExtractClipFeatures(played, extraction));
   const Eigen::MatrixXd& v = f.windows.values;
   for (int w = 0; w < f.windows.num_windows(); ++w) {
-    std::printf("%s,%.4g,%.4f", file.c_str(), speed,
-                f.windows.center_frames[w] / kAnalysisRateHz);
+    std::printf("%s,%.4g,%.4f", file.c_str(), speed, f.windows.center_frames[w] / kAnalysisRateHz);
     for (Eigen::Index k = 0; k < v.cols(); ++k) std::printf(",%.9g", v(w, k));
     std::printf("\n");
   }
@@ -70,8 +69,7 @@ void AddFeaturesCommand(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "features", "The raw window features the analyser sees, as CSV (one row per window)");
   cmd->add_option("files", args->files, "BVH files")->required();
-  cmd->add_option("--map", args->map_file,
-                  "Humanoid map overrides: lines 'left_hand = JointName'");
+  cmd->add_option("--map", args->map_file, "Humanoid map overrides: lines 'left_hand = JointName'");
   cmd->add_option("--speed", args->speeds,
                   "Play each clip this many times as fast first (repeat for several)")
       ->check(CLI::PositiveNumber);

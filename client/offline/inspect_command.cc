@@ -98,8 +98,7 @@ void AddInspectCommand(CLI::App& app) {
       "inspect", "Print a clip's skeleton, timing, units, up axis, body height and humanoid map");
   cmd->add_option("file", args->file, "BVH file")->required();
   cmd->add_flag("--json", args->json, "Print JSON instead of text");
-  cmd->add_option("--map", args->map_file,
-                  "Humanoid map overrides: lines 'left_hand = JointName'");
+  cmd->add_option("--map", args->map_file, "Humanoid map overrides: lines 'left_hand = JointName'");
   cmd->add_option("--max-bytes", args->limits.max_bytes, "Refuse larger files")
       ->capture_default_str();
   cmd->add_option("--max-frames", args->limits.max_frames, "Refuse clips with more frames")

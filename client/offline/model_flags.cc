@@ -10,10 +10,8 @@ namespace circumplex::offline {
 
 void AddTrainingFlags(CLI::App* cmd, TrainingFlags* flags) {
   TrainingOptions& o = flags->options;
-  cmd->add_option("--clusters", o.clustering.num_clusters, "Pose clusters")
-      ->capture_default_str();
-  cmd->add_option("--window-stride", o.window_stride,
-                  "30 Hz frames between training windows")
+  cmd->add_option("--clusters", o.clustering.num_clusters, "Pose clusters")->capture_default_str();
+  cmd->add_option("--window-stride", o.window_stride, "30 Hz frames between training windows")
       ->capture_default_str();
   cmd->add_option("--pose-stride", o.pose_stride, "30 Hz frames between clustered poses")
       ->capture_default_str();
@@ -40,8 +38,7 @@ void AddTrainingFlags(CLI::App* cmd, TrainingFlags* flags) {
       ->capture_default_str();
   cmd->add_flag("--pca", flags->pca, "Reduce the selected features by PCA (default off)");
   cmd->add_flag("--no-pca", flags->no_pca, "Use the selected features directly (default)");
-  cmd->add_option("--pca-variance", o.pca.variance_fraction,
-                  "Fraction of variance PCA keeps")
+  cmd->add_option("--pca-variance", o.pca.variance_fraction, "Fraction of variance PCA keeps")
       ->capture_default_str();
   cmd->add_option("--ridge", o.regression.ridge, "Ridge on the regression weights")
       ->capture_default_str();
@@ -62,8 +59,7 @@ void AddTrainingFlags(CLI::App* cmd, TrainingFlags* flags) {
   cmd->add_option("--exemplar-standardize", flags->standardize,
                   "Divide exemplar coordinates by their std: on or off")
       ->capture_default_str();
-  cmd->add_option("--threads", o.num_threads, "Threads (0: all cores)")
-      ->capture_default_str();
+  cmd->add_option("--threads", o.num_threads, "Threads (0: all cores)")->capture_default_str();
 }
 
 const char* FitTargetName(FitTarget target) {

@@ -37,23 +37,21 @@ Status RunModelInfo(const ModelInfoArgs& args) {
   std::printf("bundle          %s (%zu bytes)\n", args.bundle.c_str(), bytes.size());
   std::printf("format          version %d, feature schema version %d (%zu features)\n",
               kBundleFormatVersion, m.feature_schema_version, m.feature_names.size());
-  std::printf("analysis        %d-frame windows at %g Hz\n", m.window_frames,
-              m.analysis_rate_hz);
+  std::printf("analysis        %d-frame windows at %g Hz\n", m.window_frames, m.analysis_rate_hz);
   std::printf("training data   %d clips, %d windows; manifest %s, clips %s\n", d.num_clips,
               d.num_windows, d.manifest_hash.c_str(), d.clips_hash.c_str());
   std::printf("groups          ");
   for (const std::string& g : d.groups) std::printf("%s ", g.c_str());
-  std::printf("\noptions         clusters %d, window stride %d, pose stride %d, max poses %d,\n"
-              "                min cluster clips %d, effective >= %g for %g of groups,\n"
-              "                consistent <= %g for %g of emotions, min features %d,\n"
-              "                PCA %s (%g), ridge %g, fit on %s, predictor %s (bandwidth %g)\n",
-              o.clustering.num_clusters, o.window_stride, o.pose_stride, o.clustering.max_poses,
-              o.min_cluster_clips, o.selection.effective_threshold,
-              o.selection.effective_fraction, o.selection.consistent_threshold,
-              o.selection.consistent_fraction, o.selection.min_features,
-              o.pca.enabled ? "on" : "off", o.pca.variance_fraction, o.regression.ridge,
-              FitTargetName(o.fit_target), PredictorName(o.predictor),
-              o.exemplar_bandwidth_scale);
+  std::printf(
+      "\noptions         clusters %d, window stride %d, pose stride %d, max poses %d,\n"
+      "                min cluster clips %d, effective >= %g for %g of groups,\n"
+      "                consistent <= %g for %g of emotions, min features %d,\n"
+      "                PCA %s (%g), ridge %g, fit on %s, predictor %s (bandwidth %g)\n",
+      o.clustering.num_clusters, o.window_stride, o.pose_stride, o.clustering.max_poses,
+      o.min_cluster_clips, o.selection.effective_threshold, o.selection.effective_fraction,
+      o.selection.consistent_threshold, o.selection.consistent_fraction, o.selection.min_features,
+      o.pca.enabled ? "on" : "off", o.pca.variance_fraction, o.regression.ridge,
+      FitTargetName(o.fit_target), PredictorName(o.predictor), o.exemplar_bandwidth_scale);
   std::printf("\n");
   PrintClusterSummary(m, stdout);
   const auto& schema = FeatureSchema();
@@ -68,11 +66,11 @@ Status RunModelInfo(const ModelInfoArgs& args) {
   for (size_t c = 0; c < m.cluster_models.size(); ++c) {
     print_features(("cluster " + std::to_string(c)).c_str(), m.cluster_models[c]);
   }
-  std::printf("\nemotion centres\n  %-16s %8s %8s %6s  windows per cluster\n", "label",
-              "valence", "arousal", "clips");
+  std::printf("\nemotion centres\n  %-16s %8s %8s %6s  windows per cluster\n", "label", "valence",
+              "arousal", "clips");
   for (const EmotionCentre& e : m.emotions) {
-    std::printf("  %-16s %+8.3f %+8.3f %6d ", e.label.c_str(), e.point.valence,
-                e.point.arousal, e.num_clips);
+    std::printf("  %-16s %+8.3f %+8.3f %6d ", e.label.c_str(), e.point.valence, e.point.arousal,
+                e.num_clips);
     for (const int n : e.cluster_windows) std::printf(" %d", n);
     std::printf("\n");
   }

@@ -38,8 +38,7 @@ double DistanceReduction(const Evaluation& ev) {
 
 void PrintModelSelection(const char* name, const ClusterModel& m, SelectionTableMode mode,
                          std::FILE* out) {
-  std::fprintf(out, "\n%s: %d windows from %d clips", name, m.training_windows,
-               m.training_clips);
+  std::fprintf(out, "\n%s: %d windows from %d clips", name, m.training_windows, m.training_clips);
   if (m.uses_global) {
     std::fprintf(out, ": too little data, analysed with the global model\n");
     return;
@@ -108,23 +107,21 @@ void PrintEvaluation(const Evaluation& ev, std::FILE* out) {
                "leave-one-group-out: %d folds; baseline = always the training folds' mean "
                "point\n",
                ev.num_folds);
-  std::fprintf(out, "%-16s %-16s %5s  %-16s %8s %8s %8s | %8s %8s\n", "label", "labelled",
-               "clips", "mean predicted", "distance", "quadrant", "arousal", "base.dist",
-               "base.quad");
+  std::fprintf(out, "%-16s %-16s %5s  %-16s %8s %8s %8s | %8s %8s\n", "label", "labelled", "clips",
+               "mean predicted", "distance", "quadrant", "arousal", "base.dist", "base.quad");
   for (size_t i = 0; i < ev.labels.size(); ++i) {
     const EvaluationFigures& f = ev.labels[i];
     const EvaluationFigures* b = i < ev.baseline_labels.size() ? &ev.baseline_labels[i] : &f;
     std::string name = f.label + (f.neutral ? " (neutral)" : "");
     std::fprintf(out, "%-16s %-16s %5d  %-16s %8.3f %7.0f%% %7.0f%% | %8.3f %8.0f%%\n",
-                 name.c_str(), Point(f.point).c_str(), f.num_clips,
-                 Point(f.mean_predicted).c_str(), f.mean_distance,
-                 100 * f.quadrant_accuracy, 100 * f.arousal_sign_accuracy, b->mean_distance,
-                 100 * b->quadrant_accuracy);
+                 name.c_str(), Point(f.point).c_str(), f.num_clips, Point(f.mean_predicted).c_str(),
+                 f.mean_distance, 100 * f.quadrant_accuracy, 100 * f.arousal_sign_accuracy,
+                 b->mean_distance, 100 * b->quadrant_accuracy);
   }
   const EvaluationFigures& o = ev.overall;
   const EvaluationFigures& b = ev.baseline_overall;
-  std::fprintf(out, "%-16s %-16s %5d  %-16s %8.3f %7.0f%% %7.0f%% | %8.3f %8.0f%%\n", "overall",
-               "", o.num_clips, Point(o.mean_predicted).c_str(), o.mean_distance,
+  std::fprintf(out, "%-16s %-16s %5d  %-16s %8.3f %7.0f%% %7.0f%% | %8.3f %8.0f%%\n", "overall", "",
+               o.num_clips, Point(o.mean_predicted).c_str(), o.mean_distance,
                100 * o.quadrant_accuracy, 100 * o.arousal_sign_accuracy, b.mean_distance,
                100 * b.quadrant_accuracy);
   std::fprintf(out,
@@ -133,15 +130,14 @@ void PrintEvaluation(const Evaluation& ev, std::FILE* out) {
   const AccuracyGoals goals;
   const double reduction = DistanceReduction(ev);
   auto verdict = [](bool met) { return met ? "met" : "MISSED"; };
-  std::fprintf(out, "goal: quadrant accuracy >= %.0f%%: %.1f%% %s\n",
-               100 * goals.quadrant_accuracy, 100 * o.quadrant_accuracy,
-               verdict(o.quadrant_accuracy >= goals.quadrant_accuracy));
-  std::fprintf(out, "goal: arousal sign >= %.0f%%: %.1f%% %s\n",
-               100 * goals.arousal_sign_accuracy, 100 * o.arousal_sign_accuracy,
+  std::fprintf(out, "goal: quadrant accuracy >= %.0f%%: %.1f%% %s\n", 100 * goals.quadrant_accuracy,
+               100 * o.quadrant_accuracy, verdict(o.quadrant_accuracy >= goals.quadrant_accuracy));
+  std::fprintf(out, "goal: arousal sign >= %.0f%%: %.1f%% %s\n", 100 * goals.arousal_sign_accuracy,
+               100 * o.arousal_sign_accuracy,
                verdict(o.arousal_sign_accuracy >= goals.arousal_sign_accuracy));
   std::fprintf(out, "goal: distance >= %.0f%% below baseline: %.3f vs %.3f, %.1f%% below %s\n",
-               100 * goals.distance_reduction, o.mean_distance, b.mean_distance,
-               100 * reduction, verdict(reduction >= goals.distance_reduction));
+               100 * goals.distance_reduction, o.mean_distance, b.mean_distance, 100 * reduction,
+               verdict(reduction >= goals.distance_reduction));
 }
 
 nlohmann::ordered_json EvaluationToJson(const Evaluation& ev) {

@@ -78,13 +78,15 @@ Result<AffectPoint> Target(const StylizeArgs& args) {
   const bool by_word = !args.word.empty();
   const bool by_point = args.valence.has_value() || args.arousal.has_value();
   if (by_word == by_point) {
-    return InvalidArgumentError("give the target either as --to WORD or as --valence V --arousal A");
+    return InvalidArgumentError(
+        "give the target either as --to WORD or as --valence V --arousal A");
   }
   if (by_word) {
     const EmotionWord* word = FindWord(args.word);
     if (word == nullptr) {
       std::string known;
-      for (const EmotionWord& w : EmotionWords()) known += std::string(known.empty() ? "" : ", ") + w.name;
+      for (const EmotionWord& w : EmotionWords())
+        known += std::string(known.empty() ? "" : ", ") + w.name;
       return InvalidArgumentError("unknown emotion word '" + args.word + "'; known: " + known);
     }
     return WordPoint(*word);
@@ -143,9 +145,9 @@ Status RunStylize(StylizeArgs& args) {
     j["guided_passes"] = d.guided_passes;
     j["cue_rejected_passes"] = d.cue_rejected_passes;
     if (!d.reversed_cue.empty()) j["reversed_cue"] = d.reversed_cue;
-    j["seconds"] = {{"analysis", t.analysis_s},       {"rules", t.rules_s},
-                    {"ik", t.ik_s},                   {"interpolation", t.interpolation_s},
-                    {"validation", t.validation_s},   {"total", t.total_s}};
+    j["seconds"] = {
+        {"analysis", t.analysis_s},           {"rules", t.rules_s},           {"ik", t.ik_s},
+        {"interpolation", t.interpolation_s}, {"validation", t.validation_s}, {"total", t.total_s}};
     std::cout << j.dump(2) << "\n";
     return Status::Ok();
   }
@@ -164,17 +166,19 @@ Status RunStylize(StylizeArgs& args) {
   std::printf("duration   %.3f s -> %.3f s (tempo x%.3f), %d frames at %.3f Hz\n",
               r.input_duration_s, r.output_duration_s, d.tempo, r.clip.num_frames(),
               r.clip.frame_rate_hz());
-  std::printf("edit       %d of %d keyframes, %d pass(es) (%d exemplar-guided), %d rejected "
-              "as unnatural\n",
-              d.edited_keyframes, d.keyframes, d.passes, d.guided_passes, d.rejected_passes);
+  std::printf(
+      "edit       %d of %d keyframes, %d pass(es) (%d exemplar-guided), %d rejected "
+      "as unnatural\n",
+      d.edited_keyframes, d.keyframes, d.passes, d.guided_passes, d.rejected_passes);
   if (d.cue_rejected_passes > 0 || !d.reversed_cue.empty()) {
     std::printf("cues       %d pass(es) rejected for moving a cue the wrong way%s%s\n",
-                d.cue_rejected_passes, d.reversed_cue.empty() ? "" : "; returned pass: ",
-                d.reversed_cue.c_str());
+                d.cue_rejected_passes,
+                d.reversed_cue.empty() ? "" : "; returned pass: ", d.reversed_cue.c_str());
   }
-  std::printf("seconds    analysis %.3f  rules %.3f  ik %.3f  interpolation %.3f  validation "
-              "%.3f  total %.3f\n",
-              t.analysis_s, t.rules_s, t.ik_s, t.interpolation_s, t.validation_s, t.total_s);
+  std::printf(
+      "seconds    analysis %.3f  rules %.3f  ik %.3f  interpolation %.3f  validation "
+      "%.3f  total %.3f\n",
+      t.analysis_s, t.rules_s, t.ik_s, t.interpolation_s, t.validation_s, t.total_s);
   std::printf("output     %s\n", args.output.c_str());
   return Status::Ok();
 }
@@ -209,14 +213,17 @@ void AddStylizeCommand(CLI::App& app) {
                   "A further pass adding a joint rotation step above this (degrees) is "
                   "discarded and ends the passes")
       ->capture_default_str();
-  cmd->add_flag("--keep-tempo", [args](int64_t) { args->options.edit_tempo = false; },
-                "Do not change the tempo (keep the duration)");
-  cmd->add_flag("--no-guidance", [args](int64_t) { args->options.exemplar_guidance = false; },
-                "When the passes miss, do not rerun them aimed at a training exemplar (the "
-                "paper's edit alone)");
-  cmd->add_flag("--no-cue-guard", [args](int64_t) { args->options.cue_guard = false; },
-                "Let the analyser alone steer: no tempo or speed direction from the requested "
-                "arousal, no pass rejected for moving a cue the wrong way");
+  cmd->add_flag(
+      "--keep-tempo", [args](int64_t) { args->options.edit_tempo = false; },
+      "Do not change the tempo (keep the duration)");
+  cmd->add_flag(
+      "--no-guidance", [args](int64_t) { args->options.exemplar_guidance = false; },
+      "When the passes miss, do not rerun them aimed at a training exemplar (the "
+      "paper's edit alone)");
+  cmd->add_flag(
+      "--no-cue-guard", [args](int64_t) { args->options.cue_guard = false; },
+      "Let the analyser alone steer: no tempo or speed direction from the requested "
+      "arousal, no pass rejected for moving a cue the wrong way");
   client::AddCoefficientRangeFlags(cmd, &args->ranges);
   cmd->add_option("--map", args->map_file, "Humanoid map overrides: lines 'left_hand = JointName'");
   cmd->add_flag("--json", args->json, "Print JSON instead of text");

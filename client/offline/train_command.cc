@@ -47,8 +47,7 @@ Status RunTrain(TrainArgs& args) {
     return InvalidArgumentError("--selection-table must be all, kept or none");
   }
   const TrainingOptions& options = args.flags.options;
-  CIRCUMPLEX_ASSIGN_OR_RETURN(const HumanoidOverrides overrides,
-                              LoadOverridesFile(args.map_file));
+  CIRCUMPLEX_ASSIGN_OR_RETURN(const HumanoidOverrides overrides, LoadOverridesFile(args.map_file));
   const auto start = std::chrono::steady_clock::now();
   CIRCUMPLEX_ASSIGN_OR_RETURN(const Manifest manifest, LoadManifest(args.manifest));
   CIRCUMPLEX_ASSIGN_OR_RETURN(const TrainingSet set,
@@ -83,10 +82,10 @@ Status RunTrain(TrainArgs& args) {
                model.training_data.num_windows, options.window_stride);
   char pca_text[32] = "off";
   if (options.pca.enabled) {
-    std::snprintf(pca_text, sizeof(pca_text), "%g%% variance",
-                  100 * options.pca.variance_fraction);
+    std::snprintf(pca_text, sizeof(pca_text), "%g%% variance", 100 * options.pca.variance_fraction);
   }
-  std::fprintf(out, "options    %d clusters, top-%d fallback, fit on %s, PCA %s, ridge %g, "
+  std::fprintf(out,
+               "options    %d clusters, top-%d fallback, fit on %s, PCA %s, ridge %g, "
                "predictor %s (bandwidth %g)\n",
                options.clustering.num_clusters, options.selection.min_features,
                FitTargetName(options.fit_target), pca_text, options.regression.ridge,
@@ -116,8 +115,7 @@ void AddTrainCommand(CLI::App& app) {
   cmd->add_option("-o,--output", args->output, "Bundle to write")->required();
   cmd->add_option("--map", args->map_file,
                   "Humanoid map overrides for every clip: lines 'left_hand = JointName'");
-  cmd->add_option("--selection-table", args->table,
-                  "Feature selection table: all, kept or none")
+  cmd->add_option("--selection-table", args->table, "Feature selection table: all, kept or none")
       ->capture_default_str();
   cmd->add_flag("--no-evaluate", args->flags.no_evaluate,
                 "Skip leave-one-group-out (the bundle then has no figures)");

@@ -111,9 +111,8 @@ std::string Polyline(const PlotGeometry& g, const std::vector<AffectPoint>& poin
 
 std::string Text(const CanvasPoint& at, const std::string& text, double font_px,
                  const std::string& extra = "") {
-  return "<text x=\"" + Num(at.x_px) + "\" y=\"" + Num(at.y_px) + "\" font-size=\"" +
-         Num(font_px) + "\"" + (extra.empty() ? "" : " " + extra) + ">" + EscapeXml(text) +
-         "</text>\n";
+  return "<text x=\"" + Num(at.x_px) + "\" y=\"" + Num(at.y_px) + "\" font-size=\"" + Num(font_px) +
+         "\"" + (extra.empty() ? "" : " " + extra) + ">" + EscapeXml(text) + "</text>\n";
 }
 
 // A line from `from` to `to` ending `shorten_px` before `to` (so an arrow
@@ -143,10 +142,18 @@ LabelBox PlacePointLabel(const PlotGeometry& g, const CanvasPoint& at, double ma
                          double width_px, double height_px,
                          const std::vector<LabelBox>& obstacles) {
   const double x = at.x_px, y = at.y_px, d = marker_radius_px + 4.0;
-  const double lefts[] = {x + d, x - d - width_px, x + 2, x + 2, x - 2 - width_px,
-                          x - 2 - width_px, x - width_px / 2, x - width_px / 2};
-  const double tops[] = {y - height_px / 2, y - height_px / 2, y - d - height_px, y + d,
-                         y - d - height_px, y + d, y - d - height_px, y + d};
+  const double lefts[] = {x + d,
+                          x - d - width_px,
+                          x + 2,
+                          x + 2,
+                          x - 2 - width_px,
+                          x - 2 - width_px,
+                          x - width_px / 2,
+                          x - width_px / 2};
+  const double tops[] = {y - height_px / 2, y - height_px / 2,
+                         y - d - height_px, y + d,
+                         y - d - height_px, y + d,
+                         y - d - height_px, y + d};
   LabelBox best;
   double best_overlap = -1.0;
   for (int i = 0; i < 8; ++i) {
@@ -246,12 +253,12 @@ void WriteDocumentStart(std::ostream& s, const CircumplexPlot& plot, const PlotG
   const double size = g.size_px;
   s << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
     << "<svg xmlns=\"http://www.w3.org/2000/svg\" version=\"1.1\" width=\"" << Num(size, 0)
-    << "\" height=\"" << Num(size, 0) << "\" viewBox=\"0 0 " << Num(size, 0) << " "
-    << Num(size, 0) << "\" font-family=\"" << kFont << "\">\n";
+    << "\" height=\"" << Num(size, 0) << "\" viewBox=\"0 0 " << Num(size, 0) << " " << Num(size, 0)
+    << "\" font-family=\"" << kFont << "\">\n";
   s << "<title>" << EscapeXml(plot.title.empty() ? "circumplex" : plot.title) << "</title>\n";
   s << "<defs>\n";
-  for (const auto& [id, color] : {std::pair{"arrow-achieved", kAchievedColor},
-                                  std::pair{"arrow-target", kTargetColor}}) {
+  for (const auto& [id, color] :
+       {std::pair{"arrow-achieved", kAchievedColor}, std::pair{"arrow-target", kTargetColor}}) {
     s << "<marker id=\"" << id << "\" markerWidth=\"12\" markerHeight=\"12\" refX=\"11\" "
       << "refY=\"6\" orient=\"auto\" markerUnits=\"userSpaceOnUse\">"
       << "<path d=\"M0,0 L12,6 L0,12 z\" fill=\"" << color << "\"/></marker>\n";
@@ -279,9 +286,9 @@ void WriteQuadrants(std::ostream& s, const PlotGeometry& g) {
                         {270, "#59b36a", "Q3", "mild", "pleasant"}};
   for (const Quad& q : quads) {
     const CanvasPoint a = AtAngle(g, q.start_deg, r), b = AtAngle(g, q.start_deg + 90, r);
-    s << "<path class=\"quadrant\" d=\"M" << Num(c) << "," << Num(c) << " L" << Num(a.x_px)
-      << "," << Num(a.y_px) << " A" << Num(r) << "," << Num(r) << " 0 0 0 " << Num(b.x_px)
-      << "," << Num(b.y_px) << " Z\" fill=\"" << q.fill << "\" fill-opacity=\"0.10\"/>\n";
+    s << "<path class=\"quadrant\" d=\"M" << Num(c) << "," << Num(c) << " L" << Num(a.x_px) << ","
+      << Num(a.y_px) << " A" << Num(r) << "," << Num(r) << " 0 0 0 " << Num(b.x_px) << ","
+      << Num(b.y_px) << " Z\" fill=\"" << q.fill << "\" fill-opacity=\"0.10\"/>\n";
     const CanvasPoint label = AtAngle(g, q.start_deg + 45, 0.78 * r);
     s << Text({label.x_px, label.y_px - 4}, std::string(q.name) + " " + q.line1, 12,
               "text-anchor=\"middle\" fill=\"#999999\"")
@@ -309,15 +316,15 @@ void WriteRings(std::ostream& s, const PlotGeometry& g) {
 void WriteAxes(std::ostream& s, const PlotGeometry& g) {
   const double c = g.CenterPx(), r = g.radius_px;
   s << "<g class=\"axes\" stroke=\"" << kInk << "\" stroke-width=\"1\">\n"
-    << "<line x1=\"" << Num(c - r) << "\" y1=\"" << Num(c) << "\" x2=\"" << Num(c + r)
-    << "\" y2=\"" << Num(c) << "\"/>\n"
-    << "<line x1=\"" << Num(c) << "\" y1=\"" << Num(c - r) << "\" x2=\"" << Num(c)
-    << "\" y2=\"" << Num(c + r) << "\"/>\n";
+    << "<line x1=\"" << Num(c - r) << "\" y1=\"" << Num(c) << "\" x2=\"" << Num(c + r) << "\" y2=\""
+    << Num(c) << "\"/>\n"
+    << "<line x1=\"" << Num(c) << "\" y1=\"" << Num(c - r) << "\" x2=\"" << Num(c) << "\" y2=\""
+    << Num(c + r) << "\"/>\n";
   for (const double t : {-1.0, -0.5, 0.5, 1.0}) {
-    s << "<line x1=\"" << Num(c + t * r) << "\" y1=\"" << Num(c - 4) << "\" x2=\""
-      << Num(c + t * r) << "\" y2=\"" << Num(c + 4) << "\"/>\n"
-      << "<line x1=\"" << Num(c - 4) << "\" y1=\"" << Num(c - t * r) << "\" x2=\""
-      << Num(c + 4) << "\" y2=\"" << Num(c - t * r) << "\"/>\n";
+    s << "<line x1=\"" << Num(c + t * r) << "\" y1=\"" << Num(c - 4) << "\" x2=\"" << Num(c + t * r)
+      << "\" y2=\"" << Num(c + 4) << "\"/>\n"
+      << "<line x1=\"" << Num(c - 4) << "\" y1=\"" << Num(c - t * r) << "\" x2=\"" << Num(c + 4)
+      << "\" y2=\"" << Num(c - t * r) << "\"/>\n";
   }
   s << "</g>\n";
   const std::string axis_style = "fill=\"" + std::string(kInk) + "\" font-weight=\"bold\"";
@@ -361,10 +368,10 @@ void WriteWords(std::ostream& s, const CircumplexPlot& plot, const PlotGeometry&
       << "<line x1=\"" << Num(from.x_px) << "\" y1=\"" << Num(from.y_px) << "\" x2=\""
       << Num(to.x_px) << "\" y2=\"" << Num(to.y_px) << "\" stroke=\"" << kFaintInk
       << "\" stroke-width=\"0.8\"/>"
-      << "<text x=\"" << Num(w.text.x_px) << "\" y=\"" << Num(w.text.y_px)
-      << "\" font-size=\"" << Num(g.font_px) << "\" text-anchor=\"middle\" fill=\""
-      << (bold ? kTargetColor : kInk) << "\"" << (bold ? " font-weight=\"bold\"" : "") << ">"
-      << EscapeXml(w.name) << "</text></g>\n";
+      << "<text x=\"" << Num(w.text.x_px) << "\" y=\"" << Num(w.text.y_px) << "\" font-size=\""
+      << Num(g.font_px) << "\" text-anchor=\"middle\" fill=\"" << (bold ? kTargetColor : kInk)
+      << "\"" << (bold ? " font-weight=\"bold\"" : "") << ">" << EscapeXml(w.name)
+      << "</text></g>\n";
   }
   s << "</g>\n";
 }
@@ -423,8 +430,8 @@ std::vector<Marker> WriteMarkers(std::ostream& s, const CircumplexPlot& plot,
     const CanvasPoint t = ToCanvas(g, *plot.target);
     s << "<g class=\"target\"><circle cx=\"" << Num(t.x_px, 2) << "\" cy=\"" << Num(t.y_px, 2)
       << "\" r=\"" << Num(kTargetRadiusPx) << "\" fill=\"#ffffff\" stroke=\"" << kTargetColor
-      << "\" stroke-width=\"2.5\"/><circle cx=\"" << Num(t.x_px, 2) << "\" cy=\""
-      << Num(t.y_px, 2) << "\" r=\"3\" fill=\"" << kTargetColor << "\"/></g>\n";
+      << "\" stroke-width=\"2.5\"/><circle cx=\"" << Num(t.x_px, 2) << "\" cy=\"" << Num(t.y_px, 2)
+      << "\" r=\"3\" fill=\"" << kTargetColor << "\"/></g>\n";
     markers.push_back({t, kTargetRadiusPx, "target " + PointLabel(*plot.target), kTargetColor});
   }
   if (plot.clip) {
@@ -455,8 +462,8 @@ void WritePointLabels(std::ostream& s, const std::vector<Marker>& markers,
                       const std::vector<LabelBox>& fixed_boxes, const PlotGeometry& g) {
   std::vector<LabelBox> obstacles = fixed_boxes;
   for (const Marker& m : markers) {
-    obstacles.push_back({m.at.x_px - m.radius_px, m.at.y_px - m.radius_px,
-                         m.at.x_px + m.radius_px, m.at.y_px + m.radius_px});
+    obstacles.push_back({m.at.x_px - m.radius_px, m.at.y_px - m.radius_px, m.at.x_px + m.radius_px,
+                         m.at.y_px + m.radius_px});
   }
   // The clip's label first (it is the subject), then achieved, then target.
   for (auto it = markers.rbegin(); it != markers.rend(); ++it) {
@@ -476,8 +483,7 @@ void WriteTitles(std::ostream& s, const CircumplexPlot& plot) {
   s << Text({16, 28}, plot.title.empty() ? "Russell's circumplex" : plot.title, 17,
             "class=\"title\" font-weight=\"bold\" fill=\"" + std::string(kInk) + "\"");
   if (!plot.subtitle.empty()) {
-    s << Text({16, 48}, plot.subtitle, 12,
-              "class=\"subtitle\" fill=\"#444444\"");
+    s << Text({16, 48}, plot.subtitle, 12, "class=\"subtitle\" fill=\"#444444\"");
   }
 }
 
@@ -493,7 +499,8 @@ std::vector<LegendEntry> LegendEntries(const CircumplexPlot& plot) {
   if (plot.timeline.size() >= 2) legend.push_back({"timeline", plot.clip_label + " timeline"});
   if (plot.target) legend.push_back({"target", "target"});
   if (plot.achieved) legend.push_back({"achieved", "achieved (re-analysed)"});
-  if (plot.achieved_timeline.size() >= 2) legend.push_back({"achieved-timeline", "achieved timeline"});
+  if (plot.achieved_timeline.size() >= 2)
+    legend.push_back({"achieved-timeline", "achieved timeline"});
   return legend;
 }
 
@@ -554,8 +561,7 @@ Status WriteSvgFile(const std::string& path, const std::string& svg) {
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out) {
-      return Status(StatusCode::kNotFound,
-                    "cannot write " + path + ": " + std::strerror(errno));
+      return Status(StatusCode::kNotFound, "cannot write " + path + ": " + std::strerror(errno));
     }
     out << svg;
     out.close();

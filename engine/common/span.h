@@ -24,8 +24,7 @@ class Span {
             typename = std::enable_if_t<std::is_convertible_v<const U (*)[], T (*)[]>>>
   Span(const std::vector<U, A>& v) : data_(v.data()), size_(v.size()) {}  // NOLINT
   // Span<T> converts to Span<const T>.
-  template <typename U,
-            typename = std::enable_if_t<std::is_convertible_v<U (*)[], T (*)[]>>>
+  template <typename U, typename = std::enable_if_t<std::is_convertible_v<U (*)[], T (*)[]>>>
   Span(Span<U> other) : data_(other.data()), size_(other.size()) {}  // NOLINT
 
   T* data() const { return data_; }

@@ -34,8 +34,7 @@ const char* StatusCodeName(StatusCode code);
 class [[nodiscard]] Status final {
  public:
   Status() = default;  // OK
-  Status(StatusCode code, std::string message)
-      : code_(code), message_(std::move(message)) {}
+  Status(StatusCode code, std::string message) : code_(code), message_(std::move(message)) {}
 
   static Status Ok() { return Status(); }
 
@@ -58,27 +57,19 @@ class [[nodiscard]] Status final {
 inline Status InvalidArgumentError(std::string m) {
   return Status(StatusCode::kInvalidArgument, std::move(m));
 }
-inline Status NotFoundError(std::string m) {
-  return Status(StatusCode::kNotFound, std::move(m));
-}
+inline Status NotFoundError(std::string m) { return Status(StatusCode::kNotFound, std::move(m)); }
 inline Status FailedPreconditionError(std::string m) {
   return Status(StatusCode::kFailedPrecondition, std::move(m));
 }
 inline Status ResourceExhaustedError(std::string m) {
   return Status(StatusCode::kResourceExhausted, std::move(m));
 }
-inline Status CancelledError(std::string m) {
-  return Status(StatusCode::kCancelled, std::move(m));
-}
+inline Status CancelledError(std::string m) { return Status(StatusCode::kCancelled, std::move(m)); }
 inline Status DeadlineExceededError(std::string m) {
   return Status(StatusCode::kDeadlineExceeded, std::move(m));
 }
-inline Status DataLossError(std::string m) {
-  return Status(StatusCode::kDataLoss, std::move(m));
-}
-inline Status InternalError(std::string m) {
-  return Status(StatusCode::kInternal, std::move(m));
-}
+inline Status DataLossError(std::string m) { return Status(StatusCode::kDataLoss, std::move(m)); }
+inline Status InternalError(std::string m) { return Status(StatusCode::kInternal, std::move(m)); }
 
 // A number as error messages print it: the shortest %g form ("0.25", "1e-05").
 std::string MessageNumber(double v);
@@ -88,7 +79,7 @@ std::string MessageNumber(double v);
 template <typename T>
 class [[nodiscard]] Result final {
  public:
-  Result(T value) : value_(std::move(value)) {}  // NOLINT: implicit by design
+  Result(T value) : value_(std::move(value)) {}         // NOLINT: implicit by design
   Result(Status status) : status_(std::move(status)) {  // NOLINT
     if (status_.ok()) status_ = InternalError("Result built from OK status");
   }
@@ -112,9 +103,9 @@ class [[nodiscard]] Result final {
 }  // namespace circumplex
 
 // Propagates a non-OK Status from an expression returning Status.
-#define CIRCUMPLEX_RETURN_IF_ERROR(expr)              \
-  do {                                                \
-    ::circumplex::Status circumplex_status_ = (expr); \
+#define CIRCUMPLEX_RETURN_IF_ERROR(expr)                     \
+  do {                                                       \
+    ::circumplex::Status circumplex_status_ = (expr);        \
     if (!circumplex_status_.ok()) return circumplex_status_; \
   } while (0)
 

@@ -21,9 +21,7 @@ struct StopToken {
   std::optional<Clock::time_point> deadline;
 
   // The flag is set (a relaxed load: the flag orders nothing else).
-  bool cancelled() const {
-    return cancel != nullptr && cancel->load(std::memory_order_relaxed);
-  }
+  bool cancelled() const { return cancel != nullptr && cancel->load(std::memory_order_relaxed); }
   // The deadline is set and now is at or past it.
   bool deadline_passed() const { return deadline && Clock::now() >= *deadline; }
 

@@ -44,8 +44,8 @@ void ComputeKinematics(const TrackViewT<double>& t, double dt, FrameSeries* s) {
       speed[i][f] = SafeNorm(t.Derivative(kKinematicParts[i], vs, v_scale));
       accel[i][f] = SafeNorm(t.Derivative(kKinematicParts[i], as, a_scale));
     }
-    jerk[f] = MeanJerk<double>(
-        [&](BodyPart part) { return SafeNorm(t.Derivative(part, js, j_scale)); });
+    jerk[f] =
+        MeanJerk<double>([&](BodyPart part) { return SafeNorm(t.Derivative(part, js, j_scale)); });
     // 15: the body-wide speed from the hand and foot speeds just computed
     // and the head's.
     body_speed[f] = BodySpeed<double>([&](BodyPart part) {

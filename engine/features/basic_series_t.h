@@ -7,7 +7,8 @@
 // Formulas read positions through a View (track_view_t.h) whose Scalar is
 // the arithmetic type. D, the type of the frame time, is that scalar when
 // the frame time is differentiated and double when it is not (a Jet divided
-// by a double is cheaper than by a Jet). Units: body heights and seconds (the file's length unit divided out).
+// by a double is cheaper than by a Jet). Units: body heights and seconds (the file's length unit
+// divided out).
 #ifndef CIRCUMPLEX_ENGINE_FEATURES_BASIC_SERIES_T_H_
 #define CIRCUMPLEX_ENGINE_FEATURES_BASIC_SERIES_T_H_
 
@@ -79,14 +80,13 @@ inline constexpr P kUpper[] = {P::kPelvis,       P::kChest,         P::kNeck,   
                                P::kLeftShoulder, P::kRightShoulder, P::kLeftElbow, P::kRightElbow,
                                P::kLeftHand,     P::kRightHand};
 // 32: pelvis and the legs.
-inline constexpr P kLower[] = {P::kPelvis,   P::kLeftHip,   P::kRightHip,
-                               P::kLeftKnee, P::kRightKnee, P::kLeftFoot,
-                               P::kRightFoot, P::kLeftToe,  P::kRightToe};
+inline constexpr P kLower[] = {P::kPelvis,    P::kLeftHip,   P::kRightHip,
+                               P::kLeftKnee,  P::kRightKnee, P::kLeftFoot,
+                               P::kRightFoot, P::kLeftToe,   P::kRightToe};
 // 33, 34: one arm and leg plus the midline (head, chest, pelvis).
-inline constexpr P kRight[] = {P::kRightShoulder, P::kRightElbow, P::kRightHand,
-                               P::kRightHip,      P::kRightKnee,  P::kRightFoot,
-                               P::kRightToe,      P::kHead,       P::kChest,
-                               P::kPelvis};
+inline constexpr P kRight[] = {P::kRightShoulder, P::kRightElbow, P::kRightHand, P::kRightHip,
+                               P::kRightKnee,     P::kRightFoot,  P::kRightToe,  P::kHead,
+                               P::kChest,         P::kPelvis};
 inline constexpr P kLeft[] = {P::kLeftShoulder, P::kLeftElbow, P::kLeftHand, P::kLeftHip,
                               P::kLeftKnee,     P::kLeftFoot,  P::kLeftToe,  P::kHead,
                               P::kChest,        P::kPelvis};
@@ -247,8 +247,8 @@ struct DefaultMeanJerk {
 };
 
 template <typename View, typename D, typename Jerk = DefaultMeanJerk<View, D>>
-typename View::Scalar PointSeriesAt(const View& t, const PointFormula& formula, int f,
-                                    const D& dt, const Jerk& jerk = Jerk()) {
+typename View::Scalar PointSeriesAt(const View& t, const PointFormula& formula, int f, const D& dt,
+                                    const Jerk& jerk = Jerk()) {
   using S = typename View::Scalar;
   switch (formula.kind) {
     case PointFormula::kDistance: return PartDistance(t, f, formula.a, formula.b);
@@ -256,9 +256,9 @@ typename View::Scalar PointSeriesAt(const View& t, const PointFormula& formula, 
     case PointFormula::kAcceleration: return SafeNorm(AccelerationAt(t, formula.a, f, dt));
     case PointFormula::kHipGround: return HipGroundAt(t, f);
     case PointFormula::kHipMinusFootHip:
-      return HipGroundMinusFootHip<S>(HipGroundAt(t, f),
-                                      PartDistance(t, f, BodyPart::kLeftFoot, BodyPart::kLeftHip),
-                                      PartDistance(t, f, BodyPart::kRightFoot, BodyPart::kRightHip));
+      return HipGroundMinusFootHip<S>(
+          HipGroundAt(t, f), PartDistance(t, f, BodyPart::kLeftFoot, BodyPart::kLeftHip),
+          PartDistance(t, f, BodyPart::kRightFoot, BodyPart::kRightHip));
     case PointFormula::kJerk: return jerk(t, f, dt);
     case PointFormula::kNone: break;
   }

@@ -17,8 +17,8 @@ namespace {
 using features_internal::FirstColumn;
 using features_internal::FrameSeries;
 using features_internal::kStatSeries;
-using features_internal::SeriesFeature;
 using features_internal::Series;
+using features_internal::SeriesFeature;
 using features_internal::WindowLayout;
 
 // Analysed clips must be at the analysis rate to within this fraction: the
@@ -67,8 +67,7 @@ Result<WindowFeatures> ComputeWindowFeatures(const Clip& clip_30hz, const Humano
                                              const BodyMetrics& body,
                                              const FeatureOptions& options) {
   CIRCUMPLEX_RETURN_IF_ERROR(CheckOptions(clip_30hz, options));
-  CIRCUMPLEX_ASSIGN_OR_RETURN(const BodyTrack track,
-                              BuildBodyTrack(clip_30hz, map, body));
+  CIRCUMPLEX_ASSIGN_OR_RETURN(const BodyTrack track, BuildBodyTrack(clip_30hz, map, body));
   const FrameSeries series = features_internal::ComputeFrameSeries(track);
   const WindowLayout layout = features_internal::MakeWindowLayout(
       track.num_frames, options.window_frames, options.window_stride);

@@ -139,7 +139,7 @@ struct TrackViewT {
   using Scalar = T;
   const Vec3T<T>* positions = nullptr;  // [frame * kNumBodyParts + part], body heights
   int num_frames = 0;
-  const bool* present = nullptr;                // kNumBodyParts flags
+  const bool* present = nullptr;               // kNumBodyParts flags
   const Eigen::Vector2d* side_axes = nullptr;  // per frame
 
   const Vec3T<T>& at(int frame, BodyPart part) const {
@@ -151,8 +151,9 @@ struct TrackViewT {
   T Distance(int frame, BodyPart a, BodyPart b) const { return SafeNorm(Diff(frame, a, b)); }
   T BoxExtent(int frame, int axis, const Eigen::Vector2d& u, BodyPart hi, BodyPart lo) const {
     const Vec3T<T> d = Diff(frame, hi, lo);
-    return axis == 0 ? u.x() * d.x() + u.y() * d.y()
-                     : axis == 1 ? -u.y() * d.x() + u.x() * d.y() : d.z();
+    return axis == 0   ? u.x() * d.x() + u.y() * d.y()
+           : axis == 1 ? -u.y() * d.x() + u.x() * d.y()
+                       : d.z();
   }
   // The stencils' first weight is 1 and, for 2 and 4 terms, the last -1
   // (basic_series_t.h), so the sum is written with those as additions and
@@ -161,8 +162,7 @@ struct TrackViewT {
     const Vec3T<T>& p0 = at(s.frame[0], part);
     switch (s.count) {
       case 2: return (p0 - at(s.frame[1], part)) / scale;
-      case 3:
-        return (p0 + s.weight[1] * at(s.frame[1], part) + at(s.frame[2], part)) / scale;
+      case 3: return (p0 + s.weight[1] * at(s.frame[1], part) + at(s.frame[2], part)) / scale;
       default:
         return (p0 + s.weight[1] * at(s.frame[1], part) + s.weight[2] * at(s.frame[2], part) -
                 at(s.frame[3], part)) /
@@ -320,8 +320,9 @@ struct MixedViewT {
       return out;
     } else {
       const Vec3T<T> d = Diff(frame, hi, lo);
-      return axis == 0 ? u.x() * d.x() + u.y() * d.y()
-                       : axis == 1 ? -u.y() * d.x() + u.x() * d.y() : d.z();
+      return axis == 0   ? u.x() * d.x() + u.y() * d.y()
+             : axis == 1 ? -u.y() * d.x() + u.x() * d.y()
+                         : d.z();
     }
   }
   bool has(BodyPart part) const { return present[static_cast<int>(part)]; }

@@ -161,8 +161,8 @@ FeatureDependencies ColumnDependencies(int column) {
   const int key = fi::PlanOfColumn(column).key;
   d.body_parts = fi::KeyBodyParts(key);
   d.frame_time = fi::KeyUsesFrameTime(key);
-  d.piecewise_constant = key == fi::kHandsUp || key == fi::kHandsMiddle ||
-                         key == fi::kHandsDown || key == fi::kDecelerationPeak;
+  d.piecewise_constant = key == fi::kHandsUp || key == fi::kHandsMiddle || key == fi::kHandsDown ||
+                         key == fi::kDecelerationPeak;
   return d;
 }
 
@@ -222,9 +222,9 @@ void EvaluateWindowFeatures(const WindowTrack& w, Span<const int> columns, doubl
 }
 
 Result<WindowFeatureEvaluator> WindowFeatureEvaluator::Create(const WindowTrack& base,
-                                                             Span<const int> columns,
-                                                             uint32_t displaced_parts,
-                                                             bool frame_time_differentiated) {
+                                                              Span<const int> columns,
+                                                              uint32_t displaced_parts,
+                                                              bool frame_time_differentiated) {
   CIRCUMPLEX_RETURN_IF_ERROR(CheckWindowTrack(base, columns));
   WindowFeatureEvaluator e;
   e.base_ = &base;

@@ -240,9 +240,9 @@ class WindowFeatureEvaluator {
   uint32_t displaced_parts_ = 0;
   bool frame_time_differentiated_ = false;
   std::vector<int> columns_;
-  std::vector<int> varying_;        // columns evaluated each call
-  std::vector<int> varying_slot_;   // their index in columns_
-  std::vector<double> constants_;   // per columns_ entry; NaN where varying
+  std::vector<int> varying_;       // columns evaluated each call
+  std::vector<int> varying_slot_;  // their index in columns_
+  std::vector<double> constants_;  // per columns_ entry; NaN where varying
 };
 
 }  // namespace circumplex

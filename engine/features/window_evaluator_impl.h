@@ -461,8 +461,8 @@ void EvaluateWindowFeatures(const WindowTrackT<T>& w, Span<const int> columns, T
   const int count = static_cast<int>(columns.size());
   const WindowTrack& base = w.base();
   if (fi::WindowTrackProblem(base.num_frames, base.positions.size(), base.side_axes.size(),
-                             base.window_begin, base.window_end,
-                             fi::ScalarValue(w.frame_time_s()), columns) != nullptr) {
+                             base.window_begin, base.window_end, fi::ScalarValue(w.frame_time_s()),
+                             columns) != nullptr) {
     for (int i = 0; i < count; ++i) out[i] = T(std::numeric_limits<double>::quiet_NaN());
     return;
   }
@@ -484,15 +484,16 @@ void EvaluateWindowFeatures(const WindowTrackT<T>& w, Span<const int> columns, T
   for (int key = 0; key < fi::kNumSeriesKeys; ++key) {
     if (stats[key] == 0) continue;
     evaluation.Evaluate(key, stats[key], result);
-    for (int i = first[key]; i >= 0; i = next[i]) out[i] = result[fi::PlanOfColumn(columns[i]).slot];
+    for (int i = first[key]; i >= 0; i = next[i])
+      out[i] = result[fi::PlanOfColumn(columns[i]).slot];
   }
 }
 
 template <typename T>
 void WindowFeatureEvaluator::Evaluate(const WindowTrackT<T>& w, T* out) const {
   const int count = static_cast<int>(columns_.size());
-  bool valid = &w.base() == base_ &&
-               (w.frame_time_differentiated() ? frame_time_differentiated_ : true);
+  bool valid =
+      &w.base() == base_ && (w.frame_time_differentiated() ? frame_time_differentiated_ : true);
   for (int p = 0; p < kNumBodyParts && valid; ++p) {
     if (w.slots()[p] >= 0 && (displaced_parts_ & (1u << p)) == 0) valid = false;
   }

@@ -13,8 +13,7 @@ Result<AnalysisReport> AnalyzeClip(const Model& model, const Clip& clip,
   ClipExtractionOptions extraction;
   extraction.overrides = options.overrides;
   extraction.window_stride = options.window_stride;
-  CIRCUMPLEX_ASSIGN_OR_RETURN(const ClipFeatures features,
-                              ExtractClipFeatures(clip, extraction));
+  CIRCUMPLEX_ASSIGN_OR_RETURN(const ClipFeatures features, ExtractClipFeatures(clip, extraction));
   ClipPrediction prediction = PredictClip(model, features);
 
   AnalysisReport report;

@@ -41,15 +41,15 @@ struct AnalyzeOptions {
 };
 
 struct AnalysisReport {
-  AffectPoint point;          // in the unit disk
+  AffectPoint point;  // in the unit disk
   Quadrant quadrant = Quadrant::kIntensePleasant;
-  std::string nearest_word;   // DescribeAffect: a Russell word or "neutral"
+  std::string nearest_word;  // DescribeAffect: a Russell word or "neutral"
   // How unlike the training clips the input is (about 1 inside the
   // training data; ClipPrediction::novelty) and the confidence it gives,
   // (0, 1]. NaN and 0 for a bundle without a cue ridge.
   double novelty = 0.0;
   double confidence = 0.0;
-  std::vector<double> cluster_occupancy;  // per model cluster, sums to 1
+  std::vector<double> cluster_occupancy;   // per model cluster, sums to 1
   std::vector<WindowPrediction> timeline;  // one per window, in time order
   // About the input.
   double source_rate_hz = 0.0;

@@ -235,8 +235,7 @@ Status CheckCount(uint32_t value, const char* what, int* out) {
 Status ToModel(const pb::PoseDescriptor& p, PoseDescriptor* out) {
   if (p.bone_rotations_size() != 4 * kNumPoseBones) {
     return InvalidArgumentError("pose has " + std::to_string(p.bone_rotations_size()) +
-                                " rotation values, expected " +
-                                std::to_string(4 * kNumPoseBones));
+                                " rotation values, expected " + std::to_string(4 * kNumPoseBones));
   }
   out->height = p.height();
   for (int b = 0; b < kNumPoseBones; ++b) {
@@ -247,10 +246,10 @@ Status ToModel(const pb::PoseDescriptor& p, PoseDescriptor* out) {
 }
 
 Status ToModel(const pb::ClusterModel& p, ClusterModel* out) {
-  CIRCUMPLEX_RETURN_IF_ERROR(CheckCount(p.training_windows(), "training windows",
-                                        &out->training_windows));
-  CIRCUMPLEX_RETURN_IF_ERROR(CheckCount(p.training_clips(), "training clips",
-                                        &out->training_clips));
+  CIRCUMPLEX_RETURN_IF_ERROR(
+      CheckCount(p.training_windows(), "training windows", &out->training_windows));
+  CIRCUMPLEX_RETURN_IF_ERROR(
+      CheckCount(p.training_clips(), "training clips", &out->training_clips));
   out->uses_global = p.uses_global();
   if (out->uses_global) return Status::Ok();
   if (p.selected_features_size() > kNumDerivedFeatures) {
@@ -287,19 +286,19 @@ Status ToModel(const pb::ClusterModel& p, ClusterModel* out) {
     out->selection.rows.push_back(row);
   }
   out->pca.mean = ToVector(p.pca().mean());
-  CIRCUMPLEX_RETURN_IF_ERROR(ToModel(p.pca().components(), &out->pca.components)
-                                 .WithContext("pca components"));
+  CIRCUMPLEX_RETURN_IF_ERROR(
+      ToModel(p.pca().components(), &out->pca.components).WithContext("pca components"));
   out->pca.variances = ToVector(p.pca().variances());
   out->pca.total_variance = p.pca().total_variance();
   const pb::RbfRegression& r = p.regression();
-  CIRCUMPLEX_RETURN_IF_ERROR(ToModel(r.centers(), &out->regression.centers)
-                                 .WithContext("regression centres"));
+  CIRCUMPLEX_RETURN_IF_ERROR(
+      ToModel(r.centers(), &out->regression.centers).WithContext("regression centres"));
   out->regression.sigma = r.sigma();
   out->regression.bias = Eigen::Vector2d(r.bias_valence(), r.bias_arousal());
-  CIRCUMPLEX_RETURN_IF_ERROR(ToModel(r.linear(), &out->regression.linear)
-                                 .WithContext("regression linear weights"));
-  CIRCUMPLEX_RETURN_IF_ERROR(ToModel(r.rbf(), &out->regression.rbf)
-                                 .WithContext("regression kernel weights"));
+  CIRCUMPLEX_RETURN_IF_ERROR(
+      ToModel(r.linear(), &out->regression.linear).WithContext("regression linear weights"));
+  CIRCUMPLEX_RETURN_IF_ERROR(
+      ToModel(r.rbf(), &out->regression.rbf).WithContext("regression kernel weights"));
   CIRCUMPLEX_RETURN_IF_ERROR(ToModel(p.exemplars(), &out->exemplars).WithContext("exemplars"));
   CIRCUMPLEX_RETURN_IF_ERROR(
       ToModel(p.exemplar_points(), &out->exemplar_points).WithContext("exemplar points"));
@@ -354,13 +353,11 @@ Status ReadSchemaAndNormalization(const pb::ModelBundle& b, Model* model) {
     return FailedPreconditionError("bundle uses feature schema version " +
                                    std::to_string(schema_version) +
                                    ", this engine computes version " +
-                                   std::to_string(kFeatureSchemaVersion) +
-                                   " (retrain the model)");
+                                   std::to_string(kFeatureSchemaVersion) + " (retrain the model)");
   }
   model->feature_names.assign(b.feature_names().begin(), b.feature_names().end());
   model->analysis_rate_hz = b.analysis_rate_hz();
-  CIRCUMPLEX_RETURN_IF_ERROR(CheckCount(b.window_frames(), "window frames",
-                                        &model->window_frames));
+  CIRCUMPLEX_RETURN_IF_ERROR(CheckCount(b.window_frames(), "window frames", &model->window_frames));
   model->normalization.min = ToVector(b.normalization().min());
   model->normalization.max = ToVector(b.normalization().max());
   return Status::Ok();
@@ -380,8 +377,8 @@ Status ToModel(const pb::PoseClusters& pc, PoseClusters* out) {
   }
   out->medoids.resize(pc.medoids_size());
   for (int i = 0; i < pc.medoids_size(); ++i) {
-    CIRCUMPLEX_RETURN_IF_ERROR(ToModel(pc.medoids(i), &out->medoids[i])
-                                   .WithContext("pose cluster " + std::to_string(i)));
+    CIRCUMPLEX_RETURN_IF_ERROR(
+        ToModel(pc.medoids(i), &out->medoids[i]).WithContext("pose cluster " + std::to_string(i)));
     int size = 0;
     CIRCUMPLEX_RETURN_IF_ERROR(CheckCount(pc.sizes(i), "cluster size", &size));
     out->sizes.push_back(size);
@@ -479,8 +476,7 @@ Status ToModel(const pb::Evaluation& pe, Evaluation* ev) {
   CIRCUMPLEX_RETURN_IF_ERROR(ToModel(pe.baseline_overall(), &ev->baseline_overall));
   for (const pb::EvaluationClip& c : pe.clips()) {
     ev->clips.push_back(EvaluationClip{c.file(), c.group(), c.label(),
-                                       AffectPoint{c.predicted_valence(),
-                                                   c.predicted_arousal()}});
+                                       AffectPoint{c.predicted_valence(), c.predicted_arousal()}});
   }
   return Status::Ok();
 }
@@ -513,8 +509,7 @@ Status ToModel(const pb::ModelBundle& b, Model* model) {
 Status ParseEnvelope(std::string_view bytes, pb::ModelBundle* bundle) {
   if (bytes.size() > kMaxBundleBytes) {
     return ResourceExhaustedError("bundle of " + std::to_string(bytes.size()) +
-                                  " bytes exceeds the limit of " +
-                                  std::to_string(kMaxBundleBytes));
+                                  " bytes exceeds the limit of " + std::to_string(kMaxBundleBytes));
   }
   if (bytes.empty()) return InvalidArgumentError("empty file, not a model bundle");
   // Protobuf logs invalid UTF-8 in string fields to stderr; the engine does
@@ -527,10 +522,9 @@ Status ParseEnvelope(std::string_view bytes, pb::ModelBundle* bundle) {
     return InvalidArgumentError("not a model bundle (magic tag missing)");
   }
   if (bundle->format_version() != static_cast<uint32_t>(kBundleFormatVersion)) {
-    return FailedPreconditionError("unsupported bundle format version " +
-                                   std::to_string(bundle->format_version()) +
-                                   " (this engine reads version " +
-                                   std::to_string(kBundleFormatVersion) + ")");
+    return FailedPreconditionError(
+        "unsupported bundle format version " + std::to_string(bundle->format_version()) +
+        " (this engine reads version " + std::to_string(kBundleFormatVersion) + ")");
   }
   return Status::Ok();
 }
@@ -578,8 +572,7 @@ Status SaveBundle(const Model& model, const std::string& path) {
   return Status::Ok();
 }
 
-Result<std::shared_ptr<const Model>> ParseBundle(std::string_view bytes,
-                                                 std::string_view source) {
+Result<std::shared_ptr<const Model>> ParseBundle(std::string_view bytes, std::string_view source) {
   const std::string context(source);
   pb::ModelBundle bundle;
   CIRCUMPLEX_RETURN_IF_ERROR(ParseEnvelope(bytes, &bundle).WithContext(context));
@@ -595,8 +588,7 @@ Result<std::string> ReadBundleBytes(const std::string& path) {
   if (ec) return NotFoundError(path + ": cannot read bundle: " + ec.message());
   if (size > kMaxBundleBytes) {
     return ResourceExhaustedError(path + ": bundle of " + std::to_string(size) +
-                                  " bytes exceeds the limit of " +
-                                  std::to_string(kMaxBundleBytes));
+                                  " bytes exceeds the limit of " + std::to_string(kMaxBundleBytes));
   }
   std::ifstream in(path, std::ios::binary);
   if (!in) return NotFoundError(path + ": cannot open bundle");

@@ -39,8 +39,7 @@ Result<std::string> SerializeBundle(const Model& model);
 Status SaveBundle(const Model& model, const std::string& path);
 
 // Parses bundle bytes; `source` names them in messages ("<path>: ...").
-Result<std::shared_ptr<const Model>> ParseBundle(std::string_view bytes,
-                                                 std::string_view source);
+Result<std::shared_ptr<const Model>> ParseBundle(std::string_view bytes, std::string_view source);
 // Reads (size-checked) and parses a bundle file.
 Result<std::shared_ptr<const Model>> LoadBundle(const std::string& path);
 // Reads a bundle file's bytes, refusing files over kMaxBundleBytes.

@@ -9,8 +9,7 @@
 
 namespace circumplex {
 
-Result<ClipFeatures> ExtractClipFeatures(const Clip& clip,
-                                         const ClipExtractionOptions& options) {
+Result<ClipFeatures> ExtractClipFeatures(const Clip& clip, const ClipExtractionOptions& options) {
   if (options.window_stride < 1 || options.pose_stride < 0) {
     return InvalidArgumentError("window stride must be >= 1 and pose stride >= 0");
   }
@@ -31,16 +30,16 @@ Result<ClipFeatures> ExtractClipFeatures(const Clip& clip,
   out.analysed_frames = analysed->num_frames();
   if (out.analysed_frames < kMinFeatureFrames) {
     return InvalidArgumentError("clip has " + std::to_string(out.analysed_frames) +
-                                " frames at 30 Hz, at least " +
-                                std::to_string(kMinFeatureFrames) + " needed");
+                                " frames at 30 Hz, at least " + std::to_string(kMinFeatureFrames) +
+                                " needed");
   }
 
   const std::vector<Eigen::Vector3d> world = WorldPositions(*analysed);
   CIRCUMPLEX_ASSIGN_OR_RETURN(out.body, MeasureBody(*analysed, out.map, world));
   FeatureOptions feature_options;
   feature_options.window_stride = options.window_stride;
-  CIRCUMPLEX_ASSIGN_OR_RETURN(out.windows, ComputeWindowFeatures(*analysed, out.map, out.body,
-                                                                 feature_options));
+  CIRCUMPLEX_ASSIGN_OR_RETURN(out.windows,
+                              ComputeWindowFeatures(*analysed, out.map, out.body, feature_options));
   if (out.windows.num_windows() < 1) return InternalError("feature extraction gave no windows");
 
   const int num_joints = analysed->num_joints();
@@ -57,9 +56,9 @@ Result<ClipFeatures> ExtractClipFeatures(const Clip& clip,
     out.window_poses.push_back(pose);
   }
   if (options.pose_stride > 0) {
-    CIRCUMPLEX_ASSIGN_OR_RETURN(out.sampled_poses,
-                                ComputePoseDescriptors(all, num_joints, out.map, out.body,
-                                                       options.pose_stride));
+    CIRCUMPLEX_ASSIGN_OR_RETURN(
+        out.sampled_poses,
+        ComputePoseDescriptors(all, num_joints, out.map, out.body, options.pose_stride));
   }
   return out;
 }
@@ -71,8 +70,8 @@ ClipPrediction PredictClip(const Model& model, const ClipFeatures& features) {
   ClipPrediction out;
   out.occupancy.assign(num_clusters, 0.0);
   out.windows.resize(num_windows);
-  std::vector<Eigen::VectorXd> cluster_sums(
-      num_clusters, Eigen::VectorXd::Zero(features.windows.values.cols()));
+  std::vector<Eigen::VectorXd> cluster_sums(num_clusters,
+                                            Eigen::VectorXd::Zero(features.windows.values.cols()));
   std::vector<int> cluster_counts(num_clusters, 0);
   double sum_v = 0.0, sum_a = 0.0;
   const bool cue_ridge = model.options.predictor == Predictor::kCueRidge;
@@ -111,9 +110,8 @@ ClipPrediction PredictClip(const Model& model, const ClipFeatures& features) {
     AffectPoint p;
     for (int c = 0; c < num_clusters; ++c) {
       if (cluster_counts[c] == 0) continue;
-      const AffectPoint pc =
-          model.ModelForCluster(c).Predict(cluster_sums[c] / cluster_counts[c],
-                                           model.options.predictor);
+      const AffectPoint pc = model.ModelForCluster(c).Predict(cluster_sums[c] / cluster_counts[c],
+                                                              model.options.predictor);
       p.valence += out.occupancy[c] * pc.valence;
       p.arousal += out.occupancy[c] * pc.arousal;
     }

@@ -64,14 +64,14 @@ struct WindowPrediction {
 };
 
 struct ClipPrediction {
-  AffectPoint point;               // the clip's emotion, in the unit disk
+  AffectPoint point;  // the clip's emotion, in the unit disk
   // How far the clip's cues lie from every training clip's
   // (CueRidge::Novelty; about 1 inside the training data), and the
   // confidence it gives (ConfidenceFromNovelty). NaN and 0 for a model
   // without a cue ridge.
   double novelty = 0.0;
   double confidence = 0.0;
-  std::vector<double> occupancy;   // share of windows per cluster, sums to 1
+  std::vector<double> occupancy;  // share of windows per cluster, sums to 1
   std::vector<WindowPrediction> windows;
 };
 

@@ -19,19 +19,25 @@ namespace {
 // and third differences of positions, and 1 mm of noise on the input moved
 // the clip's point by 0.12 (median over the dev set) with them in.
 constexpr const char* kKinematicCues[] = {
-    "pelvis_speed.max",     "pelvis_speed.mean",     "hand_speed_left.max",
-    "hand_speed_left.mean", "hand_speed_right.max",  "hand_speed_right.mean",
-    "foot_speed_left.max",  "foot_speed_left.mean",  "foot_speed_right.max",
-    "foot_speed_right.mean", "total_distance.value", "area_per_second.mean",
+    "pelvis_speed.max",     "pelvis_speed.mean",     "hand_speed_left.max",  "hand_speed_left.mean",
+    "hand_speed_right.max", "hand_speed_right.mean", "foot_speed_left.max",  "foot_speed_left.mean",
+    "foot_speed_right.max", "foot_speed_right.mean", "total_distance.value", "area_per_second.mean",
 };
 constexpr const char* kPostureCues[] = {
-    "hand_hand_distance.mean",      "hand_head_distance_left.mean",
-    "hand_head_distance_right.mean", "hand_hip_distance_left.mean",
-    "hand_hip_distance_right.mean", "hip_ground_distance.mean",
-    "hand_chest_distance_left.mean", "hand_chest_distance_right.mean",
-    "volume_5_joints.mean",         "torso_height.mean",
-    "hands_level.up",               "hands_level.middle",
-    "hands_level.down",             "volume_upper_body.mean",
+    "hand_hand_distance.mean",
+    "hand_head_distance_left.mean",
+    "hand_head_distance_right.mean",
+    "hand_hip_distance_left.mean",
+    "hand_hip_distance_right.mean",
+    "hip_ground_distance.mean",
+    "hand_chest_distance_left.mean",
+    "hand_chest_distance_right.mean",
+    "volume_5_joints.mean",
+    "torso_height.mean",
+    "hands_level.up",
+    "hands_level.middle",
+    "hands_level.down",
+    "volume_upper_body.mean",
 };
 
 // Basic features (ALGORITHM.md section 2) that scale with tempo: 15
@@ -103,9 +109,8 @@ Status CueRidge::Validate() const {
     return InvalidArgumentError("cue ridge sizes disagree with its " + std::to_string(k) +
                                 " columns");
   }
-  if (!log_offset.allFinite() || !mean.allFinite() || !scale.allFinite() ||
-      !weights.allFinite() || !training_rows.allFinite() || !bias.allFinite() ||
-      !std::isfinite(novelty_reference)) {
+  if (!log_offset.allFinite() || !mean.allFinite() || !scale.allFinite() || !weights.allFinite() ||
+      !training_rows.allFinite() || !bias.allFinite() || !std::isfinite(novelty_reference)) {
     return InvalidArgumentError("cue ridge values must be finite");
   }
   if (log_offset.minCoeff() < 0 || scale.minCoeff() <= 0 || !(novelty_reference > 0)) {

@@ -50,14 +50,14 @@ struct CueRidgeOptions {
 };
 
 struct CueRidge {
-  std::vector<int> columns;       // schema columns, increasing (CueColumns())
-  Eigen::VectorXd log_offset;     // per column: > 0 logged, 0 used as it is
-  Eigen::VectorXd mean;           // per column, of the transformed training values
-  Eigen::VectorXd scale;          // per column, > 0
+  std::vector<int> columns;                        // schema columns, increasing (CueColumns())
+  Eigen::VectorXd log_offset;                      // per column: > 0 logged, 0 used as it is
+  Eigen::VectorXd mean;                            // per column, of the transformed training values
+  Eigen::VectorXd scale;                           // per column, > 0
   Eigen::Vector2d bias = Eigen::Vector2d::Zero();  // valence, arousal
-  Eigen::MatrixXd weights;        // columns x 2
-  Eigen::MatrixXd training_rows;  // N x columns, standardised, for novelty
-  double novelty_reference = 1.0;  // > 0
+  Eigen::MatrixXd weights;                         // columns x 2
+  Eigen::MatrixXd training_rows;                   // N x columns, standardised, for novelty
+  double novelty_reference = 1.0;                  // > 0
 
   bool empty() const { return columns.empty(); }
   // Sizes agree, columns in range and increasing, finite values, scales and

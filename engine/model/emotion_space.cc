@@ -12,16 +12,13 @@ constexpr double kPi = 3.14159265358979323846;
 // Russell (1980), copied from shared/data/emotion-words.csv so the engine
 // needs no data file at run time. Increasing angle.
 constexpr std::array<EmotionWord, 28> kWords = {{
-    {"happy", 7.8},       {"delighted", 24.9},  {"excited", 48.6},
-    {"astonished", 69.8}, {"aroused", 73.8},    {"tense", 92.8},
-    {"alarmed", 96.5},    {"angry", 99.0},      {"afraid", 116.8},
-    {"annoyed", 123.0},   {"distressed", 137.6}, {"frustrated", 141.0},
-    {"miserable", 188.7}, {"sad", 207.5},       {"gloomy", 209.3},
-    {"depressed", 211.0}, {"bored", 241.4},     {"droopy", 256.7},
-    {"tired", 267.7},     {"sleepy", 271.9},    {"calm", 316.2},
-    {"relaxed", 318.0},   {"satisfied", 319.2}, {"at ease", 321.2},
-    {"content", 323.0},   {"serene", 328.6},    {"glad", 349.3},
-    {"pleased", 353.2},
+    {"happy", 7.8},       {"delighted", 24.9}, {"excited", 48.6},     {"astonished", 69.8},
+    {"aroused", 73.8},    {"tense", 92.8},     {"alarmed", 96.5},     {"angry", 99.0},
+    {"afraid", 116.8},    {"annoyed", 123.0},  {"distressed", 137.6}, {"frustrated", 141.0},
+    {"miserable", 188.7}, {"sad", 207.5},      {"gloomy", 209.3},     {"depressed", 211.0},
+    {"bored", 241.4},     {"droopy", 256.7},   {"tired", 267.7},      {"sleepy", 271.9},
+    {"calm", 316.2},      {"relaxed", 318.0},  {"satisfied", 319.2},  {"at ease", 321.2},
+    {"content", 323.0},   {"serene", 328.6},   {"glad", 349.3},       {"pleased", 353.2},
 }};
 
 bool EqualsIgnoreCase(std::string_view a, std::string_view b) {

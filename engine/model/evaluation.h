@@ -33,8 +33,7 @@ Result<FoldResult> RunFold(const TrainingSet& set, int group, const TrainingOpti
 Evaluation SummarizeFolds(const TrainingSet& set, const std::vector<FoldResult>& folds);
 
 // Every fold, in parallel over TrainingThreads(options) threads.
-Result<Evaluation> EvaluateLeaveOneGroupOut(const TrainingSet& set,
-                                            const TrainingOptions& options);
+Result<Evaluation> EvaluateLeaveOneGroupOut(const TrainingSet& set, const TrainingOptions& options);
 
 }  // namespace circumplex
 

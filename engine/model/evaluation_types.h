@@ -19,8 +19,8 @@
 namespace circumplex {
 
 struct EvaluationFigures {
-  std::string label;       // empty for the overall row
-  AffectPoint point;       // the labelled point (overall: zero)
+  std::string label;  // empty for the overall row
+  AffectPoint point;  // the labelled point (overall: zero)
   int num_clips = 0;
   AffectPoint mean_predicted;
   double mean_distance = 0.0;          // Euclidean, RCM units, [0, 2]

@@ -112,8 +112,8 @@ Result<FeatureSelection> SelectFeatures(const GroupEmotionTable& table,
     row.score = row.mean_effective_std / std::max(row.mean_consistent_std, 1e-9);
     row.effective =
         MeetsFraction(row.effective_groups, row.evaluable_groups, options.effective_fraction);
-    row.consistent = MeetsFraction(row.consistent_emotions, row.evaluable_emotions,
-                                   options.consistent_fraction);
+    row.consistent =
+        MeetsFraction(row.consistent_emotions, row.evaluable_emotions, options.consistent_fraction);
     if (row.evaluable_groups == 0 || row.evaluable_emotions == 0) {
       row.reason = SelectionReason::kNotEvaluable;
       row.score = 0.0;  // nothing measured: never preferred by the fallback
@@ -140,9 +140,8 @@ Result<FeatureSelection> SelectFeatures(const GroupEmotionTable& table,
         candidates.push_back(f);
       }
     }
-    std::stable_sort(candidates.begin(), candidates.end(), [&out](int a, int b) {
-      return out.rows[a].score > out.rows[b].score;
-    });
+    std::stable_sort(candidates.begin(), candidates.end(),
+                     [&out](int a, int b) { return out.rows[a].score > out.rows[b].score; });
     for (int f : candidates) {
       if (static_cast<int>(out.selected.size()) >= options.min_features) break;
       out.rows[f].kept = true;

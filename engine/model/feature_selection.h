@@ -69,13 +69,13 @@ enum class SelectionReason : int {
 const char* SelectionReasonName(SelectionReason reason);
 
 struct FeatureSelectionRow {
-  int effective_groups = 0;     // groups where std over emotions >= threshold
-  int evaluable_groups = 0;     // groups with >= 2 emotions present
-  int consistent_emotions = 0;  // emotions where std over groups <= threshold
-  int evaluable_emotions = 0;   // emotions with >= 2 groups present
+  int effective_groups = 0;          // groups where std over emotions >= threshold
+  int evaluable_groups = 0;          // groups with >= 2 emotions present
+  int consistent_emotions = 0;       // emotions where std over groups <= threshold
+  int evaluable_emotions = 0;        // emotions with >= 2 groups present
   double mean_effective_std = 0.0;   // mean over evaluable groups
   double mean_consistent_std = 0.0;  // mean over evaluable emotions
-  double score = 0.0;  // mean_effective_std / max(mean_consistent_std, 1e-9)
+  double score = 0.0;                // mean_effective_std / max(mean_consistent_std, 1e-9)
   bool effective = false;
   bool consistent = false;
   bool kept = false;

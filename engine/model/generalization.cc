@@ -106,8 +106,7 @@ Result<double> MeanRootSpeed(const Clip& clip, const std::string& file,
   return features->windows.values.col(column).mean();
 }
 
-bool NearAnyLabel(const AffectPoint& p, const std::vector<AffectPoint>& labels,
-                  double tolerance) {
+bool NearAnyLabel(const AffectPoint& p, const std::vector<AffectPoint>& labels, double tolerance) {
   for (const AffectPoint& label : labels) {
     if (Distance(p, label) <= tolerance) return true;
   }
@@ -323,8 +322,7 @@ Status GeneralizationOptions::Validate() const {
     }
     if (i > 0 && !(s > tempo_speeds[i - 1])) {
       return InvalidArgumentError("tempo speeds must be strictly increasing, got " +
-                                  MessageNumber(tempo_speeds[i - 1]) + " then " +
-                                  MessageNumber(s));
+                                  MessageNumber(tempo_speeds[i - 1]) + " then " + MessageNumber(s));
     }
   }
   if (!std::isfinite(noise_std_mm) || noise_std_mm <= 0.0 || noise_std_mm > kMaxNoiseStdMm) {

@@ -194,13 +194,13 @@ struct StyleMean {
 };
 
 struct DevSetReport {
-  std::vector<DevClipResult> clips;  // analysed, input order
-  std::vector<SkippedClip> skipped;  // too short, input order
-  std::vector<std::string> unnamed;  // analysed, name not parsed
+  std::vector<DevClipResult> clips;        // analysed, input order
+  std::vector<SkippedClip> skipped;        // too short, input order
+  std::vector<std::string> unnamed;        // analysed, name not parsed
   std::vector<OrdinalCheckResult> checks;  // kOrdinalChecks order
   AxisAccuracy arousal;
   AxisAccuracy valence;
-  std::vector<StyleMean> styles;  // sorted by style name
+  std::vector<StyleMean> styles;     // sorted by style name
   double root_speed_spearman = 0.0;  // arousal vs mean root speed; may be NaN
   int timeline_windows = 0;          // over every analysed clip
   int snapped_windows = 0;
@@ -210,7 +210,7 @@ struct DevSetReport {
 
 struct TempoSweepClip {
   std::string file;
-  std::vector<AffectPoint> points;  // one per GeneralizationOptions::tempo_speeds
+  std::vector<AffectPoint> points;   // one per GeneralizationOptions::tempo_speeds
   bool strictly_increasing = false;  // arousal, along the speeds
 };
 
@@ -225,7 +225,7 @@ struct TempoSweepReport {
 // Displacements of the clip point under one perturbation.
 struct DisplacementFigures {
   std::vector<double> displacements;  // per PerturbationReport::files entry
-  double median = 0.0;  // mean of the middle two for an even count; 0 if none
+  double median = 0.0;                // mean of the middle two for an even count; 0 if none
   double max = 0.0;
 };
 

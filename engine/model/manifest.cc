@@ -14,8 +14,7 @@
 namespace circumplex {
 namespace {
 
-constexpr std::array<const char*, 5> kColumns = {"file", "group", "label", "valence",
-                                                 "arousal"};
+constexpr std::array<const char*, 5> kColumns = {"file", "group", "label", "valence", "arousal"};
 // A manifest is a few KB; anything huge is not a manifest.
 constexpr size_t kMaxManifestBytes = size_t{64} << 20;
 // Labels may sit on the circle; allow rounding in the written coordinates.
@@ -154,12 +153,12 @@ Status ParseEntryFields(const std::vector<std::string_view>& fields, std::string
   const std::string_view valence_text = fields[state.column_of[3]];
   const std::string_view arousal_text = fields[state.column_of[4]];
   if (!ParseDouble(valence_text, &e->valence)) {
-    return InvalidArgumentError(Where(source, line_no) + ": valence '" +
-                                std::string(valence_text) + "' is not a number");
+    return InvalidArgumentError(Where(source, line_no) + ": valence '" + std::string(valence_text) +
+                                "' is not a number");
   }
   if (!ParseDouble(arousal_text, &e->arousal)) {
-    return InvalidArgumentError(Where(source, line_no) + ": arousal '" +
-                                std::string(arousal_text) + "' is not a number");
+    return InvalidArgumentError(Where(source, line_no) + ": arousal '" + std::string(arousal_text) +
+                                "' is not a number");
   }
   if (std::hypot(e->valence, e->arousal) > 1.0 + kUnitDiskSlack) {
     return InvalidArgumentError(Where(source, line_no) + ": point " +
@@ -185,10 +184,10 @@ Status AddEntry(ManifestEntry e, std::string_view source, const std::string& bas
   if (!new_label) {
     const ManifestEntry& first = manifest->entries[label_it->second];
     if (first.valence != e.valence || first.arousal != e.arousal) {
-      return InvalidArgumentError(
-          Where(source, line_no) + ": label '" + e.label + "' has point " +
-          FormatPoint(e.valence, e.arousal) + " here but " +
-          FormatPoint(first.valence, first.arousal) + " at line " + std::to_string(first.line));
+      return InvalidArgumentError(Where(source, line_no) + ": label '" + e.label + "' has point " +
+                                  FormatPoint(e.valence, e.arousal) + " here but " +
+                                  FormatPoint(first.valence, first.arousal) + " at line " +
+                                  std::to_string(first.line));
     }
   } else {
     manifest->labels.push_back(e.label);
@@ -261,8 +260,7 @@ Status CheckWholeManifest(const Manifest& manifest, bool have_header, std::strin
   if (static_cast<int>(manifest.groups.size()) < requirements.min_groups) {
     return InvalidArgumentError(
         std::string(source) + ": " + std::to_string(manifest.groups.size()) +
-        " group(s); leave-one-group-out needs at least " +
-        std::to_string(requirements.min_groups));
+        " group(s); leave-one-group-out needs at least " + std::to_string(requirements.min_groups));
   }
   CIRCUMPLEX_RETURN_IF_ERROR(CheckClipCounts(manifest, source, requirements));
   if (manifest.labels.size() < 2) {
@@ -300,8 +298,7 @@ Result<Manifest> ParseManifest(std::string_view text, std::string_view source,
   return manifest;
 }
 
-Result<Manifest> LoadManifest(const std::string& path,
-                              const ManifestRequirements& requirements) {
+Result<Manifest> LoadManifest(const std::string& path, const ManifestRequirements& requirements) {
   std::error_code ec;
   const auto size = std::filesystem::file_size(path, ec);
   if (ec) return NotFoundError(path + ": cannot read manifest: " + ec.message());

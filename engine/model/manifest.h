@@ -27,8 +27,8 @@
 namespace circumplex {
 
 struct ManifestEntry {
-  std::string file;   // as written in the manifest
-  std::string path;   // resolved against the manifest's folder
+  std::string file;  // as written in the manifest
+  std::string path;  // resolved against the manifest's folder
   std::string group;
   std::string label;
   double valence = 0.0;  // [-1, 1], inside the unit disk with arousal
@@ -46,7 +46,7 @@ struct ManifestRequirements {
 };
 
 struct Manifest {
-  std::string source;                // the name used in messages
+  std::string source;                  // the name used in messages
   std::vector<ManifestEntry> entries;  // in file order
   // Distinct groups and labels in order of first appearance (deterministic).
   std::vector<std::string> groups;

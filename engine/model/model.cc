@@ -18,7 +18,8 @@ constexpr int kMaxExemplars = 1 << 20;
 bool Finite(double x) { return std::isfinite(x); }
 
 bool InDisk(const AffectPoint& p) {
-  return Finite(p.valence) && Finite(p.arousal) && Radius(p) <= 1.0 + 1e-3;  // manifests round points on the circle
+  return Finite(p.valence) && Finite(p.arousal) &&
+         Radius(p) <= 1.0 + 1e-3;  // manifests round points on the circle
 }
 
 Status ValidateClusterModel(const ClusterModel& m) {
@@ -30,8 +31,8 @@ Status ValidateClusterModel(const ClusterModel& m) {
   if (sel.empty()) return InvalidArgumentError("no selected features");
   for (size_t i = 0; i < sel.size(); ++i) {
     if (sel[i] < 0 || sel[i] >= kNumDerivedFeatures) {
-      return InvalidArgumentError("selected feature " + std::to_string(sel[i]) +
-                                  " outside 0.." + std::to_string(kNumDerivedFeatures - 1));
+      return InvalidArgumentError("selected feature " + std::to_string(sel[i]) + " outside 0.." +
+                                  std::to_string(kNumDerivedFeatures - 1));
     }
     if (i > 0 && sel[i] <= sel[i - 1]) {
       return InvalidArgumentError("selected features not strictly increasing");
@@ -39,15 +40,13 @@ Status ValidateClusterModel(const ClusterModel& m) {
   }
   if (!m.selection.rows.empty() &&
       m.selection.rows.size() != static_cast<size_t>(kNumDerivedFeatures)) {
-    return InvalidArgumentError("selection table has " +
-                                std::to_string(m.selection.rows.size()) + " rows, expected " +
-                                std::to_string(kNumDerivedFeatures));
+    return InvalidArgumentError("selection table has " + std::to_string(m.selection.rows.size()) +
+                                " rows, expected " + std::to_string(kNumDerivedFeatures));
   }
   for (const FeatureSelectionRow& row : m.selection.rows) {
     const int reason = static_cast<int>(row.reason);
     if (reason < 0 || reason > static_cast<int>(SelectionReason::kNotEvaluable) ||
-        !Finite(row.mean_effective_std) || !Finite(row.mean_consistent_std) ||
-        !Finite(row.score)) {
+        !Finite(row.mean_effective_std) || !Finite(row.mean_consistent_std) || !Finite(row.score)) {
       return InvalidArgumentError("selection table row out of range");
     }
   }
@@ -68,12 +67,11 @@ Status ValidateClusterModel(const ClusterModel& m) {
   if (m.exemplars.rows() < 1 || m.exemplars.rows() > kMaxExemplars ||
       m.exemplars.cols() != m.pca.output_dim() || m.exemplar_points.rows() != m.exemplars.rows() ||
       m.exemplar_points.cols() != 2) {
-    return InvalidArgumentError(
-        "exemplars: " + std::to_string(m.exemplars.rows()) + " x " +
-        std::to_string(m.exemplars.cols()) + " rows with " +
-        std::to_string(m.exemplar_points.rows()) + " x " +
-        std::to_string(m.exemplar_points.cols()) + " points for pca output " +
-        std::to_string(m.pca.output_dim()));
+    return InvalidArgumentError("exemplars: " + std::to_string(m.exemplars.rows()) + " x " +
+                                std::to_string(m.exemplars.cols()) + " rows with " +
+                                std::to_string(m.exemplar_points.rows()) + " x " +
+                                std::to_string(m.exemplar_points.cols()) +
+                                " points for pca output " + std::to_string(m.pca.output_dim()));
   }
   if (!m.exemplars.allFinite()) return InvalidArgumentError("exemplars not finite");
   if (m.exemplar_scale.size() != m.exemplars.cols() || !m.exemplar_scale.allFinite() ||
@@ -93,10 +91,9 @@ Status ValidateClusterModel(const ClusterModel& m) {
 }
 
 Status ValidateFigures(const EvaluationFigures& f) {
-  const double values[] = {f.point.valence,       f.point.arousal,
-                           f.mean_predicted.valence, f.mean_predicted.arousal,
-                           f.mean_distance,       f.quadrant_accuracy,
-                           f.arousal_sign_accuracy, f.valence_sign_accuracy};
+  const double values[] = {
+      f.point.valence, f.point.arousal,     f.mean_predicted.valence, f.mean_predicted.arousal,
+      f.mean_distance, f.quadrant_accuracy, f.arousal_sign_accuracy,  f.valence_sign_accuracy};
   for (const double v : values) {
     if (!Finite(v)) return InvalidArgumentError("evaluation figure is not finite");
   }
@@ -107,9 +104,7 @@ Status ValidateFigures(const EvaluationFigures& f) {
 }  // namespace
 
 Status TrainingOptions::Validate() const {
-  auto bad = [](const std::string& what) {
-    return InvalidArgumentError("option " + what);
-  };
+  auto bad = [](const std::string& what) { return InvalidArgumentError("option " + what); };
   if (window_stride < 1 || window_stride > 1000) return bad("window_stride must be in 1..1000");
   if (pose_stride < 1 || pose_stride > 1000) return bad("pose_stride must be in 1..1000");
   if (clustering.num_clusters < 1 || clustering.num_clusters > kMaxClusters) {
@@ -186,10 +181,10 @@ AffectPoint ClusterModel::PredictFromExemplars(const Eigen::VectorXd& projected)
 
 Status ValidateModel(const Model& model) {
   if (model.feature_schema_version != kFeatureSchemaVersion) {
-    return FailedPreconditionError(
-        "model uses feature schema version " + std::to_string(model.feature_schema_version) +
-        ", this engine computes version " + std::to_string(kFeatureSchemaVersion) +
-        " (retrain the model)");
+    return FailedPreconditionError("model uses feature schema version " +
+                                   std::to_string(model.feature_schema_version) +
+                                   ", this engine computes version " +
+                                   std::to_string(kFeatureSchemaVersion) + " (retrain the model)");
   }
   const auto& schema = FeatureSchema();
   if (model.feature_names.size() != schema.size()) {
@@ -205,8 +200,7 @@ Status ValidateModel(const Model& model) {
   }
   if (model.analysis_rate_hz != kAnalysisRateHz || model.window_frames != kWindowFrames) {
     return FailedPreconditionError("model analyses " + std::to_string(model.window_frames) +
-                                   "-frame windows at " +
-                                   std::to_string(model.analysis_rate_hz) +
+                                   "-frame windows at " + std::to_string(model.analysis_rate_hz) +
                                    " Hz; this engine uses 35 frames at 30 Hz");
   }
   CIRCUMPLEX_RETURN_IF_ERROR(model.normalization.Validate().WithContext("normalization"));
@@ -224,8 +218,8 @@ Status ValidateModel(const Model& model) {
                                 " pose clusters");
   }
   for (int c = 0; c < num_clusters; ++c) {
-    CIRCUMPLEX_RETURN_IF_ERROR(ValidateClusterModel(model.cluster_models[c])
-                                   .WithContext("cluster " + std::to_string(c)));
+    CIRCUMPLEX_RETURN_IF_ERROR(
+        ValidateClusterModel(model.cluster_models[c]).WithContext("cluster " + std::to_string(c)));
   }
   if (model.global.uses_global) {
     return InvalidArgumentError("global model: cannot defer to itself");

@@ -66,10 +66,10 @@ struct TrainingOptions {
     pca.enabled = false;
   }
 
-  int window_stride = 5;   // 30 Hz frames between training windows, >= 1
-  int pose_stride = 5;     // 30 Hz frames between clustered poses, >= 1
-  PoseClusterOptions clustering;  // num_clusters 5, max_poses 3000
-  int min_cluster_clips = 20;     // fewer clips in a cluster: use the global model
+  int window_stride = 5;              // 30 Hz frames between training windows, >= 1
+  int pose_stride = 5;                // 30 Hz frames between clustered poses, >= 1
+  PoseClusterOptions clustering;      // num_clusters 5, max_poses 3000
+  int min_cluster_clips = 20;         // fewer clips in a cluster: use the global model
   FeatureSelectionOptions selection;  // thresholds 0.21 / 0.2, fractions 0.75 / 0.8
   PcaOptions pca;                     // off; variance_fraction 0.95 when on
   RbfRegressionOptions regression;    // ridge 1e-3
@@ -94,7 +94,7 @@ struct TrainingOptions {
 struct ClusterModel {
   int training_windows = 0;
   int training_clips = 0;
-  bool uses_global = false;   // too little data: use Model::global instead
+  bool uses_global = false;    // too little data: use Model::global instead
   FeatureSelection selection;  // selected columns, fallback flag, why-table
   Pca pca;                     // over the selected columns
   RbfRegression regression;    // over the PCA projection

@@ -27,10 +27,10 @@ struct PcaOptions {
 };
 
 struct Pca {
-  Eigen::VectorXd mean;          // input dimension d
-  Eigen::MatrixXd components;    // d x k, orthonormal columns, leading first
-  Eigen::VectorXd variances;     // k, variance along each component
-  double total_variance = 0.0;   // trace of the covariance
+  Eigen::VectorXd mean;         // input dimension d
+  Eigen::MatrixXd components;   // d x k, orthonormal columns, leading first
+  Eigen::VectorXd variances;    // k, variance along each component
+  double total_variance = 0.0;  // trace of the covariance
 
   int input_dim() const { return static_cast<int>(mean.size()); }
   int output_dim() const { return static_cast<int>(components.cols()); }

@@ -144,8 +144,8 @@ std::vector<Merge> Agglomerate(int n, PoseLinkage linkage, CondensedMatrix* d) {
         updated = (n_lo * d_lo + n_hi * d_hi) / (n_lo + n_hi);
       } else {
         const double n_k = size[k];
-        updated = ((n_lo + n_k) * d_lo + (n_hi + n_k) * d_hi - n_k * d_merged) /
-                  (n_lo + n_hi + n_k);
+        updated =
+            ((n_lo + n_k) * d_lo + (n_hi + n_k) * d_hi - n_k * d_merged) / (n_lo + n_hi + n_k);
       }
       d->at(k, lo) = static_cast<float>(updated);
     }
@@ -256,10 +256,9 @@ Result<PoseClusters> ClusterPoses(Span<const PoseDescriptor> poses,
     }
     members[cluster_of_root[r]].push_back(i);
   }
-  std::stable_sort(members.begin(), members.end(),
-                   [](const std::vector<int>& x, const std::vector<int>& y) {
-                     return x.size() > y.size();
-                   });
+  std::stable_sort(
+      members.begin(), members.end(),
+      [](const std::vector<int>& x, const std::vector<int>& y) { return x.size() > y.size(); });
 
   PoseClusters out;
   out.height_weight = options.weights.height;

@@ -86,8 +86,8 @@ Result<PoseDescriptor> ComputePoseDescriptor(Span<const Eigen::Vector3d> world_p
                                   " positions given");
     }
     if (!world_positions[j].allFinite()) {
-      return InvalidArgumentError(std::string("pose descriptor: position of ") +
-                                  BodyPartName(bp) + " is not finite");
+      return InvalidArgumentError(std::string("pose descriptor: position of ") + BodyPartName(bp) +
+                                  " is not finite");
     }
   }
 

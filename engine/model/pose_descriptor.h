@@ -34,25 +34,25 @@
 namespace circumplex {
 
 enum class PoseBone : int {
-  kSpine = 0,          // pelvis -> chest, T-pose +up
-  kNeck,               // chest -> head, +up
-  kShoulderLine,       // right shoulder -> left shoulder, +left (torso twist)
-  kLeftUpperArm,       // left shoulder -> left elbow, +left
-  kLeftForearm,        // left elbow -> left hand, +left
-  kRightUpperArm,      // right shoulder -> right elbow, -left
-  kRightForearm,       // right elbow -> right hand, -left
-  kLeftThigh,          // left hip -> left knee, -up
-  kLeftShin,           // left knee -> left foot, -up
-  kRightThigh,         // right hip -> right knee, -up
-  kRightShin,          // right knee -> right foot, -up
+  kSpine = 0,      // pelvis -> chest, T-pose +up
+  kNeck,           // chest -> head, +up
+  kShoulderLine,   // right shoulder -> left shoulder, +left (torso twist)
+  kLeftUpperArm,   // left shoulder -> left elbow, +left
+  kLeftForearm,    // left elbow -> left hand, +left
+  kRightUpperArm,  // right shoulder -> right elbow, -left
+  kRightForearm,   // right elbow -> right hand, -left
+  kLeftThigh,      // left hip -> left knee, -up
+  kLeftShin,       // left knee -> left foot, -up
+  kRightThigh,     // right hip -> right knee, -up
+  kRightShin,      // right knee -> right foot, -up
 };
 constexpr int kNumPoseBones = 11;
 
 struct PoseBoneInfo {
-  const char* name;             // "left_upper_arm"
+  const char* name;  // "left_upper_arm"
   BodyPart from;
   BodyPart to;
-  Eigen::Vector3d tpose_dir;    // unit, heading frame (forward, left, up)
+  Eigen::Vector3d tpose_dir;  // unit, heading frame (forward, left, up)
 };
 const PoseBoneInfo& GetPoseBoneInfo(PoseBone bone);
 

@@ -44,12 +44,11 @@ Status RbfRegression::Validate() const {
   const Eigen::Index k = centers.rows();
   if (d < 1 || linear.cols() != 2 || (k > 0 && centers.cols() != d) || rbf.rows() != k ||
       rbf.cols() != 2) {
-    return InvalidArgumentError("rbf regression: inconsistent sizes (linear " +
-                                std::to_string(d) + "x" + std::to_string(linear.cols()) +
-                                ", centers " + std::to_string(k) + "x" +
-                                std::to_string(centers.cols()) + ", rbf " +
-                                std::to_string(rbf.rows()) + "x" + std::to_string(rbf.cols()) +
-                                ")");
+    return InvalidArgumentError("rbf regression: inconsistent sizes (linear " + std::to_string(d) +
+                                "x" + std::to_string(linear.cols()) + ", centers " +
+                                std::to_string(k) + "x" + std::to_string(centers.cols()) +
+                                ", rbf " + std::to_string(rbf.rows()) + "x" +
+                                std::to_string(rbf.cols()) + ")");
   }
   if (!std::isfinite(sigma) || sigma <= 0.0) {
     return InvalidArgumentError("rbf regression: sigma must be positive and finite");

@@ -27,11 +27,11 @@ struct RbfRegressionOptions {
 };
 
 struct RbfRegression {
-  Eigen::MatrixXd centers;        // K x d
-  double sigma = 1.0;             // > 0, feature units
+  Eigen::MatrixXd centers;                         // K x d
+  double sigma = 1.0;                              // > 0, feature units
   Eigen::Vector2d bias = Eigen::Vector2d::Zero();  // w0 (valence, arousal)
-  Eigen::MatrixXd linear;         // d x 2, w_i
-  Eigen::MatrixXd rbf;            // K x 2, lambda_k
+  Eigen::MatrixXd linear;                          // d x 2, w_i
+  Eigen::MatrixXd rbf;                             // K x 2, lambda_k
 
   int input_dim() const { return static_cast<int>(linear.rows()); }
   int num_centers() const { return static_cast<int>(centers.rows()); }

@@ -2,9 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <optional>
 #include <sstream>
 #include <thread>
@@ -20,11 +20,11 @@ namespace {
 // Windows of the fitting clips, stacked in clip order, with where each
 // clip's rows start.
 struct StackedWindows {
-  std::vector<int> clips;         // indices into set.clips, increasing
-  std::vector<int> offsets;       // clips.size() + 1 row offsets
-  Eigen::MatrixXd raw;            // N x 121
-  Eigen::MatrixXd normalized;     // N x 121, [0, 1]
-  std::vector<int> cluster;       // N, nearest medoid of the centre pose
+  std::vector<int> clips;      // indices into set.clips, increasing
+  std::vector<int> offsets;    // clips.size() + 1 row offsets
+  Eigen::MatrixXd raw;         // N x 121
+  Eigen::MatrixXd normalized;  // N x 121, [0, 1]
+  std::vector<int> cluster;    // N, nearest medoid of the centre pose
 };
 
 // Per-emotion means of one cluster's windows (or all windows), built the
@@ -114,9 +114,8 @@ double MeanNearestNeighbourDistance(const Eigen::MatrixXd& rows) {
 }
 
 // Selection, PCA and regression of one cluster (cluster < 0: global).
-Status FitClusterModel(const TrainingSet& set, const StackedWindows& stack,
-                       const CellMeans& cells, int cluster, const TrainingOptions& options,
-                       ClusterModel* out) {
+Status FitClusterModel(const TrainingSet& set, const StackedWindows& stack, const CellMeans& cells,
+                       int cluster, const TrainingOptions& options, ClusterModel* out) {
   CIRCUMPLEX_ASSIGN_OR_RETURN(out->selection, SelectFeatures(cells.table, options.selection));
   const std::vector<int>& sel = out->selection.selected;
   if (sel.empty()) return FailedPreconditionError("no features selected");
@@ -409,9 +408,8 @@ Result<Model> FitModel(const TrainingSet& set, const std::vector<int>& clip_indi
   const CellMeans global_cells = ComputeCellMeans(set, stack, stack.normalized, -1);
   model.global.training_windows = global_cells.num_windows;
   model.global.training_clips = global_cells.num_clips;
-  CIRCUMPLEX_RETURN_IF_ERROR(
-      FitClusterModel(set, stack, global_cells, -1, options, &model.global)
-          .WithContext("global model"));
+  CIRCUMPLEX_RETURN_IF_ERROR(FitClusterModel(set, stack, global_cells, -1, options, &model.global)
+                                 .WithContext("global model"));
   const std::vector<CellMeans> cluster_cells =
       FitClusterModels(set, stack, options, num_clusters, &model.cluster_models);
 

@@ -34,7 +34,7 @@ struct BvhLimits {
   // Channel values in the MOTION section (frames x channels).
   int64_t max_values = 100'000'000;
   int max_name_length = 256;
-  int max_depth = 256;  // nesting of joint blocks; ROOT alone is depth 1
+  int max_depth = 256;             // nesting of joint blocks; ROOT alone is depth 1
   double min_frame_time_s = 1e-5;  // 100 kHz
   double max_frame_time_s = 10.0;
 };

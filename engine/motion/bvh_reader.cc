@@ -77,8 +77,7 @@ enum class NumberError { kOk, kNotANumber, kNotFinite };
 // Parses a whole token [first, last) as a double. Accepts a leading '+'
 // (which from_chars does not) and maps underflow to zero; overflow, NaN and
 // infinities are kNotFinite. Returns where the number ended in *stop.
-NumberError ParseDouble(const char* first, const char* last, double* value,
-                        const char** stop) {
+NumberError ParseDouble(const char* first, const char* last, double* value, const char** stop) {
   const char* p = first;
   if (p < last && *p == '+' && p + 1 < last && p[1] != '-' && p[1] != '+') ++p;
   auto [ptr, ec] = std::from_chars(p, last, *value);
@@ -101,9 +100,9 @@ NumberError ParseDouble(const char* first, const char* last, double* value,
 }
 
 bool ChannelFromName(std::string_view name, ChannelType* type) {
-  static constexpr ChannelType kAll[] = {
-      ChannelType::kXposition, ChannelType::kYposition, ChannelType::kZposition,
-      ChannelType::kXrotation, ChannelType::kYrotation, ChannelType::kZrotation};
+  static constexpr ChannelType kAll[] = {ChannelType::kXposition, ChannelType::kYposition,
+                                         ChannelType::kZposition, ChannelType::kXrotation,
+                                         ChannelType::kYrotation, ChannelType::kZrotation};
   for (ChannelType t : kAll) {
     if (name == ChannelTypeName(t)) {
       *type = t;
@@ -116,8 +115,8 @@ bool ChannelFromName(std::string_view name, ChannelType* type) {
 // Tokens of the hierarchy grammar, used to tell "CHANNELS 3 lists too few
 // names" from "unknown channel name".
 bool IsKeyword(std::string_view t) {
-  return t.empty() || t == "JOINT" || t == "End" || t == "OFFSET" || t == "CHANNELS" ||
-         t == "}" || t == "{" || t == "ROOT" || t == "MOTION";
+  return t.empty() || t == "JOINT" || t == "End" || t == "OFFSET" || t == "CHANNELS" || t == "}" ||
+         t == "{" || t == "ROOT" || t == "MOTION";
 }
 
 // Whitespace-separated tokens with line tracking, for the hierarchy and the
@@ -220,8 +219,8 @@ Status Parser::OpenJoint(std::string_view keyword, int line) {
     brace_on_name_line = true;
   }
   if (name.empty()) {
-    return Invalid(line, "expected a joint name after " + std::string(keyword) +
-                             ", got end of line");
+    return Invalid(line,
+                   "expected a joint name after " + std::string(keyword) + ", got end of line");
   }
   if (name.size() > static_cast<size_t>(std::max(0, limits_.max_name_length))) {
     return Exhausted(line, "joint name of " + std::to_string(name.size()) +
@@ -236,8 +235,8 @@ Status Parser::OpenJoint(std::string_view keyword, int line) {
     return Exhausted(line, "more than " + std::to_string(max_joints) + " joints");
   }
   if (static_cast<int>(stack_.size()) >= limits_.max_depth) {
-    return Exhausted(line, "joints nested deeper than the limit of " +
-                               std::to_string(limits_.max_depth));
+    return Exhausted(line,
+                     "joints nested deeper than the limit of " + std::to_string(limits_.max_depth));
   }
   auto [it, inserted] = name_lines_.emplace(std::string(name), line);
   if (!inserted) {
@@ -252,8 +251,7 @@ Status Parser::OpenJoint(std::string_view keyword, int line) {
   if (!brace_on_name_line) {
     const std::string_view brace = scan_.Next();
     if (brace != "{") {
-      return Expected(scan_.line(), "'{' after " + std::string(keyword) + " " + Quote(name),
-                      brace);
+      return Expected(scan_.line(), "'{' after " + std::string(keyword) + " " + Quote(name), brace);
     }
   }
   return Status::Ok();
@@ -263,12 +261,10 @@ Status Parser::ReadNumber(const char* what, double* value) {
   const std::string_view tok = scan_.Next();
   const char* stop;
   switch (ParseDouble(tok.data(), tok.data() + tok.size(), value, &stop)) {
-    case NumberError::kOk:
-      return Status::Ok();
+    case NumberError::kOk: return Status::Ok();
     case NumberError::kNotFinite:
       return Expected(scan_.line(), std::string("a finite number for ") + what, tok);
-    case NumberError::kNotANumber:
-      break;
+    case NumberError::kNotANumber: break;
   }
   return Expected(scan_.line(), std::string("a number for ") + what, tok);
 }
@@ -292,8 +288,7 @@ Status Parser::ReadChannels(Open* open, int line) {
   const std::string_view count_tok = scan_.Next();
   int count = -1;
   auto [ptr, ec] = std::from_chars(count_tok.data(), count_tok.data() + count_tok.size(), count);
-  if (ec != std::errc() || ptr != count_tok.data() + count_tok.size() || count < 0 ||
-      count > 6) {
+  if (ec != std::errc() || ptr != count_tok.data() + count_tok.size() || count < 0 || count > 6) {
     return Expected(scan_.line(), "a channel count from 0 to 6", count_tok);
   }
   std::vector<ChannelType>& channels = joints_[open->joint].channels;
@@ -373,8 +368,9 @@ Status Parser::ParseHierarchy() {
         stack_.pop_back();
       }
     } else if (tok.empty() || tok == "MOTION") {
-      return Expected(line, "'}' closing joint " + Quote(name) + " (opened at line " +
-                                std::to_string(open.line) + ")",
+      return Expected(line,
+                      "'}' closing joint " + Quote(name) + " (opened at line " +
+                          std::to_string(open.line) + ")",
                       tok);
     } else if (tok == "ROOT") {
       return Invalid(line, "more than one ROOT (first at line " + std::to_string(root_line_) +
@@ -395,8 +391,8 @@ Status Parser::ParseHierarchy() {
 Status Parser::ParseMotionHeader(RawBvh* raw, int* frames_line) {
   std::string_view tok = scan_.Next();
   if (tok == "ROOT") {
-    return Invalid(scan_.line(), "more than one ROOT (first at line " +
-                                     std::to_string(root_line_) + ")");
+    return Invalid(scan_.line(),
+                   "more than one ROOT (first at line " + std::to_string(root_line_) + ")");
   }
   if (tok == "}") {
     return Invalid(scan_.line(), "unbalanced '}': the hierarchy was already closed");
@@ -429,8 +425,7 @@ Status Parser::ParseMotionHeader(RawBvh* raw, int* frames_line) {
   const int time_line = scan_.line();
   double frame_time_s = 0.0;
   const char* stop;
-  if (ParseDouble(tok.data(), tok.data() + tok.size(), &frame_time_s, &stop) !=
-      NumberError::kOk) {
+  if (ParseDouble(tok.data(), tok.data() + tok.size(), &frame_time_s, &stop) != NumberError::kOk) {
     return Expected(time_line, "a finite number of seconds after 'Frame Time:'", tok);
   }
   if (frame_time_s <= 0.0) {
@@ -507,19 +502,18 @@ Status Parser::ParseFrames(RawBvh* raw, int frames_line) {
           ++p;
         }
         return Invalid(line, "frame " + std::to_string(frame) + ": expected " +
-                                 std::to_string(channels) + " values, got " +
-                                 std::to_string(got));
+                                 std::to_string(channels) + " values, got " + std::to_string(got));
       }
       const char* stop;
       const NumberError err = ParseDouble(p, end, &row[got], &stop);
       if (err != NumberError::kOk) {
         const char* tok_end = p;
         while (tok_end < end && !IsSpace(*tok_end)) ++tok_end;
-        return Expected(line,
-                        std::string(err == NumberError::kNotFinite ? "a finite number"
-                                                                   : "a number") +
-                            " in frame " + std::to_string(frame),
-                        std::string_view(p, tok_end - p));
+        return Expected(
+            line,
+            std::string(err == NumberError::kNotFinite ? "a finite number" : "a number") +
+                " in frame " + std::to_string(frame),
+            std::string_view(p, tok_end - p));
       }
       ++got;
       p = stop;
@@ -535,8 +529,8 @@ Status Parser::ParseFrames(RawBvh* raw, int frames_line) {
   }
   if (frame < frames) {
     return Invalid(last_line, "expected " + std::to_string(frames) + " frames ('Frames:' at line " +
-                             std::to_string(frames_line) + "), got " + std::to_string(frame) +
-                             ": the file is truncated");
+                                  std::to_string(frames_line) + "), got " + std::to_string(frame) +
+                                  ": the file is truncated");
   }
   return Status::Ok();
 }
@@ -560,8 +554,7 @@ Result<RawBvh> Parser::Run() {
 
 }  // namespace
 
-Result<RawBvh> ParseBvh(std::string_view text, std::string_view source,
-                        const BvhLimits& limits) {
+Result<RawBvh> ParseBvh(std::string_view text, std::string_view source, const BvhLimits& limits) {
   return Parser(text, source, limits).Run();
 }
 
@@ -569,8 +562,7 @@ Result<Clip> BuildClip(const RawBvh& raw) {
   const Skeleton& skeleton = raw.skeleton;
   const int joints = skeleton.num_joints();
   const size_t channels = static_cast<size_t>(skeleton.num_channels());
-  if (raw.num_frames < 0 ||
-      raw.values.size() != static_cast<size_t>(raw.num_frames) * channels) {
+  if (raw.num_frames < 0 || raw.values.size() != static_cast<size_t>(raw.num_frames) * channels) {
     return InvalidArgumentError("RawBvh holds " + std::to_string(raw.values.size()) +
                                 " values, expected " + std::to_string(raw.num_frames) +
                                 " frames x " + std::to_string(channels) + " channels");

@@ -50,8 +50,7 @@ void AppendVector(const Eigen::Vector3d& v, std::string* out) {
 // same channel lists, and values for every frame it claims.
 bool HintMatches(const Skeleton& skeleton, const RawBvh& hint) {
   if (hint.num_frames <= 0 || hint.skeleton.num_joints() != skeleton.num_joints()) return false;
-  if (hint.values.size() <
-      static_cast<size_t>(hint.num_frames) * hint.skeleton.num_channels()) {
+  if (hint.values.size() < static_cast<size_t>(hint.num_frames) * hint.skeleton.num_channels()) {
     return false;
   }
   for (int j = 0; j < skeleton.num_joints(); ++j) {

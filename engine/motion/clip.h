@@ -43,9 +43,7 @@ class Clip final {
   double frame_time_s() const { return frame_time_s_; }
   double frame_rate_hz() const { return 1.0 / frame_time_s_; }
   // Time from the first frame to the last: (num_frames - 1) * frame_time_s.
-  double duration_s() const {
-    return num_frames_ > 1 ? (num_frames_ - 1) * frame_time_s_ : 0.0;
-  }
+  double duration_s() const { return num_frames_ > 1 ? (num_frames_ - 1) * frame_time_s_ : 0.0; }
 
   const Eigen::Quaterniond& local_rotation(int frame, int joint) const {
     return local_rotations_[static_cast<size_t>(frame) * num_joints() + joint];

@@ -21,8 +21,7 @@ namespace circumplex {
 // World position and rotation of every joint at one frame. Both outputs must
 // hold clip.num_joints() elements; world_rotations may be empty to skip it
 // (rotations are still computed internally into a small scratch).
-void ComputeFramePose(const Clip& clip, int frame,
-                      Span<Eigen::Vector3d> world_positions,
+void ComputeFramePose(const Clip& clip, int frame, Span<Eigen::Vector3d> world_positions,
                       Span<Eigen::Quaterniond> world_rotations);
 
 // World positions of every joint at every frame, frame-major:

@@ -23,11 +23,9 @@ namespace circumplex {
 namespace {
 
 constexpr const char* kPartNames[kNumBodyParts] = {
-    "pelvis",         "chest",       "neck",       "head",
-    "left_shoulder",  "left_elbow",  "left_hand",  "right_shoulder",
-    "right_elbow",    "right_hand",  "left_hip",   "left_knee",
-    "left_foot",      "left_toe",    "right_hip",  "right_knee",
-    "right_foot",     "right_toe",
+    "pelvis",    "chest",          "neck",        "head",       "left_shoulder", "left_elbow",
+    "left_hand", "right_shoulder", "right_elbow", "right_hand", "left_hip",      "left_knee",
+    "left_foot", "left_toe",       "right_hip",   "right_knee", "right_foot",    "right_toe",
 };
 
 std::string ToLower(std::string_view s) {
@@ -49,13 +47,12 @@ std::string_view Trim(std::string_view s) {
 // "rightupleg", "toebase", "headtop"). Only used to split runs that are not
 // themselves a word.
 const char* const kVocabulary[] = {
-    "left",  "right",    "upper",  "lower",  "up",     "low",    "fore",  "mid",
-    "head",  "top",      "end",    "neck",   "spine",  "chest",  "back",  "hip",
-    "hips",  "pelvis",   "root",   "arm",    "leg",    "hand",   "wrist", "elbow",
-    "shoulder", "clavicle", "collar", "thigh", "knee", "calf",   "shin",  "foot",
-    "ankle", "toe",      "toes",   "ball",   "base",   "finger", "fingers", "thumb",
-    "index", "middle",   "ring",   "pinky",  "twist",  "roll",   "joint", "site",
-    "tip",   "nub",      "heel",
+    "left",  "right",  "upper",   "lower", "up",    "low",    "fore",     "mid",      "head",
+    "top",   "end",    "neck",    "spine", "chest", "back",   "hip",      "hips",     "pelvis",
+    "root",  "arm",    "leg",     "hand",  "wrist", "elbow",  "shoulder", "clavicle", "collar",
+    "thigh", "knee",   "calf",    "shin",  "foot",  "ankle",  "toe",      "toes",     "ball",
+    "base",  "finger", "fingers", "thumb", "index", "middle", "ring",     "pinky",    "twist",
+    "roll",  "joint",  "site",    "tip",   "nub",   "heel",
 };
 
 bool InVocabulary(std::string_view w) {
@@ -117,9 +114,9 @@ std::vector<std::string> Tokenize(std::string_view name) {
       const unsigned char p = static_cast<unsigned char>(cur.back());
       const bool next_lower =
           i + 1 < name.size() && std::islower(static_cast<unsigned char>(name[i + 1]));
-      if ((std::islower(p) && std::isupper(c)) ||             // leftHand
+      if ((std::islower(p) && std::isupper(c)) ||                // leftHand
           (std::isupper(p) && std::isupper(c) && next_lower) ||  // LHip
-          (std::isdigit(p) != 0) != (std::isdigit(c) != 0)) {  // Spine1
+          (std::isdigit(p) != 0) != (std::isdigit(c) != 0)) {    // Spine1
         flush();
       }
     }
@@ -160,8 +157,8 @@ struct NameInfo {
     return HasAny(kTerminal);
   }
   bool IsFinger() const {
-    static const char* const kFinger[] = {"finger", "fingers", "thumb", "index",
-                                          "middle", "ring",    "pinky", "little",
+    static const char* const kFinger[] = {"finger", "fingers", "thumb",     "index",
+                                          "middle", "ring",    "pinky",     "little",
                                           "palm",   "carpal",  "metacarpal"};
     return HasAny(kFinger);
   }
@@ -179,8 +176,7 @@ struct NameInfo {
   }
   // Mixamo/Aalto "LeftLeg" is the shin; "LeftUpLeg"/"UpperLeg_L" the thigh.
   bool KneeLike() const {
-    return (Has("knee") || Has("calf") || Has("shin") || (Has("leg") && !IsUpper())) &&
-           Plain();
+    return (Has("knee") || Has("calf") || Has("shin") || (Has("leg") && !IsUpper())) && Plain();
   }
   bool ToeLike() const { return IsToe() && !IsTerminal(); }
   bool HeadLike() const { return Has("head") && side == Side::kNone && Plain(); }
@@ -333,8 +329,7 @@ class MissingParts {
       }
       m += " (" + groups_[g].first + ")";
     }
-    m += "; add an override '" + std::string(BodyPartName(groups_[0].second[0])) +
-         " = <joint>'";
+    m += "; add an override '" + std::string(BodyPartName(groups_[0].second[0])) + " = <joint>'";
     return m;
   }
 
@@ -364,8 +359,7 @@ bool ParseBodyPart(std::string_view name, BodyPart* part) {
   return false;
 }
 
-Result<HumanoidOverrides> ParseHumanoidOverrides(std::string_view text,
-                                                 std::string_view source) {
+Result<HumanoidOverrides> ParseHumanoidOverrides(std::string_view text, std::string_view source) {
   HumanoidOverrides out;
   std::map<BodyPart, int> seen_on_line;
   int line_no = 0;
@@ -396,12 +390,11 @@ Result<HumanoidOverrides> ParseHumanoidOverrides(std::string_view text,
                                   "' (known: " + known + ")");
     }
     if (value.empty()) {
-      return InvalidArgumentError(where + "no joint name after '=' for " +
-                                  BodyPartName(part));
+      return InvalidArgumentError(where + "no joint name after '=' for " + BodyPartName(part));
     }
     if (value.find('=') != std::string_view::npos) {
-      return InvalidArgumentError(where + "expected one joint name for " +
-                                  BodyPartName(part) + ", got '" + std::string(value) + "'");
+      return InvalidArgumentError(where + "expected one joint name for " + BodyPartName(part) +
+                                  ", got '" + std::string(value) + "'");
     }
     const auto [it, inserted] = seen_on_line.emplace(part, line_no);
     if (!inserted) {
@@ -460,9 +453,8 @@ Status ApplyOverrides(const Skeleton& skeleton, const HumanoidOverrides& overrid
                                   joint_name + ": several joints match when case is ignored");
     }
     if (j < 0) {
-      return NotFoundError("override " + std::string(BodyPartName(part)) + " = " +
-                           joint_name + ": the skeleton has no joint named '" +
-                           joint_name + "'");
+      return NotFoundError("override " + std::string(BodyPartName(part)) + " = " + joint_name +
+                           ": the skeleton has no joint named '" + joint_name + "'");
     }
     draft->map.joint[PartIndex(part)] = j;
     draft->overridden[PartIndex(part)] = true;
@@ -484,8 +476,8 @@ int FindLimbEnd(const Mapper& m, Side side, bool arm) {
 // One limb: the effector (hand/foot) by name, then up the chain to the
 // middle joint (elbow/knee) and the root (shoulder/hip). Parts that cannot be
 // found go to `missing`, with the parts derived from them.
-void MapLimb(const Skeleton& skeleton, const Mapper& m, Side side, const LimbParts& parts,
-             bool arm, MapDraft* draft, MissingParts* missing) {
+void MapLimb(const Skeleton& skeleton, const Mapper& m, Side side, const LimbParts& parts, bool arm,
+             MapDraft* draft, MissingParts* missing) {
   const char* const side_word = side == Side::kLeft ? "left" : "right";
   if (draft->get(parts.end) < 0) draft->set(parts.end, FindLimbEnd(m, side, arm));
   const int end = draft->get(parts.end);
@@ -502,10 +494,8 @@ void MapLimb(const Skeleton& skeleton, const Mapper& m, Side side, const LimbPar
   // The elbow (knee): the nearest elbow-like (knee-like) ancestor of the
   // effector, else the real joint the effector's bone starts from.
   if (draft->get(parts.middle) < 0) {
-    int mid = arm ? m.NearestAncestor(end, side,
-                                      [](const NameInfo& i) { return i.ElbowLike(); })
-                  : m.NearestAncestor(end, side,
-                                      [](const NameInfo& i) { return i.KneeLike(); });
+    int mid = arm ? m.NearestAncestor(end, side, [](const NameInfo& i) { return i.ElbowLike(); })
+                  : m.NearestAncestor(end, side, [](const NameInfo& i) { return i.KneeLike(); });
     if (mid < 0) mid = m.SkipConnectorsUp(skeleton.parent(end));
     draft->set(parts.middle, mid);
   }
@@ -514,8 +504,7 @@ void MapLimb(const Skeleton& skeleton, const Mapper& m, Side side, const LimbPar
     missing->Add(parts.middle, std::string("the ") + side_word + (arm ? " hand" : " foot") +
                                    " has no parent joint");
     if (draft->get(parts.root) < 0) {
-      missing->Add(parts.root,
-                   std::string("derived from the missing ") + (arm ? "elbow" : "knee"));
+      missing->Add(parts.root, std::string("derived from the missing ") + (arm ? "elbow" : "knee"));
     }
     return;
   }
@@ -531,8 +520,7 @@ void MapLimb(const Skeleton& skeleton, const Mapper& m, Side side, const LimbPar
 }
 
 // All four limbs, then the toes below the feet found (optional: no error).
-void MapLimbs(const Skeleton& skeleton, const Mapper& m, MapDraft* draft,
-              MissingParts* missing) {
+void MapLimbs(const Skeleton& skeleton, const Mapper& m, MapDraft* draft, MissingParts* missing) {
   MapLimb(skeleton, m, Side::kLeft,
           {BodyPart::kLeftHand, BodyPart::kLeftElbow, BodyPart::kLeftShoulder}, true, draft,
           missing);
@@ -542,8 +530,7 @@ void MapLimbs(const Skeleton& skeleton, const Mapper& m, MapDraft* draft,
   MapLimb(skeleton, m, Side::kLeft, {BodyPart::kLeftFoot, BodyPart::kLeftKnee, BodyPart::kLeftHip},
           false, draft, missing);
   MapLimb(skeleton, m, Side::kRight,
-          {BodyPart::kRightFoot, BodyPart::kRightKnee, BodyPart::kRightHip}, false, draft,
-          missing);
+          {BodyPart::kRightFoot, BodyPart::kRightKnee, BodyPart::kRightHip}, false, draft, missing);
   for (auto [foot, toe] : {std::pair{BodyPart::kLeftFoot, BodyPart::kLeftToe},
                            std::pair{BodyPart::kRightFoot, BodyPart::kRightToe}}) {
     if (draft->get(foot) >= 0 && draft->get(toe) < 0) draft->set(toe, m.FindToe(draft->get(foot)));
@@ -562,8 +549,7 @@ void MapCommonAncestor(const Mapper& m, BodyPart part, BodyPart a, BodyPart b, c
 }
 
 // Trunk: pelvis and chest as common ancestors of the limb roots.
-void MapTrunk(const Skeleton& skeleton, const Mapper& m, MapDraft* draft,
-              MissingParts* missing) {
+void MapTrunk(const Skeleton& skeleton, const Mapper& m, MapDraft* draft, MissingParts* missing) {
   MapCommonAncestor(m, BodyPart::kPelvis, BodyPart::kLeftHip, BodyPart::kRightHip,
                     "needs both hips", draft, missing);
   MapCommonAncestor(m, BodyPart::kChest, BodyPart::kLeftShoulder, BodyPart::kRightShoulder,
@@ -572,8 +558,7 @@ void MapTrunk(const Skeleton& skeleton, const Mapper& m, MapDraft* draft,
   // the spine joint below that neck.
   if (!draft->overridden[PartIndex(BodyPart::kChest)] && draft->get(BodyPart::kChest) > 0 &&
       m.info(draft->get(BodyPart::kChest)).NeckLike()) {
-    draft->set(BodyPart::kChest,
-               m.SkipConnectorsUp(skeleton.parent(draft->get(BodyPart::kChest))));
+    draft->set(BodyPart::kChest, m.SkipConnectorsUp(skeleton.parent(draft->get(BodyPart::kChest))));
   }
 }
 
@@ -608,8 +593,8 @@ void MapHeadAndNeck(const Skeleton& skeleton, const Mapper& m, MapDraft* draft,
   } else if (draft->get(BodyPart::kNeck) < 0) {
     // The nearest neck-named joint between chest and head (CMU Neck, not
     // lowerneck), else the head's parent.
-    int neck = m.NearestAncestor(head, Side::kNone,
-                                 [](const NameInfo& i) { return i.NeckLike(); }, chest);
+    int neck = m.NearestAncestor(
+        head, Side::kNone, [](const NameInfo& i) { return i.NeckLike(); }, chest);
     if (neck < 0) neck = skeleton.parent(head);
     if (neck < 0 || neck == chest) {
       missing->Add(BodyPart::kNeck, "no joint between the chest and the head");
@@ -626,8 +611,8 @@ Status CheckDistinctJoints(const Skeleton& skeleton, const HumanoidMap& map) {
     for (int b = a + 1; b < kNumBodyParts; ++b) {
       if (map.joint[a] >= 0 && map.joint[a] == map.joint[b]) {
         return InvalidArgumentError(std::string(kPartNames[a]) + " and " + kPartNames[b] +
-                                    " are both mapped to joint '" +
-                                    skeleton.name(map.joint[a]) + "'");
+                                    " are both mapped to joint '" + skeleton.name(map.joint[a]) +
+                                    "'");
       }
     }
   }
@@ -711,8 +696,8 @@ struct UnitCandidate {
   double metres;
 };
 constexpr UnitCandidate kUnits[] = {
-    {"m", 1.0},         {"cm", 0.01},       {"mm", 0.001},
-    {"inch", 0.0254},   {"cmu", 0.056444},  // CMU's unit: 1/0.45 inch
+    {"m", 1.0},       {"cm", 0.01},      {"mm", 0.001},
+    {"inch", 0.0254}, {"cmu", 0.056444},  // CMU's unit: 1/0.45 inch
 };
 constexpr double kTypicalHeightM = 1.7;
 

@@ -74,19 +74,17 @@ struct HumanoidOverrides {
 
 // Parses override text: one "body_part = JointName" per line, '#' comments,
 // blank lines ignored. Errors name `source` and the line.
-Result<HumanoidOverrides> ParseHumanoidOverrides(std::string_view text,
-                                                 std::string_view source);
+Result<HumanoidOverrides> ParseHumanoidOverrides(std::string_view text, std::string_view source);
 
 // Finds every body part. The error names each required part it could not
 // find (and an override naming a joint the skeleton lacks).
-Result<HumanoidMap> MapHumanoid(const Skeleton& skeleton,
-                                const HumanoidOverrides& overrides = {});
+Result<HumanoidMap> MapHumanoid(const Skeleton& skeleton, const HumanoidOverrides& overrides = {});
 
 struct BodyMetrics {
-  int up_axis = 1;         // 0 = X, 1 = Y, 2 = Z in the file's frame
-  double up_sign = 1.0;    // +1 or -1
+  int up_axis = 1;       // 0 = X, 1 = Y, 2 = Z in the file's frame
+  double up_sign = 1.0;  // +1 or -1
   double metres_per_unit = 0.01;
-  std::string unit_name;   // "m", "cm", "mm", "inch", "cmu" (CMU's 0.0564 m)
+  std::string unit_name;      // "m", "cm", "mm", "inch", "cmu" (CMU's 0.0564 m)
   double height_units = 0.0;  // standing body height, file units
   double height_m = 0.0;      // the same in metres
   // Floor level as up_sign * coordinate[up_axis], file units: the level the

@@ -8,9 +8,7 @@ namespace {
 constexpr double kDegToRad = M_PI / 180.0;
 constexpr double kRadToDeg = 180.0 / M_PI;
 
-Eigen::Vector3d UnitAxis(Axis a) {
-  return Eigen::Vector3d::Unit(static_cast<int>(a));
-}
+Eigen::Vector3d UnitAxis(Axis a) { return Eigen::Vector3d::Unit(static_cast<int>(a)); }
 
 // Shifts `angle` by multiples of 360 so it lies within 180 of `hint`.
 double WrapNear(double angle, double hint) {
@@ -32,8 +30,8 @@ EulerOrder CompleteOrder(const EulerOrder& order) {
 // Decomposes R = Ra(al) Rb(be) Rc(ga) for a permutation (a, b, c) of the axes.
 // `parity` is +1 when (a, b, c) is a cyclic order of (x, y, z), else -1; then
 // e_a x e_b = parity * e_c, which fixes every sign below.
-void DecomposeTaitBryan(const Eigen::Matrix3d& r, int a, int b, int c,
-                        double gimbal_hint_rad, double out_rad[3]) {
+void DecomposeTaitBryan(const Eigen::Matrix3d& r, int a, int b, int c, double gimbal_hint_rad,
+                        double out_rad[3]) {
   const double s = ((b - a + 3) % 3 == 1) ? 1.0 : -1.0;
   const double sin_be = s * r(a, c);
   const double cos_be = std::hypot(r(a, a), r(a, b));
@@ -46,8 +44,7 @@ void DecomposeTaitBryan(const Eigen::Matrix3d& r, int a, int b, int c,
   }
   // M = R * Rc(-ga) = Ra(al) Rb(be); its column b is Ra(al) e_b
   // = cos(al) e_b + parity * sin(al) e_c.
-  const Eigen::Matrix3d m =
-      r * Eigen::AngleAxisd(-ga, Eigen::Vector3d::Unit(c)).toRotationMatrix();
+  const Eigen::Matrix3d m = r * Eigen::AngleAxisd(-ga, Eigen::Vector3d::Unit(c)).toRotationMatrix();
   const double al = std::atan2(s * m(c, b), m(b, b));
   out_rad[0] = al;
   out_rad[1] = be;
@@ -56,18 +53,17 @@ void DecomposeTaitBryan(const Eigen::Matrix3d& r, int a, int b, int c,
 
 }  // namespace
 
-Eigen::Quaterniond EulerToQuaternion(const EulerOrder& order,
-                                     const double* angles_deg) {
+Eigen::Quaterniond EulerToQuaternion(const EulerOrder& order, const double* angles_deg) {
   Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
   for (int i = 0; i < order.count; ++i) {
-    q = q * Eigen::Quaterniond(
-                Eigen::AngleAxisd(angles_deg[i] * kDegToRad, UnitAxis(order.axes[i])));
+    q = q *
+        Eigen::Quaterniond(Eigen::AngleAxisd(angles_deg[i] * kDegToRad, UnitAxis(order.axes[i])));
   }
   return q;
 }
 
-void QuaternionToEuler(const Eigen::Quaterniond& q, const EulerOrder& order,
-                       const double* hint_deg, double* out_deg) {
+void QuaternionToEuler(const Eigen::Quaterniond& q, const EulerOrder& order, const double* hint_deg,
+                       double* out_deg) {
   if (order.count == 0) return;
   const EulerOrder full = CompleteOrder(order);
   const int a = static_cast<int>(full.axes[0]);
@@ -78,8 +74,7 @@ void QuaternionToEuler(const Eigen::Quaterniond& q, const EulerOrder& order,
     for (int i = 0; i < order.count; ++i) hint[i] = hint_deg[i];
   }
   double rad[3];
-  DecomposeTaitBryan(q.normalized().toRotationMatrix(), a, b, c,
-                     hint[2] * kDegToRad, rad);
+  DecomposeTaitBryan(q.normalized().toRotationMatrix(), a, b, c, hint[2] * kDegToRad, rad);
   // The second solution of a Tait-Bryan decomposition.
   double first[3], second[3];
   const double alt[3] = {rad[0] + M_PI, M_PI - rad[1], rad[2] + M_PI};

@@ -31,8 +31,7 @@ struct EulerOrder {
 };
 
 // R = R_axes[0](angles_deg[0]) * ... * R_axes[count-1](angles_deg[count-1]).
-Eigen::Quaterniond EulerToQuaternion(const EulerOrder& order,
-                                     const double* angles_deg);
+Eigen::Quaterniond EulerToQuaternion(const EulerOrder& order, const double* angles_deg);
 
 // Writes `order.count` angles (degrees) into out_deg whose composition
 // reproduces q as closely as the order allows (exactly for 3 distinct axes).
@@ -40,8 +39,8 @@ Eigen::Quaterniond EulerToQuaternion(const EulerOrder& order,
 // nearest to hint_deg (may be null: nearest to zero), so curves stay
 // continuous when the previous frame's angles are passed as the hint, and an
 // unmodified rotation comes back as the very angles it was read from.
-void QuaternionToEuler(const Eigen::Quaterniond& q, const EulerOrder& order,
-                       const double* hint_deg, double* out_deg);
+void QuaternionToEuler(const Eigen::Quaterniond& q, const EulerOrder& order, const double* hint_deg,
+                       double* out_deg);
 
 // Rotation angle of q in radians, in [0, pi]; insensitive to the q/-q sign.
 double QuaternionAngleRad(const Eigen::Quaterniond& q);

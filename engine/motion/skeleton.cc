@@ -21,8 +21,7 @@ Result<Skeleton> Skeleton::Create(std::vector<JointDesc> joints) {
   if (joints.empty()) return InvalidArgumentError("skeleton has no joints");
   if (static_cast<int>(joints.size()) > kMaxJoints) {
     return ResourceExhaustedError("skeleton has " + std::to_string(joints.size()) +
-                                  " joints, more than the limit of " +
-                                  std::to_string(kMaxJoints));
+                                  " joints, more than the limit of " + std::to_string(kMaxJoints));
   }
   Skeleton s;
   std::unordered_set<std::string> names;
@@ -33,7 +32,8 @@ Result<Skeleton> Skeleton::Create(std::vector<JointDesc> joints) {
     if (!names.insert(d.name).second) {
       return InvalidArgumentError("duplicate joint name '" + d.name + "'");
     }
-    if (j == 0 && d.parent != -1) return InvalidArgumentError(where + ": the first joint must be the root");
+    if (j == 0 && d.parent != -1)
+      return InvalidArgumentError(where + ": the first joint must be the root");
     if (j > 0 && (d.parent < 0 || d.parent >= static_cast<int>(j))) {
       return InvalidArgumentError(where + ": parent index " + std::to_string(d.parent) +
                                   " must refer to an earlier joint (one root only)");

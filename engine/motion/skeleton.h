@@ -36,13 +36,11 @@ enum class ChannelType : uint8_t {
 const char* ChannelTypeName(ChannelType type);
 inline bool IsPositionChannel(ChannelType t) { return t <= ChannelType::kZposition; }
 // Axis of a channel (X, Y or Z), whether position or rotation.
-inline Axis ChannelAxis(ChannelType t) {
-  return static_cast<Axis>(static_cast<int>(t) % 3);
-}
+inline Axis ChannelAxis(ChannelType t) { return static_cast<Axis>(static_cast<int>(t) % 3); }
 
 struct JointDesc {
   std::string name;
-  int parent = -1;  // -1 for the root only
+  int parent = -1;                                   // -1 for the root only
   Eigen::Vector3d offset = Eigen::Vector3d::Zero();  // file units, in parent frame
   std::vector<ChannelType> channels;                 // in file order
   // Offset of the BVH "End Site" below this joint, if the file had one.

@@ -240,7 +240,7 @@ void MarkFootFloorViolations(Span<const Eigen::Vector3d> input_world,
   const double slack = kFloorSlackBody * body.height_units;
   const BodyPart left[2] = {BodyPart::kLeftFoot, BodyPart::kLeftToe};
   const BodyPart right[2] = {BodyPart::kRightFoot, BodyPart::kRightToe};
-  auto violates = [&](int f, const BodyPart (&parts)[2]) {
+  auto violates = [&](int f, const BodyPart(&parts)[2]) {
     for (BodyPart part : parts) {
       const int j = map[part];
       if (j < 0) continue;

@@ -45,14 +45,10 @@ Status CheckWeight(const char* name, double value, bool must_be_positive) {
 
 double Stiffness(const IkStiffness& s, JointRole role) {
   switch (role) {
-    case JointRole::kPelvis:
-      return s.pelvis;
-    case JointRole::kNeck:
-      return s.neck;
-    case JointRole::kClavicle:
-      return s.clavicle;
-    default:
-      return s.spine;
+    case JointRole::kPelvis: return s.pelvis;
+    case JointRole::kNeck: return s.neck;
+    case JointRole::kClavicle: return s.clavicle;
+    default: return s.spine;
   }
 }
 
@@ -417,8 +413,8 @@ void AddTorsoRegularizers(FrameIk* s, ceres::Problem* problem) {
   const double inv_scale = 1.0 / rig.body_scale_units();
   if (rig.translation_joint() >= 0 && problem->HasParameterBlock(s->offset())) {
     problem->AddResidualBlock(
-        PoseRegularizationCost::Create(std::sqrt(options.translation_weight) * inv_scale),
-        nullptr, s->offset());
+        PoseRegularizationCost::Create(std::sqrt(options.translation_weight) * inv_scale), nullptr,
+        s->offset());
   }
   for (int j : rig.free_joints()) {
     double* delta = s->delta(j);

@@ -86,19 +86,12 @@ JointLimits DefaultJointLimits(const Skeleton& skeleton, const HumanoidMap& map)
   for (int j = 0; j < skeleton.num_joints(); ++j) {
     switch (roles[j]) {
       case JointRole::kElbow:
-      case JointRole::kKnee:
-        out.joints[j] = SymmetricLimit(2.8);
-        break;
+      case JointRole::kKnee: out.joints[j] = SymmetricLimit(2.8); break;
       case JointRole::kSpine:
-      case JointRole::kNeck:
-        out.joints[j] = SymmetricLimit(1.2);
-        break;
+      case JointRole::kNeck: out.joints[j] = SymmetricLimit(1.2); break;
       case JointRole::kClavicle:
-      case JointRole::kHipBranch:
-        out.joints[j] = SymmetricLimit(0.8);
-        break;
-      default:
-        break;  // ball joints, ends and the pelvis: unlimited
+      case JointRole::kHipBranch: out.joints[j] = SymmetricLimit(0.8); break;
+      default: break;  // ball joints, ends and the pelvis: unlimited
     }
   }
   return out;

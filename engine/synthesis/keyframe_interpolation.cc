@@ -72,12 +72,12 @@ Result<Clip> ApplyKeyframeDeltas(const Clip& clip, Span<const KeyframeDelta> key
   const int slots = clip.skeleton().num_translated_joints();
   for (size_t k = 0; k < keyframes.size(); ++k) {
     const KeyframeDelta& d = keyframes[k];
-    if (static_cast<int>(d.rotation.size()) != n || static_cast<int>(d.translation.size()) != slots) {
-      return InvalidArgumentError("keyframe " + std::to_string(k) + " has " +
-                                  std::to_string(d.rotation.size()) + " rotations and " +
-                                  std::to_string(d.translation.size()) +
-                                  " translations, the skeleton " + std::to_string(n) + " and " +
-                                  std::to_string(slots));
+    if (static_cast<int>(d.rotation.size()) != n ||
+        static_cast<int>(d.translation.size()) != slots) {
+      return InvalidArgumentError(
+          "keyframe " + std::to_string(k) + " has " + std::to_string(d.rotation.size()) +
+          " rotations and " + std::to_string(d.translation.size()) +
+          " translations, the skeleton " + std::to_string(n) + " and " + std::to_string(slots));
     }
     if (!std::isfinite(d.time_s) || (k > 0 && !(d.time_s > keyframes[k - 1].time_s))) {
       return InvalidArgumentError("keyframe times must be finite and increasing (keyframe " +
@@ -141,7 +141,8 @@ Result<Clip> ApplyKeyframeDeltas(const Clip& clip, Span<const KeyframeDelta> key
         q = (q * delta).normalized();
       }
       for (int s : changed_slots) {
-        out.mutable_translation(f, s) += (1.0 - alpha) * a.translation[s] + alpha * b.translation[s];
+        out.mutable_translation(f, s) +=
+            (1.0 - alpha) * a.translation[s] + alpha * b.translation[s];
       }
       continue;
     }
@@ -166,9 +167,8 @@ Result<Clip> ApplyKeyframeDeltas(const Clip& clip, Span<const KeyframeDelta> key
       q = (q * Eigen::Quaterniond(Eigen::AngleAxisd(angle, v / angle))).normalized();
     }
     for (int s : changed_slots) {
-      out.mutable_translation(f, s) +=
-          spline(keyframes[prev].translation[s], a.translation[s], b.translation[s],
-                 keyframes[next].translation[s]);
+      out.mutable_translation(f, s) += spline(keyframes[prev].translation[s], a.translation[s],
+                                              b.translation[s], keyframes[next].translation[s]);
     }
   }
   return out;
@@ -181,7 +181,8 @@ Status LockFeet(const Clip& input, const FootContacts& contacts, const IkRig& ri
   if (edited->num_frames() != frames || edited->num_joints() != n ||
       contacts.num_frames() != frames || static_cast<int>(contacts.right.size()) != frames ||
       !rig.Fits(input.skeleton()) || !rig.Fits(edited->skeleton())) {
-    return InvalidArgumentError("LockFeet: the clips, contacts and rig must share frames and skeleton");
+    return InvalidArgumentError(
+        "LockFeet: the clips, contacts and rig must share frames and skeleton");
   }
   std::vector<Eigen::Vector3d> in_pos(n), out_pos(n);
   std::vector<Eigen::Quaterniond> in_rot(n), out_rot(n);

@@ -54,7 +54,8 @@ struct KeyframeDelta {
 
 // The change a keyframe's edited pose makes to the input's pose at that
 // frame (same skeleton).
-KeyframeDelta DeltaFromPoses(const Clip& input, int frame, Span<const Eigen::Quaterniond> edited_rotations,
+KeyframeDelta DeltaFromPoses(const Clip& input, int frame,
+                             Span<const Eigen::Quaterniond> edited_rotations,
                              Span<const Eigen::Vector3d> edited_translations, double time_s);
 
 // How the change moves between keyframes.

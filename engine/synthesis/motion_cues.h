@@ -22,9 +22,9 @@ namespace circumplex {
 // Means over a clip's analysis windows of raw features (body heights,
 // seconds): what the cue check compares.
 struct MotionCues {
-  double hand_speed = 0.0;     // mean of both hands' mean speeds, body heights / s
-  double root_speed = 0.0;     // pelvis mean speed, body heights / s
-  double torso_height = 0.0;   // pelvis-to-head distance, body heights
+  double hand_speed = 0.0;    // mean of both hands' mean speeds, body heights / s
+  double root_speed = 0.0;    // pelvis mean speed, body heights / s
+  double torso_height = 0.0;  // pelvis-to-head distance, body heights
 };
 
 MotionCues MeasureMotionCues(const WindowFeatures& windows);
@@ -35,8 +35,7 @@ struct CueRequest {
   int arousal = 0;
   int valence = 0;
 };
-CueRequest RequestedCues(const AffectPoint& from, const AffectPoint& to,
-                         double dead_zone = 0.05);
+CueRequest RequestedCues(const AffectPoint& from, const AffectPoint& to, double dead_zone = 0.05);
 
 // Relative slack before a cue counts as moved the wrong way (numerical
 // noise and incidental changes well under what a viewer sees).

@@ -145,8 +145,8 @@ Status SolveRule(const RuleBody& body, const WindowTrack& base, RuleResidualColu
 
   ceres::Problem problem;
   problem.AddResidualBlock(
-      new ceres::AutoDiffCostFunction<Cost, ceres::DYNAMIC, kN>(functor.release(), m + kN),
-      nullptr, c);
+      new ceres::AutoDiffCostFunction<Cost, ceres::DYNAMIC, kN>(functor.release(), m + kN), nullptr,
+      c);
   for (int i = 0; i < kN; ++i) {
     problem.SetParameterLowerBound(c, i, lower);
     problem.SetParameterUpperBound(c, i, upper);
@@ -192,14 +192,15 @@ Result<RuleBody> MeasureRuleBody(const Clip& clip, const HumanoidMap& map, const
       arms[side].push_back((track.at(f, shoulder) - track.at(f, elbow)).norm() +
                            (track.at(f, elbow) - track.at(f, hand)).norm());
     }
-    for (const auto& [hip, knee, foot] : {std::array<P, 3>{P::kLeftHip, P::kLeftKnee, P::kLeftFoot},
-                                          std::array<P, 3>{P::kRightHip, P::kRightKnee,
-                                                           P::kRightFoot}}) {
+    for (const auto& [hip, knee, foot] :
+         {std::array<P, 3>{P::kLeftHip, P::kLeftKnee, P::kLeftFoot},
+          std::array<P, 3>{P::kRightHip, P::kRightKnee, P::kRightFoot}}) {
       legs.push_back((track.at(f, hip) - track.at(f, knee)).norm() +
                      (track.at(f, knee) - track.at(f, foot)).norm());
     }
     pelvis_above_hips.push_back(track.at(f, P::kPelvis).z() -
-                                0.5 * (track.at(f, P::kLeftHip).z() + track.at(f, P::kRightHip).z()));
+                                0.5 *
+                                    (track.at(f, P::kLeftHip).z() + track.at(f, P::kRightHip).z()));
     ankles.push_back(std::min(track.at(f, P::kLeftFoot).z(), track.at(f, P::kRightFoot).z()));
   }
   RuleBody out;
@@ -213,7 +214,8 @@ Result<RuleBody> MeasureRuleBody(const Clip& clip, const HumanoidMap& map, const
   double chain = 0.0;
   int j = map[P::kHead];
   for (; j > 0 && j != pelvis; j = skeleton.parent(j)) chain += skeleton.bone_length(j);
-  if (j != pelvis) return InvalidArgumentError("rule body: the head does not hang below the pelvis");
+  if (j != pelvis)
+    return InvalidArgumentError("rule body: the head does not hang below the pelvis");
   out.torso_tpose_length = chain / body.height_units;
   if (!(out.pelvis_tpose_height > 0.0) || !(out.torso_tpose_length > 0.0) ||
       !(out.torso_reach > 0.0) || !(out.arm_reach[0] > 0.0) || !(out.arm_reach[1] > 0.0) ||
@@ -242,17 +244,15 @@ std::array<bool, kNumBodyParts> RuleDisplacedParts(RuleId rule) {
   };
   switch (rule) {
     case RuleId::kPelvis:
-      set({P::kPelvis, P::kChest, P::kNeck, P::kHead, P::kLeftShoulder, P::kLeftElbow,
-           P::kLeftHand, P::kRightShoulder, P::kRightElbow, P::kRightHand, P::kLeftHip,
-           P::kRightHip, P::kLeftKnee, P::kRightKnee});
+      set({P::kPelvis, P::kChest, P::kNeck, P::kHead, P::kLeftShoulder, P::kLeftElbow, P::kLeftHand,
+           P::kRightShoulder, P::kRightElbow, P::kRightHand, P::kLeftHip, P::kRightHip,
+           P::kLeftKnee, P::kRightKnee});
       break;
     case RuleId::kTorso:
       set({P::kHead, P::kNeck, P::kChest, P::kLeftShoulder, P::kLeftElbow, P::kLeftHand,
            P::kRightShoulder, P::kRightElbow, P::kRightHand});
       break;
-    case RuleId::kHands:
-      set({P::kLeftHand, P::kLeftElbow, P::kRightHand, P::kRightElbow});
-      break;
+    case RuleId::kHands: set({P::kLeftHand, P::kLeftElbow, P::kRightHand, P::kRightElbow}); break;
     case RuleId::kTempo: break;
   }
   return out;
@@ -291,7 +291,9 @@ Result<KeyframeCoefficients> SolveSpatialRules(const BodyTrack& track, const Rul
   // Spatial columns need no context frames (distances and volumes).
   CIRCUMPLEX_ASSIGN_OR_RETURN(
       WindowTrack window, MakeWindowTrack(track, keyframe.window_begin, keyframe.window_end, 0));
-  auto frame = [&](int f) { return window.positions.data() + static_cast<size_t>(f) * kNumBodyParts; };
+  auto frame = [&](int f) {
+    return window.positions.data() + static_cast<size_t>(f) * kNumBodyParts;
+  };
 
   CIRCUMPLEX_RETURN_IF_ERROR(SolveRule<RuleId::kPelvis>(
       body, window, SpatialColumns(RuleId::kPelvis, keyframe, normalization), b.pelvis.min,
@@ -306,8 +308,8 @@ Result<KeyframeCoefficients> SolveSpatialRules(const BodyTrack& track, const Rul
     for (int f = 0; f < window.num_frames; ++f) ApplyTorsoRule(body, c.torso, frame(f));
   }
   CIRCUMPLEX_RETURN_IF_ERROR(SolveRule<RuleId::kHands>(
-      body, window, SpatialColumns(RuleId::kHands, keyframe, normalization), b.hand.min,
-      b.hand.max, options, warm_start ? warm_start->hands.data() : nullptr, c.hands.data(), s));
+      body, window, SpatialColumns(RuleId::kHands, keyframe, normalization), b.hand.min, b.hand.max,
+      options, warm_start ? warm_start->hands.data() : nullptr, c.hands.data(), s));
   return c;
 }
 
@@ -325,7 +327,8 @@ void SmoothCoefficients(double sigma_keyframes, Span<KeyframeCoefficients> coeff
   for (int k = 0; k < n; ++k) {
     offsets[k][0] = coefficients[k].pelvis - 1.0;
     offsets[k][1] = coefficients[k].torso - 1.0;
-    for (int h = 0; h < kNumHandCoefficients; ++h) offsets[k][2 + h] = coefficients[k].hands[h] - 1.0;
+    for (int h = 0; h < kNumHandCoefficients; ++h)
+      offsets[k][2 + h] = coefficients[k].hands[h] - 1.0;
   }
   for (int k = 0; k < n; ++k) {
     std::array<double, kWidth> sum{};
@@ -378,9 +381,8 @@ Result<double> SolveTempoRule(const BodyTrack& track, const RuleBody& body,
     if (k % 16 == 0) CIRCUMPLEX_RETURN_IF_ERROR(options.stop.Check(kStopWhat));
     // The keyframe's window after its spatial rules, with the tempo
     // columns' context frames.
-    CIRCUMPLEX_ASSIGN_OR_RETURN(
-        WindowTrack w,
-        MakeWindowTrack(track, targets[k].window_begin, targets[k].window_end, context));
+    CIRCUMPLEX_ASSIGN_OR_RETURN(WindowTrack w, MakeWindowTrack(track, targets[k].window_begin,
+                                                               targets[k].window_end, context));
     if (!coefficients[k].IsIdentity()) ApplyToWindow(body, coefficients[k], &w);
     EvaluateWindowFeatures(w, Span<const int>(columns), values.data());
     for (size_t i = 0; i < columns.size(); ++i) {

@@ -73,8 +73,8 @@ enum HandCoefficient : int { kHandToHead = 0, kHandToChest, kHandToPelvis, kHand
 constexpr double kCoefficientPrior = 1e-2;
 
 struct KeyframeCoefficients {
-  double pelvis = 1.0;  // g1
-  double torso = 1.0;   // g2
+  double pelvis = 1.0;                                                     // g1
+  double torso = 1.0;                                                      // g2
   std::array<double, kNumHandCoefficients> hands{1, 1, 1, 1, 1, 1, 1, 1};  // g3
 
   bool IsIdentity() const;
@@ -154,9 +154,9 @@ void PelvisRuleMove(const RuleBody& body, const T& c1, const Eigen::Vector3d* in
   } else {
     dh = std::max(body.pelvis_tpose_height - h, 0.0) * (1.0 - c1);
   }
-  constexpr P kWithPelvis[] = {P::kPelvis,       P::kChest,         P::kNeck,       P::kHead,
-                               P::kLeftShoulder, P::kLeftElbow,     P::kLeftHand,   P::kRightShoulder,
-                               P::kRightElbow,   P::kRightHand,     P::kLeftHip,    P::kRightHip};
+  constexpr P kWithPelvis[] = {P::kPelvis,       P::kChest,     P::kNeck,     P::kHead,
+                               P::kLeftShoulder, P::kLeftElbow, P::kLeftHand, P::kRightShoulder,
+                               P::kRightElbow,   P::kRightHand, P::kLeftHip,  P::kRightHip};
   for (P p : kWithPelvis) {
     Out(out, p) = At(in, p).template cast<T>();
     Out(out, p).z() += dh;
@@ -309,7 +309,7 @@ struct RuleSolveOptions {
 // One keyframe's problem: its window of the track and what its features
 // should become.
 struct RuleKeyframe {
-  int frame = 0;                      // the keyframe, a track frame
+  int frame = 0;                         // the keyframe, a track frame
   int window_begin = 0, window_end = 0;  // its window, track frames
   // Normalised desired value of every column (kNumDerivedFeatures), the
   // window's own normalised values (unclamped; a rule none of whose columns
@@ -321,9 +321,9 @@ struct RuleKeyframe {
 };
 
 struct RuleStats {
-  int solves = 0;       // Ceres solves run
-  int iterations = 0;   // their iterations
-  int unusable = 0;     // solves whose result Ceres flagged unusable (kept c = 1)
+  int solves = 0;      // Ceres solves run
+  int iterations = 0;  // their iterations
+  int unusable = 0;    // solves whose result Ceres flagged unusable (kept c = 1)
   double initial_cost = 0.0, final_cost = 0.0;  // summed over solves
 };
 

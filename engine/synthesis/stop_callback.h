@@ -20,8 +20,7 @@ class StopCallback final : public ceres::IterationCallback {
  public:
   // `token` must outlive the callback; `what` names the work in the status
   // (StopToken::Check).
-  StopCallback(const StopToken& token, std::string what)
-      : token_(token), what_(std::move(what)) {}
+  StopCallback(const StopToken& token, std::string what) : token_(token), what_(std::move(what)) {}
 
   ceres::CallbackReturnType operator()(const ceres::IterationSummary&) override {
     stop_ = token_.Check(what_);

@@ -116,7 +116,8 @@ std::optional<Eigen::VectorXd> ExemplarShift(const ClusterModel& cm, Predictor p
   Eigen::VectorXd picked(static_cast<Eigen::Index>(sel.size()));
   for (size_t i = 0; i < sel.size(); ++i) picked[i] = mean_row[sel[i]];
   const Eigen::VectorXd projected = cm.pca.ProjectRow(picked);
-  const Eigen::RowVectorXd query = projected.transpose().cwiseProduct(cm.exemplar_scale.transpose());
+  const Eigen::RowVectorXd query =
+      projected.transpose().cwiseProduct(cm.exemplar_scale.transpose());
   const AffectPoint here = cm.PredictFromExemplars(projected);
   const double here_distance =
       std::hypot(here.valence - target.valence, here.arousal - target.arousal);
@@ -138,7 +139,8 @@ std::optional<Eigen::VectorXd> ExemplarShift(const ClusterModel& cm, Predictor p
           .transpose();
   const Eigen::VectorXd step_selected = cm.pca.components * step_projected;
   Eigen::VectorXd shift = Eigen::VectorXd::Zero(kNumDerivedFeatures);
-  for (size_t i = 0; i < sel.size(); ++i) shift[sel[i]] = step_selected[static_cast<Eigen::Index>(i)];
+  for (size_t i = 0; i < sel.size(); ++i)
+    shift[sel[i]] = step_selected[static_cast<Eigen::Index>(i)];
   return shift;
 }
 
@@ -169,14 +171,15 @@ Status StylizeOptions::Validate(const OptionNamer& name) const {
   CIRCUMPLEX_RETURN_IF_ERROR(CheckIn(field("coefficient_smoothing_keyframes"),
                                      coefficient_smoothing_keyframes, kCoefficientSmoothingLimits));
   CIRCUMPLEX_RETURN_IF_ERROR(CheckIn(field("max_passes"), max_passes, kMaxPassesLimits));
-  CIRCUMPLEX_RETURN_IF_ERROR(CheckIn(field("pass_tolerance"), pass_tolerance, kPassToleranceLimits));
+  CIRCUMPLEX_RETURN_IF_ERROR(
+      CheckIn(field("pass_tolerance"), pass_tolerance, kPassToleranceLimits));
   if (!kMaxNewStepDegLimits.Contains(max_new_step_deg) || max_new_step_deg == 0.0) {
     return InvalidArgumentError(field("max_new_step_deg") + " must be in (0, " +
                                 MessageNumber(kMaxNewStepDegLimits.max) + "], got " +
                                 MessageNumber(max_new_step_deg));
   }
-  CIRCUMPLEX_RETURN_IF_ERROR(CheckIn(field("max_solver_iterations"), max_solver_iterations,
-                                     kSolverIterationsLimits));
+  CIRCUMPLEX_RETURN_IF_ERROR(
+      CheckIn(field("max_solver_iterations"), max_solver_iterations, kSolverIterationsLimits));
   return Status::Ok();
 }
 
@@ -251,12 +254,18 @@ void AlignKinematicShift(const CueRequest& request, Eigen::VectorXd* shift) {
 // One pass's state: what it works on (the caller's, not owned) and what
 // each stage leaves for the later ones, in stage order.
 struct PassContext {
-  PassContext(const Model& model, const RcmFunctions& rcm, const Clip& clip,
-              const Analysis& input, const StylizeOptions& options,
-              const ClipExtractionOptions& extraction, const StylizeControl& control,
-              const PassProgress& progress, const PassSteering& steering)
-      : model(model), rcm(rcm), clip(clip), input(input), options(options),
-        extraction(extraction), control(control), progress(progress),
+  PassContext(const Model& model, const RcmFunctions& rcm, const Clip& clip, const Analysis& input,
+              const StylizeOptions& options, const ClipExtractionOptions& extraction,
+              const StylizeControl& control, const PassProgress& progress,
+              const PassSteering& steering)
+      : model(model),
+        rcm(rcm),
+        clip(clip),
+        input(input),
+        options(options),
+        extraction(extraction),
+        control(control),
+        progress(progress),
         steering(steering) {}
   PassContext(const PassContext&) = delete;
   PassContext& operator=(const PassContext&) = delete;
@@ -334,7 +343,7 @@ void ChooseTargets(PassContext* p) {
   const ClipPrediction& prediction = p->input.prediction;
   const int window_frames = std::min(kWindowFrames, p->track.num_frames);
   p->keyframes = ChooseKeyframes(p->track.num_frames, p->options.keyframe_stride,
-                                features.windows.num_windows(), window_frames);
+                                 features.windows.num_windows(), window_frames);
   std::vector<std::optional<Eigen::VectorXd>> shifts(model.clusters.num_clusters());
   std::vector<Eigen::VectorXd> cluster_means;
   if (p->steering.exemplar_guided) cluster_means = ClusterMeans(model, p->input);
@@ -346,8 +355,8 @@ void ChooseTargets(PassContext* p) {
       Eigen::VectorXd shift = p->rcm.Shift(cluster, EditOrigin(prediction), p->options.target);
       if (p->steering.exemplar_guided) {
         const ClusterModel& cm = model.ModelForCluster(cluster);
-        const std::optional<Eigen::VectorXd> guided = ExemplarShift(
-            cm, model.options.predictor, cluster_means[cluster], p->options.target);
+        const std::optional<Eigen::VectorXd> guided =
+            ExemplarShift(cm, model.options.predictor, cluster_means[cluster], p->options.target);
         if (guided) {
           for (int column : cm.selection.selected) shift[column] = (*guided)[column];
         }
@@ -405,9 +414,8 @@ Status SolveRules(PassContext* p, StylizeDiagnostics* diag) {
     CIRCUMPLEX_RETURN_IF_ERROR(StopStatus(p->control));
     p->progress(StylizeStage::kRules,
                 kStageStart[1] + (kStageStart[2] - kStageStart[1]) * k / p->keyframes.size());
-    const bool same_cluster =
-        k > 0 && prediction.windows[p->keyframes[k].window].cluster ==
-                     prediction.windows[p->keyframes[k - 1].window].cluster;
+    const bool same_cluster = k > 0 && prediction.windows[p->keyframes[k].window].cluster ==
+                                           prediction.windows[p->keyframes[k - 1].window].cluster;
     CIRCUMPLEX_ASSIGN_OR_RETURN(
         KeyframeCoefficients c,
         SolveSpatialRules(p->track, p->rule_body, p->model.normalization, p->targets[k],
@@ -480,9 +488,9 @@ Status SolveKeyframeIk(PassContext* p, StylizeDiagnostics* diag) {
     p->progress(StylizeStage::kIk,
                 kStageStart[2] + (kStageStart[3] - kStageStart[2]) * k / p->keyframes.size());
     const IkTargets goals = KeyframeGoals(*p, frame, p->coefficients[k], &world);
-    CIRCUMPLEX_ASSIGN_OR_RETURN(
-        IkSolution solution, SolveFrameIk(*p->rig, clip30, frame, goals, limits, ik_options,
-                                          previous ? &*previous : nullptr));
+    CIRCUMPLEX_ASSIGN_OR_RETURN(IkSolution solution,
+                                SolveFrameIk(*p->rig, clip30, frame, goals, limits, ik_options,
+                                             previous ? &*previous : nullptr));
     diag->ik_max_target_error_units =
         std::max(diag->ik_max_target_error_units, solution.report.max_target_error_units);
     diag->ik_max_pin_error_units =
@@ -515,8 +523,8 @@ Result<FootContacts> FeetToHold(const PassContext& p, double tempo, const Clip& 
   // adds sliding.
   CIRCUMPLEX_ASSIGN_OR_RETURN(
       FootContacts contacts,
-      DetectFootContacts(Span<const Eigen::Vector3d>(input_world), clip.num_joints(),
-                         features.map, features.body, clip.frame_time_s()));
+      DetectFootContacts(Span<const Eigen::Vector3d>(input_world), clip.num_joints(), features.map,
+                         features.body, clip.frame_time_s()));
   if (tempo != 1.0) {
     CIRCUMPLEX_ASSIGN_OR_RETURN(
         const FootContacts at_tempo,
@@ -590,9 +598,9 @@ Result<StylizeResult> StylizePass(const Model& model, const RcmFunctions& rcm, c
   //--- Targets: keyframes and their desired features (timed as analysis).
   CIRCUMPLEX_RETURN_IF_ERROR(PrepareClip30(&p));
   ChooseTargets(&p);
-  StylizeResult result{clip.Copy(),       input.prediction.point, options.target,
-                       AffectPoint{},     clip.duration_s(),      0.0,
-                       StylizeTimings{},  StylizeDiagnostics{}};
+  StylizeResult result{clip.Copy(),      input.prediction.point, options.target,
+                       AffectPoint{},    clip.duration_s(),      0.0,
+                       StylizeTimings{}, StylizeDiagnostics{}};
   result.diagnostics.keyframes = static_cast<int>(p.keyframes.size());
   const Clock::time_point analysed = Clock::now();
   result.timings.analysis_s = Seconds(start, analysed);
@@ -660,8 +668,8 @@ bool AddsRotationJump(const Clip& reference, const Clip& output, double limit_ra
 // AddsRotationJump of a first pass: against the input played at the pass's
 // tempo, which is left in *warped_input (unset at tempo 1) for the loop to
 // reuse.
-Result<bool> PassAddsRotationJump(const Clip& input, const StylizeResult& pass,
-                                  double limit_rad, std::optional<Clip>* warped_input) {
+Result<bool> PassAddsRotationJump(const Clip& input, const StylizeResult& pass, double limit_rad,
+                                  std::optional<Clip>* warped_input) {
   warped_input->reset();
   if (pass.diagnostics.tempo == 1.0) return AddsRotationJump(input, pass.clip, limit_rad);
   CIRCUMPLEX_ASSIGN_OR_RETURN(const TimeWarp warp, TimeWarp::Uniform(pass.diagnostics.tempo));
@@ -682,18 +690,15 @@ Result<bool> AddsFootSliding(const Clip& reference, const Clip& output, const Hu
   const std::vector<Eigen::Vector3d> world_ref = WorldPositions(reference);
   const std::vector<Eigen::Vector3d> world_out = WorldPositions(output);
   const int joints = reference.num_joints();
+  CIRCUMPLEX_ASSIGN_OR_RETURN(const FootContacts contacts,
+                              DetectFootContacts(Span<const Eigen::Vector3d>(world_ref), joints,
+                                                 map, body, reference.frame_time_s()));
   CIRCUMPLEX_ASSIGN_OR_RETURN(
-      const FootContacts contacts,
-      DetectFootContacts(Span<const Eigen::Vector3d>(world_ref), joints, map, body,
-                         reference.frame_time_s()));
+      const FootSliding ref, MeasureFootSliding(Span<const Eigen::Vector3d>(world_ref), joints, map,
+                                                body, reference.frame_time_s(), contacts));
   CIRCUMPLEX_ASSIGN_OR_RETURN(
-      const FootSliding ref,
-      MeasureFootSliding(Span<const Eigen::Vector3d>(world_ref), joints, map, body,
-                         reference.frame_time_s(), contacts));
-  CIRCUMPLEX_ASSIGN_OR_RETURN(
-      const FootSliding out,
-      MeasureFootSliding(Span<const Eigen::Vector3d>(world_out), joints, map, body,
-                         output.frame_time_s(), contacts));
+      const FootSliding out, MeasureFootSliding(Span<const Eigen::Vector3d>(world_out), joints, map,
+                                                body, output.frame_time_s(), contacts));
   // The small absolute slack ignores growth far below what shows.
   return out.mean_speed_body_per_s > kMaxSlidingGrowth * ref.mean_speed_body_per_s + 1e-4;
 }
@@ -756,10 +761,9 @@ struct PassLoop {
 // target. With `guide_after_stall`, a pass that gains less than
 // kMinPassGain on its input switches every later pass to exemplar-guided
 // desired features (ExemplarShift).
-Status RunPasses(const Model& model, const RcmFunctions& rcm, const Clip& clip,
-                 Analysis analysis, const StylizeOptions& options,
-                 const ClipExtractionOptions& extraction, const StylizeControl& control,
-                 bool guide_after_stall, PassLoop* loop) {
+Status RunPasses(const Model& model, const RcmFunctions& rcm, const Clip& clip, Analysis analysis,
+                 const StylizeOptions& options, const ClipExtractionOptions& extraction,
+                 const StylizeControl& control, bool guide_after_stall, PassLoop* loop) {
   std::optional<Clip> previous;  // the last pass's output: the next pass's input
   std::vector<double> pass_tempos;
   Clip reference = clip.Copy();  // the input through the warps of the passes so far
@@ -778,10 +782,9 @@ Status RunPasses(const Model& model, const RcmFunctions& rcm, const Clip& clip,
     const StylizeOptions pass_options = PassOptions(edit_options, pass_tempos);
     Analysis output;
     CIRCUMPLEX_ASSIGN_OR_RETURN(
-        StylizeResult r,
-        StylizePass(model, rcm, pass_input, analysis, pass_options, extraction, control,
-                    PassProgress{control, pass, options.max_passes},
-                    PassSteering{guided, options.cue_guard, request}, &output));
+        StylizeResult r, StylizePass(model, rcm, pass_input, analysis, pass_options, extraction,
+                                     control, PassProgress{control, pass, options.max_passes},
+                                     PassSteering{guided, options.cue_guard, request}, &output));
     Accumulate(r.timings, &loop->timings);
     ++loop->passes;
     loop->guided += guided ? 1 : 0;
@@ -793,8 +796,7 @@ Status RunPasses(const Model& model, const RcmFunctions& rcm, const Clip& clip,
       // them over. Such a pass is redone with the tempo alone.
       CIRCUMPLEX_ASSIGN_OR_RETURN(
           const bool jumps,
-          PassAddsRotationJump(clip, r, options.max_new_step_deg * M_PI / 180.0,
-                               &warped_input));
+          PassAddsRotationJump(clip, r, options.max_new_step_deg * M_PI / 180.0, &warped_input));
       if (jumps) {
         warped_input.reset();
         CIRCUMPLEX_ASSIGN_OR_RETURN(
@@ -819,9 +821,9 @@ Status RunPasses(const Model& model, const RcmFunctions& rcm, const Clip& clip,
     // where the motion says otherwise: a later one is discarded and ends
     // the loop; the first is kept and reported.
     const std::string reversed =
-        options.cue_guard ? ReversedCue(input_cues, MeasureMotionCues(output.features.windows),
-                                        request)
-                          : std::string();
+        options.cue_guard
+            ? ReversedCue(input_cues, MeasureMotionCues(output.features.windows), request)
+            : std::string();
     r.diagnostics.reversed_cue = reversed;
     if (!reversed.empty()) {
       if (pass > 0) {
@@ -899,9 +901,8 @@ Result<StylizeResult> Stylize(const Model& model, const Clip& clip, const Styliz
       model.options.predictor == Predictor::kExemplars &&
       !(Distance(loop.best->achieved, options.target) < input_distance - kMinPassGain)) {
     PassLoop guided;
-    CIRCUMPLEX_RETURN_IF_ERROR(RunPasses(model, rcm, clip, std::move(analysis), options,
-                                         extraction, control, /*guide_after_stall=*/true,
-                                         &guided));
+    CIRCUMPLEX_RETURN_IF_ERROR(RunPasses(model, rcm, clip, std::move(analysis), options, extraction,
+                                         control, /*guide_after_stall=*/true, &guided));
     Accumulate(guided.timings, &loop.timings);
     loop.passes += guided.passes;
     loop.rejected += guided.rejected;

@@ -64,7 +64,7 @@ struct StylizeOptions {
   Interval<double> hand_range = kDefaultHandRange;      // g3, each of the 8
   Interval<double> tempo_range = kDefaultTempoRange;    // g4
   int max_solver_iterations = 5;  // per rule per keyframe (warm starts converge in ~2)
-  bool pin_feet = true;                       // hold feet in ground contact where they were
+  bool pin_feet = true;           // hold feet in ground contact where they were
   HumanoidOverrides overrides;
   bool edit_tempo = true;  // false: g4 is skipped (c4 = 1, the duration is kept)
   // Gaussian smoothing of the rule coefficients over keyframes (sigma, in
@@ -160,7 +160,7 @@ struct StylizeDiagnostics {
   // Passes discarded by the naturalness guard: a new rotation jump
   // (max_new_step_deg) or planted feet sliding 10% faster than the input's.
   int rejected_passes = 0;
-  int guided_passes = 0;    // passes run with exemplar guidance (exemplar_guidance)
+  int guided_passes = 0;        // passes run with exemplar guidance (exemplar_guidance)
   int cue_rejected_passes = 0;  // passes discarded by the cue guard (cue_guard)
   // Set when the returned pass (the first, always kept) moved a cue
   // against the request: which, and how far (ReversedCue).

@@ -27,7 +27,7 @@ TimeWarp::TimeWarp(std::vector<double> times, std::vector<double> rates)
     const double ratio = rates_[i + 1] / rates_[i];
     const double slope = (rates_[i + 1] - rates_[i]) / dt;
     outputs_[i + 1] = outputs_[i] + (std::abs(ratio - 1.0) < kFlatRate ? dt / rates_[i]
-                                                                         : std::log(ratio) / slope);
+                                                                       : std::log(ratio) / slope);
   }
 }
 
@@ -68,7 +68,8 @@ double TimeWarp::RateAt(double input_s) const {
 }
 
 double TimeWarp::OutputTime(double input_s) const {
-  if (input_s <= times_.front()) return outputs_.front() + (input_s - times_.front()) / rates_.front();
+  if (input_s <= times_.front())
+    return outputs_.front() + (input_s - times_.front()) / rates_.front();
   if (input_s >= times_.back()) return outputs_.back() + (input_s - times_.back()) / rates_.back();
   const size_t i = std::upper_bound(times_.begin(), times_.end(), input_s) - times_.begin() - 1;
   const double dt = input_s - times_[i];
@@ -79,9 +80,12 @@ double TimeWarp::OutputTime(double input_s) const {
 }
 
 double TimeWarp::InputTime(double output_s) const {
-  if (output_s <= outputs_.front()) return times_.front() + (output_s - outputs_.front()) * rates_.front();
-  if (output_s >= outputs_.back()) return times_.back() + (output_s - outputs_.back()) * rates_.back();
-  const size_t i = std::upper_bound(outputs_.begin(), outputs_.end(), output_s) - outputs_.begin() - 1;
+  if (output_s <= outputs_.front())
+    return times_.front() + (output_s - outputs_.front()) * rates_.front();
+  if (output_s >= outputs_.back())
+    return times_.back() + (output_s - outputs_.back()) * rates_.back();
+  const size_t i =
+      std::upper_bound(outputs_.begin(), outputs_.end(), output_s) - outputs_.begin() - 1;
   const double du = output_s - outputs_[i];
   const double slope = (rates_[i + 1] - rates_[i]) / (times_[i + 1] - times_[i]);
   if (std::abs(slope * du) < kFlatRate) return times_[i] + rates_[i] * du;

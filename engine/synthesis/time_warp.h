@@ -45,9 +45,9 @@ class TimeWarp final {
  private:
   TimeWarp(std::vector<double> times, std::vector<double> rates);
 
-  std::vector<double> times_;   // knot input times
-  std::vector<double> rates_;   // rates at the knots
-  std::vector<double> outputs_; // u at the knots
+  std::vector<double> times_;    // knot input times
+  std::vector<double> rates_;    // rates at the knots
+  std::vector<double> outputs_;  // u at the knots
 };
 
 // The clip played through the warp at its own frame rate (same skeleton).

@@ -135,15 +135,13 @@ TEST_F(CliAnalyze, TextOutputAndPlot) {
   ASSERT_EQ(r.exit_code, 0) << r.out;
   EXPECT_NE(r.out.find("131_01.bvh\n  source     994 frames at 120.000 Hz"), std::string::npos)
       << r.out;
-  EXPECT_NE(r.out.find("nearest word '" + offline.nearest_word + "'"), std::string::npos)
-      << r.out;
+  EXPECT_NE(r.out.find("nearest word '" + offline.nearest_word + "'"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("  plot       " + svg_path), std::string::npos) << r.out;
 
   const std::string svg = testing::ReadFileOrDie(svg_path);
   const plot::CanvasPoint at = plot::ToCanvas(plot::PlotGeometry{}, offline.point);
   char marker[128];
-  std::snprintf(marker, sizeof(marker), "class=\"clip\" cx=\"%.2f\" cy=\"%.2f\"", at.x_px,
-                at.y_px);
+  std::snprintf(marker, sizeof(marker), "class=\"clip\" cx=\"%.2f\" cy=\"%.2f\"", at.x_px, at.y_px);
   EXPECT_NE(svg.find(marker), std::string::npos) << marker;
   EXPECT_NE(svg.find("class=\"timeline\""), std::string::npos);
   EXPECT_NE(svg.find("<title>131_01.bvh</title>"), std::string::npos);

@@ -23,8 +23,8 @@ using testing::SampleClip;
 
 nlohmann::json Bench(const testing::ServerProcess& server, const std::string& args,
                      int* exit_code = nullptr) {
-  const auto r = RunCommand(ClientTool() + " bench --json " + args + " --server " +
-                            server.address());
+  const auto r =
+      RunCommand(ClientTool() + " bench --json " + args + " --server " + server.address());
   if (exit_code != nullptr) *exit_code = r.exit_code;
   try {
     return nlohmann::json::parse(r.out);
@@ -43,8 +43,8 @@ TEST(CliBenchValidity, RefusesBadSettingsAndSaysWhenTheServerIsDown) {
   EXPECT_NE(no_file.out.find("needs a BVH file"), std::string::npos) << no_file.out;
   const auto rpc = RunCommand(ClientTool() + " bench --rpc fly " + SampleClip());
   EXPECT_NE(rpc.exit_code, 0);
-  const auto down = RunCommand(ClientTool() + " bench " + SampleClip() + " -d 1 --server 127.0.0.1:" +
-                               std::to_string(testing::UnusedPort()));
+  const auto down = RunCommand(ClientTool() + " bench " + SampleClip() +
+                               " -d 1 --server 127.0.0.1:" + std::to_string(testing::UnusedPort()));
   EXPECT_EQ(down.exit_code, 2) << down.out;
   EXPECT_NE(down.out.find("error: cannot reach the circumplex server"), std::string::npos)
       << down.out;

@@ -49,8 +49,7 @@ TEST_F(CliInfoHealth, InfoAsJsonDescribesTheBundleWordsAndLimits) {
   ASSERT_EQ(j["emotion_words"].size(), EmotionWords().size());
   for (size_t i = 0; i < EmotionWords().size(); ++i) {
     EXPECT_EQ(j["emotion_words"][i]["name"], EmotionWords()[i].name);
-    EXPECT_DOUBLE_EQ(j["emotion_words"][i]["angle_deg"].get<double>(),
-                     EmotionWords()[i].angle_deg);
+    EXPECT_DOUBLE_EQ(j["emotion_words"][i]["angle_deg"].get<double>(), EmotionWords()[i].angle_deg);
   }
   EXPECT_EQ(j["limits"]["workers"], 1);
   EXPECT_EQ(j["limits"]["queue_length"], 3);

@@ -72,8 +72,8 @@ TEST_F(CliStylize, Validity_EachFailureIsOneLineWithItsReason) {
             std::string::npos)
       << word.out;
   EXPECT_NE(word.out.find("jolly"), std::string::npos) << word.out;
-  const auto far = RunCommand(
-      Client("stylize " + SampleClip() + " --valence 0.9 --arousal 0.9 -o " + out));
+  const auto far =
+      RunCommand(Client("stylize " + SampleClip() + " --valence 0.9 --arousal 0.9 -o " + out));
   EXPECT_EQ(far.exit_code, 1);
   EXPECT_NE(far.out.find("INVALID_ARGUMENT"), std::string::npos) << far.out;
   const auto strength =
@@ -82,9 +82,8 @@ TEST_F(CliStylize, Validity_EachFailureIsOneLineWithItsReason) {
   EXPECT_NE(strength.out.find("strength"), std::string::npos) << strength.out;
   EXPECT_FALSE(testing::FileExists(out));
 
-  const auto down = RunCommand(ClientTool() + " stylize " + SampleClip() + " --to happy -o " +
-                               out + " --server 127.0.0.1:" +
-                               std::to_string(testing::UnusedPort()));
+  const auto down = RunCommand(ClientTool() + " stylize " + SampleClip() + " --to happy -o " + out +
+                               " --server 127.0.0.1:" + std::to_string(testing::UnusedPort()));
   EXPECT_EQ(down.exit_code, 2);
   EXPECT_NE(down.out.find("error: cannot reach the circumplex server"), std::string::npos)
       << down.out;
@@ -112,8 +111,8 @@ TEST_F(CliStylize, OnePassKeepingTheTempoEqualsTheOfflineEngine) {
   EXPECT_DOUBLE_EQ(j["achieved"]["arousal"].get<double>(), offline.result.achieved.arousal);
   EXPECT_TRUE(testing::ReadFileOrDie(out) == offline.bvh_text)
       << "output BVH differs from the offline engine's";
-  const auto pass_flag = RunCommand(
-      Client("stylize " + SampleClip() + " --to sad --passes 11 -o " + out + ".x"));
+  const auto pass_flag =
+      RunCommand(Client("stylize " + SampleClip() + " --to sad --passes 11 -o " + out + ".x"));
   EXPECT_EQ(pass_flag.exit_code, 1);
   EXPECT_NE(pass_flag.out.find("header.max_passes must be in [1, 10], got 11"), std::string::npos)
       << pass_flag.out;
@@ -130,9 +129,10 @@ TEST_F(CliStylize, CoefficientRangesReachTheEngineAndBadOnesAreNamed) {
   const Offline offline = OfflineStylize(SampleClip(), WordPoint(*FindWord("tired")), options);
   const std::string out = ::testing::TempDir() + "/cli_tired_ranges.bvh";
   std::remove(out.c_str());
-  const auto r = RunCommand(Client("stylize --json --passes 1 --tempo-range 0.9 1.1 "
-                                   "--hand-range 0.8 1.2 --pelvis-range 0.7 1.2 " +
-                                   SampleClip() + " --to tired -o " + out));
+  const auto r =
+      RunCommand(Client("stylize --json --passes 1 --tempo-range 0.9 1.1 "
+                        "--hand-range 0.8 1.2 --pelvis-range 0.7 1.2 " +
+                        SampleClip() + " --to tired -o " + out));
   ASSERT_EQ(r.exit_code, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_DOUBLE_EQ(j["tempo"].get<double>(), offline.result.diagnostics.tempo);
@@ -145,11 +145,10 @@ TEST_F(CliStylize, CoefficientRangesReachTheEngineAndBadOnesAreNamed) {
   const auto bad = RunCommand(
       Client("stylize " + SampleClip() + " --to tired --tempo-range 0.1 1.1 -o " + out + ".x"));
   EXPECT_EQ(bad.exit_code, 1);
-  EXPECT_NE(bad.out.find("header.tempo_range.min must be in [0.25, 1], got 0.1"),
-            std::string::npos)
+  EXPECT_NE(bad.out.find("header.tempo_range.min must be in [0.25, 1], got 0.1"), std::string::npos)
       << bad.out;
-  const auto one_number =
-      RunCommand(Client("stylize " + SampleClip() + " --to tired -o " + out + ".x --tempo-range 0.9"));
+  const auto one_number = RunCommand(
+      Client("stylize " + SampleClip() + " --to tired -o " + out + ".x --tempo-range 0.9"));
   EXPECT_NE(one_number.exit_code, 0) << one_number.out;
 }
 
@@ -196,8 +195,8 @@ TEST_F(CliStylize, SampleClipInManyBatchesEqualsTheOfflineEngine) {
   // (when the edit moved the clip by more than the markers' size).
   const std::string picture = testing::ReadFileOrDie(svg);
   const plot::PlotGeometry g;
-  for (const auto& [cls, p] : {std::pair{"clip", offline.result.input},
-                               std::pair{"achieved", offline.result.achieved}}) {
+  for (const auto& [cls, p] :
+       {std::pair{"clip", offline.result.input}, std::pair{"achieved", offline.result.achieved}}) {
     const plot::CanvasPoint at = plot::ToCanvas(g, p);
     char marker[160];
     std::snprintf(marker, sizeof(marker), "class=\"%s\" cx=\"%.2f\" cy=\"%.2f\"", cls, at.x_px,
@@ -219,15 +218,14 @@ TEST_F(CliStylize, TextOutputSaysBeforeTargetAchieved) {
   const AffectPoint target{-0.5, -0.5};
   const Offline offline = OfflineStylize(SampleClip(), target);
   const std::string out = ::testing::TempDir() + "/cli_point.bvh";
-  const auto r = RunCommand(Client("stylize " + SampleClip() +
-                                   " --valence -0.5 --arousal -0.5 -o " + out));
+  const auto r =
+      RunCommand(Client("stylize " + SampleClip() + " --valence -0.5 --arousal -0.5 -o " + out));
   ASSERT_EQ(r.exit_code, 0) << r.out;
   char achieved[128];
   std::snprintf(achieved, sizeof(achieved), "  achieved   valence %+.3f, arousal %+.3f",
                 offline.result.achieved.valence, offline.result.achieved.arousal);
   EXPECT_NE(r.out.find("  before     valence"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("  target     valence -0.500, arousal -0.500"), std::string::npos)
-      << r.out;
+  EXPECT_NE(r.out.find("  target     valence -0.500, arousal -0.500"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find(achieved), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("  wrote      " + out + " (" +
                        std::to_string(offline.result.clip.num_frames()) + " frames)"),
@@ -239,29 +237,27 @@ TEST_F(CliStylize, ProgressBarOnlyOnATerminal) {
   if (RunCommand("command -v script").exit_code != 0) GTEST_SKIP() << "no script(1) for a pty";
   const std::string out = ::testing::TempDir() + "/cli_tty.bvh";
   // script(1) gives the client a terminal; its output shows what was drawn.
-  const auto r = RunCommand("script -qec '" + Client("stylize " + SampleClip() +
-                                                      " --to sad -o " + out) +
-                            "' /dev/null");
+  const auto r = RunCommand(
+      "script -qec '" + Client("stylize " + SampleClip() + " --to sad -o " + out) + "' /dev/null");
   ASSERT_EQ(r.exit_code, 0) << r.out;
   EXPECT_NE(r.out.find("\r[#"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("100%"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("131_01.bvh -> sad"), std::string::npos) << r.out;
 
-  const auto quiet = RunCommand("script -qec '" + Client("stylize --no-progress " + SampleClip() +
-                                                          " --to sad -o " + out) +
-                                "' /dev/null");
+  const auto quiet = RunCommand(
+      "script -qec '" + Client("stylize --no-progress " + SampleClip() + " --to sad -o " + out) +
+      "' /dev/null");
   ASSERT_EQ(quiet.exit_code, 0) << quiet.out;
   EXPECT_EQ(quiet.out.find("[#"), std::string::npos) << quiet.out;
 }
 
 TEST_F(CliStylize, RealBandaiClipEqualsTheOfflineEngine) {
   CIRCUMPLEX_REQUIRE_DATA();
-  const std::string path =
-      testing::DataDir() + "/bandai-namco-1/bvh/dataset-1_walk_happy_001.bvh";
+  const std::string path = testing::DataDir() + "/bandai-namco-1/bvh/dataset-1_walk_happy_001.bvh";
   const Offline offline = OfflineStylize(path, WordPoint(*FindWord("sad")));
   const std::string out = ::testing::TempDir() + "/cli_bandai_sad.bvh";
-  const auto r = RunCommand(Client("stylize --json --frames-per-batch 10 " + path +
-                                   " --to sad -o " + out));
+  const auto r =
+      RunCommand(Client("stylize --json --frames-per-batch 10 " + path + " --to sad -o " + out));
   ASSERT_EQ(r.exit_code, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_DOUBLE_EQ(j["achieved"]["valence"].get<double>(), offline.result.achieved.valence);

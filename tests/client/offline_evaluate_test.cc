@@ -23,10 +23,10 @@ using testing::RunCommand;
 std::string BundlePath() { return testing::SourceDir() + "/models/default.bundle"; }
 std::string DevDir() { return testing::DataDir() + "/bandai-namco-2-dev/bvh"; }
 
-#define REQUIRE_DEV_SET()                                                               \
-  do {                                                                                  \
-    if (!std::filesystem::is_directory(DevDir()))                                       \
-      GTEST_SKIP() << "no dev set at " << DevDir() << " (set CIRCUMPLEX_DATA_DIR)";     \
+#define REQUIRE_DEV_SET()                                                              \
+  do {                                                                                 \
+    if (!std::filesystem::is_directory(DevDir()))                                      \
+      GTEST_SKIP() << "no dev set at " << DevDir() << " (set CIRCUMPLEX_DATA_DIR)";    \
     if (!std::filesystem::exists(BundlePath())) GTEST_SKIP() << "no " << BundlePath(); \
   } while (0)
 
@@ -45,8 +45,8 @@ TEST(OfflineEvaluate, BundleOnDevPrintsTheCrossDatasetSection) {
         std::string("normal > exhausted "), std::string("\n  spearman  arousal vs mean root speed"),
         std::string("/63 strictly increasing at speeds 0.8 0.9 1 1.1 1.25"),
         std::string("\n  noise     1 mm: displacement median "),
-        std::string("\n  trim      1 frame: displacement median "),
-        std::string("\n  snapping  "), std::string("\n  style     active ")}) {
+        std::string("\n  trim      1 frame: displacement median "), std::string("\n  snapping  "),
+        std::string("\n  style     active ")}) {
     EXPECT_NE(r.out.find(want), std::string::npos) << "missing '" << want << "' in\n" << r.out;
   }
 }

@@ -36,8 +36,8 @@ TEST(OfflineInspectValidity, RefusesBadInputWithOneLineReasons) {
 }
 
 TEST(OfflineInspect, SampleClipAsJson) {
-  auto r = RunCommand(OfflineTool() + " inspect --json " + testing::SourceDir() +
-                      "/samples/131_01.bvh");
+  auto r =
+      RunCommand(OfflineTool() + " inspect --json " + testing::SourceDir() + "/samples/131_01.bvh");
   ASSERT_EQ(r.exit_code, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["joints"], 31);
@@ -53,9 +53,10 @@ TEST(OfflineInspect, SampleClipAsJson) {
 
 TEST(OfflineInspect, OverrideFileChangesTheMap) {
   const std::string map = ::testing::TempDir() + "/map.txt";
-  std::ofstream(map) << "# use the hand joints below the wrists\nleft_hand = lhand\nright_hand = rhand\n";
-  auto r = RunCommand(OfflineTool() + " inspect --json --map " + map + " " +
-                      testing::SourceDir() + "/samples/131_01.bvh");
+  std::ofstream(map)
+      << "# use the hand joints below the wrists\nleft_hand = lhand\nright_hand = rhand\n";
+  auto r = RunCommand(OfflineTool() + " inspect --json --map " + map + " " + testing::SourceDir() +
+                      "/samples/131_01.bvh");
   ASSERT_EQ(r.exit_code, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["humanoid_map"]["left_hand"], "lhand");

@@ -65,18 +65,15 @@ TEST(OfflineStylizeValidity, BadFlagsNameTheFlag) {
                            " -o " + ::testing::TempDir() + "/offline_bad.bvh ";
   const auto tempo = RunCommand(base + "--to sad --tempo-range 0.2 1.5");
   EXPECT_EQ(tempo.exit_code, 1);
-  EXPECT_NE(tempo.out.find("--tempo-range MIN must be in [0.25, 1], got 0.2"),
-            std::string::npos)
+  EXPECT_NE(tempo.out.find("--tempo-range MIN must be in [0.25, 1], got 0.2"), std::string::npos)
       << tempo.out;
   const auto hand = RunCommand(base + "--to sad --hand-range 1.1 1.5");
   EXPECT_EQ(hand.exit_code, 1);
-  EXPECT_NE(hand.out.find("--hand-range MIN must be in [0.1, 1], got 1.1"),
-            std::string::npos)
+  EXPECT_NE(hand.out.find("--hand-range MIN must be in [0.1, 1], got 1.1"), std::string::npos)
       << hand.out;
   const auto passes = RunCommand(base + "--to sad --passes 0");
   EXPECT_EQ(passes.exit_code, 1);
-  EXPECT_NE(passes.out.find("--passes must be in [1, 10], got 0"), std::string::npos)
-      << passes.out;
+  EXPECT_NE(passes.out.find("--passes must be in [1, 10], got 0"), std::string::npos) << passes.out;
   const auto word = RunCommand(base + "--to jolly");
   EXPECT_EQ(word.exit_code, 1);
   EXPECT_NE(word.out.find("unknown emotion word 'jolly'"), std::string::npos) << word.out;

@@ -83,8 +83,8 @@ TEST(SvgPlot, EveryWordSitsAtItsAngleAndNoLabelsOverlap) {
     EXPECT_LT(AngularDistanceDeg(CanvasAngleDeg(g, w.dot.x_px, w.dot.y_px), w.angle_deg), 1e-6);
     // The label stays near it (the tightest cluster spreads over ~30 degrees).
     EXPECT_LT(AngularDistanceDeg(w.label_angle_deg, w.angle_deg), 20.0);
-    const double box_angle =
-        CanvasAngleDeg(g, (w.box.left_px + w.box.right_px) / 2, (w.box.top_px + w.box.bottom_px) / 2);
+    const double box_angle = CanvasAngleDeg(g, (w.box.left_px + w.box.right_px) / 2,
+                                            (w.box.top_px + w.box.bottom_px) / 2);
     EXPECT_LT(AngularDistanceDeg(box_angle, w.angle_deg), 25.0);
     // On the canvas, and off the disk: the box's nearest point to the centre
     // lies outside the circle.
@@ -178,7 +178,8 @@ TEST(SvgPlot, StylizeDrawsTargetAchievedAndAnArrowTowardsAchieved) {
   const double left = std::hypot(to.x_px - ex, to.y_px - ey);
   EXPECT_GT(left, 8.0);
   EXPECT_LT(left, 15.0);
-  const double cross = (ex - from.x_px) * (to.y_px - from.y_px) - (ey - from.y_px) * (to.x_px - from.x_px);
+  const double cross =
+      (ex - from.x_px) * (to.y_px - from.y_px) - (ey - from.y_px) * (to.x_px - from.x_px);
   EXPECT_LT(std::fabs(cross) / std::hypot(to.x_px - from.x_px, to.y_px - from.y_px), 0.2);
   EXPECT_NE(svg.find("class=\"arrow-target\""), std::string::npos);
 

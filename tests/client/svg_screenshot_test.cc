@@ -46,8 +46,8 @@ testing::CommandResult Screenshot(const std::string& chromium, const std::string
       "timeout 120 " + chromium +
       " --headless --no-sandbox --disable-gpu --disable-quic --no-first-run"
       " --disable-background-networking --disable-component-update --disable-sync"
-      " --user-data-dir=" + profile + " --screenshot=" + png_path +
-      " --window-size=800,800 file://" + svg_path);
+      " --user-data-dir=" +
+      profile + " --screenshot=" + png_path + " --window-size=800,800 file://" + svg_path);
 }
 
 bool Near(const Rgb& a, const Rgb& b, int tol) {
@@ -116,25 +116,29 @@ TEST(SvgScreenshot, ChromiumShowsTheCircumplex) {
   const CanvasPoint input = plot::ToCanvas(g, *p.clip);
   const CanvasPoint achieved = plot::ToCanvas(g, *p.achieved);
   const CanvasPoint target = plot::ToCanvas(g, *p.target);
-  EXPECT_TRUE(Near(img.At(std::lround(input.x_px), std::lround(input.y_px)), {0x1f, 0x77, 0xb4}, 40));
+  EXPECT_TRUE(
+      Near(img.At(std::lround(input.x_px), std::lround(input.y_px)), {0x1f, 0x77, 0xb4}, 40));
   // The achieved marker is a green ring of radius 10 px.
   EXPECT_TRUE(Near(img.At(std::lround(achieved.x_px + 10), std::lround(achieved.y_px)),
                    {0x2c, 0xa0, 0x2c}, 40));
   EXPECT_TRUE(Near(img.At(std::lround(achieved.x_px), std::lround(achieved.y_px - 10)),
                    {0x2c, 0xa0, 0x2c}, 40));
-  EXPECT_TRUE(Near(img.At(std::lround(target.x_px), std::lround(target.y_px)), {0xd6, 0x27, 0x28}, 40));
+  EXPECT_TRUE(
+      Near(img.At(std::lround(target.x_px), std::lround(target.y_px)), {0xd6, 0x27, 0x28}, 40));
   // The arrow's shaft, halfway from input to achieved, is green.
   EXPECT_TRUE(Near(img.At(std::lround((input.x_px + achieved.x_px) / 2),
                           std::lround((input.y_px + achieved.y_px) / 2)),
                    {0x2c, 0xa0, 0x2c}, 60));
   // The disk's rim is drawn (dark) at the bottom of the circle...
   EXPECT_GT(DarkPixels(img, 395, static_cast<int>(g.CenterPx() + g.radius_px) - 2, 405,
-                       static_cast<int>(g.CenterPx() + g.radius_px) + 2), 0);
+                       static_cast<int>(g.CenterPx() + g.radius_px) + 2),
+            0);
   // ...and every word's label box has text in it.
   for (const plot::WordLabel& w : plot::LayoutWordLabels(g)) {
-    EXPECT_GT(DarkPixels(img, static_cast<int>(w.box.left_px), static_cast<int>(w.box.top_px),
-                         static_cast<int>(w.box.right_px) + 1,
-                         static_cast<int>(w.box.bottom_px) + 1), 10)
+    EXPECT_GT(
+        DarkPixels(img, static_cast<int>(w.box.left_px), static_cast<int>(w.box.top_px),
+                   static_cast<int>(w.box.right_px) + 1, static_cast<int>(w.box.bottom_px) + 1),
+        10)
         << w.name;
   }
   // The top-right corner is empty background.

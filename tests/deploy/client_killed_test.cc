@@ -15,8 +15,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <chrono>
 #include <cctype>
+#include <chrono>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -127,12 +127,13 @@ TEST(ClientKilledMidStream, ServerEndsTheCallAndKeepsServing) {
   int kills = 0;
   for (const int percent : {0, 50}) {
     SCOPED_TRACE("client killed at " + std::to_string(percent) + "% progress");
-    PtyClient client({"stylize", clip, "--to", "happy", "-o",
-                      ::testing::TempDir() + "/killed.bvh", "--server", address});
+    PtyClient client({"stylize", clip, "--to", "happy", "-o", ::testing::TempDir() + "/killed.bvh",
+                      "--server", address});
     ASSERT_TRUE(client.started());
     ASSERT_TRUE(client.WaitForProgress(percent, std::chrono::seconds(120)))
         << "no progress bar at " << percent << "% before the client ended:\n"
-        << client.output() << "\nserver log:\n" << server->Stderr();
+        << client.output() << "\nserver log:\n"
+        << server->Stderr();
     EXPECT_EQ(client.Kill(), 128 + SIGKILL);
     ++kills;
 
@@ -151,10 +152,9 @@ TEST(ClientKilledMidStream, ServerEndsTheCallAndKeepsServing) {
     EXPECT_EQ(analyze.exit_code, 0) << analyze.out;
     EXPECT_NE(analyze.out.find("emotion    valence"), std::string::npos) << analyze.out;
   }
-  const auto stylize = testing::RunCommand(testing::ClientTool() + " stylize " +
-                                           testing::SampleClip() + " --to happy -o " +
-                                           ::testing::TempDir() + "/after-kill.bvh --server " +
-                                           address);
+  const auto stylize = testing::RunCommand(
+      testing::ClientTool() + " stylize " + testing::SampleClip() + " --to happy -o " +
+      ::testing::TempDir() + "/after-kill.bvh --server " + address);
   EXPECT_EQ(stylize.exit_code, 0) << stylize.out;
   const auto health = testing::RunCommand(testing::ClientTool() + " health --server " + address);
   EXPECT_EQ(health.exit_code, 0) << health.out;

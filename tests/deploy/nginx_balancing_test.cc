@@ -67,8 +67,8 @@ class Nginx {
       servers += "server 127.0.0.1:" + std::to_string(port) + " max_fails=1 fail_timeout=1s; ";
     }
     n->port_ = testing::UnusedPort();
-    std::string conf = testing::ReadWholeFile(testing::SourceDir() +
-                                              "/deploy/nginx/circumplex.conf.template");
+    std::string conf =
+        testing::ReadWholeFile(testing::SourceDir() + "/deploy/nginx/circumplex.conf.template");
     if (conf.find("${CIRCUMPLEX_UPSTREAM_SERVERS}") == std::string::npos) {
       *error = "the template has no ${CIRCUMPLEX_UPSTREAM_SERVERS}";
       return nullptr;
@@ -97,9 +97,9 @@ class Nginx {
         << "  scgi_temp_path " << t << "scgi;\n"
         << "  include " << n->prefix_ << "/circumplex.conf;\n"
         << "}\n";
-    n->process_ = ChildProcess::Start({NginxBinary(), "-p", n->prefix_ + "/", "-c",
-                                       n->prefix_ + "/nginx.conf", "-e", "stderr"},
-                                      n->prefix_ + "/logs/stderr.log", error);
+    n->process_ = ChildProcess::Start(
+        {NginxBinary(), "-p", n->prefix_ + "/", "-c", n->prefix_ + "/nginx.conf", "-e", "stderr"},
+        n->prefix_ + "/logs/stderr.log", error);
     if (n->process_ == nullptr) return nullptr;
     if (!testing::WaitForPort(n->port_, std::chrono::seconds(20))) {
       *error = "nginx did not listen on " + std::to_string(n->port_) + ":\n" + n->ErrorLog();
@@ -186,11 +186,10 @@ class NginxBalancing : public ::testing::Test {
     if (NginxBinary().empty()) GTEST_SKIP() << "nginx is not installed (scripts/setup-deps)";
     std::string error;
     for (int i = 0; i < 2; ++i) {
-      const std::string log = ::testing::TempDir() + "/nginx-upstream-" + std::to_string(i) +
-                              "-" + std::to_string(getpid()) + ".log";
-      servers_.push_back(testing::StartServerProcess({"--workers", "1"}, log,
-                                                     std::chrono::seconds(120), &ports_[i],
-                                                     &error));
+      const std::string log = ::testing::TempDir() + "/nginx-upstream-" + std::to_string(i) + "-" +
+                              std::to_string(getpid()) + ".log";
+      servers_.push_back(testing::StartServerProcess(
+          {"--workers", "1"}, log, std::chrono::seconds(120), &ports_[i], &error));
       ASSERT_NE(servers_.back(), nullptr) << error;
     }
     nginx_ = Nginx::Start({ports_[0], ports_[1]}, &error);
@@ -255,8 +254,8 @@ TEST_F(NginxBalancing, CallsKeepSucceedingWhenAServerIsKilledMidRun) {
     // (the client's UNAVAILABLE) or, when it had begun the reply, with an
     // RST_STREAM NO_ERROR, which gRPC reports as INTERNAL.
     EXPECT_LT(o.start, killed_at) << "a call started after the kill failed: " << o.message;
-    const bool reset = o.code == grpc::StatusCode::INTERNAL &&
-                       o.message.find("RST_STREAM") != std::string::npos;
+    const bool reset =
+        o.code == grpc::StatusCode::INTERNAL && o.message.find("RST_STREAM") != std::string::npos;
     EXPECT_TRUE(o.code == grpc::StatusCode::UNAVAILABLE || reset)
         << "code " << o.code << ": " << o.message;
   }
@@ -266,9 +265,10 @@ TEST_F(NginxBalancing, CallsKeepSucceedingWhenAServerIsKilledMidRun) {
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
     a_after = Served(*servers_[0]) - served_by_a_at_kill;
   }
-  std::printf("kill mid-run: %d calls, %d failed (in flight on the killed server), %d started "
-              "after the kill, all served by the survivor (%d)\n",
-              kTotal, failed, after_kill, a_after);
+  std::printf(
+      "kill mid-run: %d calls, %d failed (in flight on the killed server), %d started "
+      "after the kill, all served by the survivor (%d)\n",
+      kTotal, failed, after_kill, a_after);
   EXPECT_LE(failed, kConcurrency);
   EXPECT_GE(after_kill, kTotal / 2);  // most of the run is after the kill
   EXPECT_GE(a_after, after_kill);
@@ -283,9 +283,10 @@ TEST_F(NginxBalancing, CallsKeepSucceedingWhenAServerIsKilledMidRun) {
   const std::string log = nginx_->ErrorLog();
   EXPECT_NE(log.find("(111: Connection refused) while connecting to upstream"), std::string::npos)
       << log;
-  std::printf("after fail_timeout: 20 more calls, %d refused connections retried on the "
-              "survivor, all OK\n",
-              testing::CountLines(log, {"Connection refused"}));
+  std::printf(
+      "after fail_timeout: 20 more calls, %d refused connections retried on the "
+      "survivor, all OK\n",
+      testing::CountLines(log, {"Connection refused"}));
 }
 
 }  // namespace

@@ -53,10 +53,10 @@ constexpr bool kUnderAsan = testing::kUnderAsan;
 constexpr char kMix[] = "analyze,stylize,cancel,malformed";
 
 nlohmann::json Bench(const std::string& address, double seconds, int* exit_code) {
-  const auto r = testing::RunCommand(testing::ClientTool() + " bench --json --mix " + kMix +
-                                     " -c 8 --warmup 0 --cancel-after-ms 150 -d " +
-                                     std::to_string(seconds) + " " + testing::SampleClip() +
-                                     " --server " + address);
+  const auto r =
+      testing::RunCommand(testing::ClientTool() + " bench --json --mix " + kMix +
+                          " -c 8 --warmup 0 --cancel-after-ms 150 -d " + std::to_string(seconds) +
+                          " " + testing::SampleClip() + " --server " + address);
   *exit_code = r.exit_code;
   try {
     return nlohmann::json::parse(r.out);
@@ -83,10 +83,11 @@ TEST(Soak, MixedLoadForMinutesWithoutErrorsCrashOrGrowth) {
   const double warmup = EnvSeconds("CIRCUMPLEX_SOAK_WARMUP_SECONDS", 30);
   std::string error;
   int port = 0;
-  const std::string log = ::testing::TempDir() + "/soak-server-" + std::to_string(getpid()) + ".log";
-  auto server = testing::StartServerProcess(
-      {"--workers", "2", "--idle-trim-ms", std::to_string(kIdleTrimMs)}, log,
-      std::chrono::seconds(120), &port, &error);
+  const std::string log =
+      ::testing::TempDir() + "/soak-server-" + std::to_string(getpid()) + ".log";
+  auto server =
+      testing::StartServerProcess({"--workers", "2", "--idle-trim-ms", std::to_string(kIdleTrimMs)},
+                                  log, std::chrono::seconds(120), &port, &error);
   ASSERT_NE(server, nullptr) << error;
   const std::string address = "127.0.0.1:" + std::to_string(port);
   const long rss_start = server->ResidentKiB();
@@ -120,13 +121,14 @@ TEST(Soak, MixedLoadForMinutesWithoutErrorsCrashOrGrowth) {
   EXPECT_GT(soak["kinds"]["stylize"]["ok"].get<int>(), 0);
 
   const double growth = rss_warm > 0 ? double(rss_end - rss_warm) / rss_warm : 0.0;
-  std::printf("soak %.0f s (after %.0f s warm-up), 8 streams, mix %s: %d calls (%d ok, %d "
-              "expected errors, %d unexpected), p50 %.1f ms p90 %.1f ms p99 %.1f ms of the "
-              "successful calls\n",
-              seconds, warmup, kMix, soak["calls"].get<int>(), soak["ok"].get<int>(),
-              soak["errors"].get<int>() - soak["unexpected_errors"].get<int>(),
-              soak["unexpected_errors"].get<int>(), soak["latency_ms"]["p50"].get<double>(),
-              soak["latency_ms"]["p90"].get<double>(), soak["latency_ms"]["p99"].get<double>());
+  std::printf(
+      "soak %.0f s (after %.0f s warm-up), 8 streams, mix %s: %d calls (%d ok, %d "
+      "expected errors, %d unexpected), p50 %.1f ms p90 %.1f ms p99 %.1f ms of the "
+      "successful calls\n",
+      seconds, warmup, kMix, soak["calls"].get<int>(), soak["ok"].get<int>(),
+      soak["errors"].get<int>() - soak["unexpected_errors"].get<int>(),
+      soak["unexpected_errors"].get<int>(), soak["latency_ms"]["p50"].get<double>(),
+      soak["latency_ms"]["p90"].get<double>(), soak["latency_ms"]["p99"].get<double>());
   for (const auto& [kind, k] : soak["kinds"].items()) {
     std::printf("  %-9s %4d calls %4d ok %4d expected errors  p50 %.1f p90 %.1f p99 %.1f ms\n",
                 kind.c_str(), k["calls"].get<int>(), k["ok"].get<int>(),
@@ -135,15 +137,16 @@ TEST(Soak, MixedLoadForMinutesWithoutErrorsCrashOrGrowth) {
   }
   std::printf("  VmRSS: %ld KiB at start, %ld KiB after warm-up, %ld KiB at the end (%+.1f%%)\n",
               rss_start, rss_warm, rss_end, 100.0 * growth);
-  std::printf("  VmRSS once idle (free memory returned): %ld KiB after warm-up, %ld KiB at the "
-              "end\n",
-              idle_warm, idle_end);
+  std::printf(
+      "  VmRSS once idle (free memory returned): %ld KiB after warm-up, %ld KiB at the "
+      "end\n",
+      idle_warm, idle_end);
   ASSERT_GT(rss_warm, 0);
   if (kUnderAsan) {
     std::printf("  (ASan build: the 10%% memory bound is not checked)\n");
   } else {
-    EXPECT_LE(std::abs(growth), 0.10) << "VmRSS " << rss_warm << " KiB after warm-up, "
-                                      << rss_end << " KiB at the end";
+    EXPECT_LE(std::abs(growth), 0.10)
+        << "VmRSS " << rss_warm << " KiB after warm-up, " << rss_end << " KiB at the end";
   }
   // No crash, and a clean exit: SIGTERM shuts down gracefully with exit 0
   // (under ASan, LeakSanitizer runs at exit and fails it on a leak).

@@ -36,16 +36,16 @@ TEST(InteropReflection, NodeClientDiscoversTheServiceAndGetsTheEngineAnswer) {
   auto server = testing::ServerProcess::Start({"--workers", "1"}, &error);
   ASSERT_NE(server, nullptr) << error;
   const std::string script = testing::SourceDir() + "/tests/interop/reflection_client.js";
-  const auto r = testing::RunCommand("NODE_PATH=" + modules + " timeout 120 node " + script +
-                                     " --server " + server->address() + " --bvh " +
-                                     testing::SampleClip());
+  const auto r =
+      testing::RunCommand("NODE_PATH=" + modules + " timeout 120 node " + script + " --server " +
+                          server->address() + " --bvh " + testing::SampleClip());
   ASSERT_EQ(r.exit_code, 0) << r.out << "\nserver log:\n" << server->Log();
   const auto j = nlohmann::json::parse(r.out);
 
   // Reflection showed the service and the standard ones beside it.
   const auto& services = j["services"];
-  for (const char* s :
-       {"circumplex.v1.Stylizer", "grpc.health.v1.Health", "grpc.reflection.v1alpha.ServerReflection"}) {
+  for (const char* s : {"circumplex.v1.Stylizer", "grpc.health.v1.Health",
+                        "grpc.reflection.v1alpha.ServerReflection"}) {
     EXPECT_NE(std::find(services.begin(), services.end(), s), services.end()) << s;
   }
   EXPECT_EQ(j["methods"], nlohmann::json::array({"AnalyzeEmotion", "Stylize", "GetModelInfo"}));

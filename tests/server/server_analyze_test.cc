@@ -1,8 +1,8 @@
 // AnalyzeEmotion and GetModelInfo through the generated stubs against an
 // in-process server on a loopback port: results equal the offline engine's.
 #include <atomic>
-#include <set>
 #include <cmath>
+#include <set>
 #include <thread>
 #include <vector>
 
@@ -51,7 +51,8 @@ void ExpectSameReport(const pb::EmotionReport& got, const AnalysisReport& want) 
 // A long clip: the frames of `raw` repeated `times` times.
 RawBvh Repeated(const RawBvh& raw, int times) {
   RawBvh out{raw.skeleton, raw.frame_time_s, raw.num_frames * times, {}};
-  for (int i = 0; i < times; ++i) out.values.insert(out.values.end(), raw.values.begin(), raw.values.end());
+  for (int i = 0; i < times; ++i)
+    out.values.insert(out.values.end(), raw.values.begin(), raw.values.end());
   return out;
 }
 
@@ -149,7 +150,8 @@ TEST_F(AnalyzeTest, BusyPoolFailsFastWithResourceExhausted) {
   const auto start = std::chrono::steady_clock::now();
   const AnalyzeOutcome got =
       Analyze(*stub, AnalyzeRequestsFor(LoadRaw(BandaiClip("dataset-1_bow_active_001.bvh")), 10));
-  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  const double ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   release = true;
   EXPECT_EQ(got.status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
   EXPECT_NE(got.status.error_message().find("1 workers and 0 queue slots are busy"),

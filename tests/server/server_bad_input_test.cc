@@ -20,8 +20,8 @@ using StylizeRequests = std::vector<pb::StylizeRequest>;
 struct BadCase {
   std::string name;
   grpc::StatusCode code;
-  std::string message;  // must appear in the status message
-  std::function<Requests(const RawBvh&)> analyze;          // one of the two
+  std::string message;                             // must appear in the status message
+  std::function<Requests(const RawBvh&)> analyze;  // one of the two
   std::function<StylizeRequests(const RawBvh&)> stylize;
 };
 
@@ -36,7 +36,8 @@ Requests Edit(const RawBvh& raw, const std::function<void(Requests&)>& edit,
 pb::ClipHeader& Clip(Requests& r) { return *r[0].mutable_header()->mutable_clip(); }
 pb::Skeleton& Skel(Requests& r) { return *Clip(r).mutable_skeleton(); }
 
-StylizeRequests StylizeEdit(const RawBvh& raw, const std::function<void(pb::StylizeHeader&)>& edit) {
+StylizeRequests StylizeEdit(const RawBvh& raw,
+                            const std::function<void(pb::StylizeHeader&)>& edit) {
   pb::StylizeHeader h;
   h.set_target_word("happy");
   edit(h);
@@ -60,8 +61,13 @@ std::vector<BadCase> Cases() {
   };
 
   add("empty stream", kInvalid, "ended without a header", [](const RawBvh&) { return Requests{}; });
-  add("frames before header", kInvalid, "first message must be the header (AnalyzeRequest.header), got frames",
-      [](const RawBvh& raw) { auto r = AnalyzeRequestsFor(raw, 16); r.erase(r.begin()); return r; });
+  add("frames before header", kInvalid,
+      "first message must be the header (AnalyzeRequest.header), got frames",
+      [](const RawBvh& raw) {
+        auto r = AnalyzeRequestsFor(raw, 16);
+        r.erase(r.begin());
+        return r;
+      });
   add("empty first message", kInvalid, "got an empty message",
       [](const RawBvh&) { return Requests(1); });
   add("header with no motion", kInvalid, "set either skeleton",
@@ -88,14 +94,18 @@ std::vector<BadCase> Cases() {
   add("no joints", kInvalid, "joints is empty",
       [](const RawBvh& raw) { return Edit(raw, [](Requests& r) { Skel(r).clear_joints(); }); });
   add("zero frame time", kInvalid, "header.clip.frame_time_s must be in [1e-05, 10], got 0",
-      [](const RawBvh& raw) { return Edit(raw, [](Requests& r) { Clip(r).set_frame_time_s(0); }); });
+      [](const RawBvh& raw) {
+        return Edit(raw, [](Requests& r) { Clip(r).set_frame_time_s(0); });
+      });
   add("NaN frame time", kInvalid, "frame_time_s must be in", [](const RawBvh& raw) {
     return Edit(raw, [](Requests& r) { Clip(r).set_frame_time_s(std::nan("")); });
   });
   add("zero frames declared", kInvalid, "num_frames must be >= 1",
       [](const RawBvh& raw) { return Edit(raw, [](Requests& r) { Clip(r).set_num_frames(0); }); });
   add("frames over the limit", kExhausted, "num_frames is 900000, over this server's limit",
-      [](const RawBvh& raw) { return Edit(raw, [](Requests& r) { Clip(r).set_num_frames(900000); }); });
+      [](const RawBvh& raw) {
+        return Edit(raw, [](Requests& r) { Clip(r).set_num_frames(900000); });
+      });
   add("joints over the limit", kExhausted, "over this server's limit of 64", [](const RawBvh& raw) {
     return Edit(raw, [](Requests& r) {
       for (int i = 0; i < 50; ++i) {
@@ -117,14 +127,19 @@ std::vector<BadCase> Cases() {
         });
       });
   add("duplicate joint names", kInvalid, "duplicate joint name", [](const RawBvh& raw) {
-    return Edit(raw, [](Requests& r) { Skel(r).mutable_joints(2)->set_name(Skel(r).joints(1).name()); });
+    return Edit(raw,
+                [](Requests& r) { Skel(r).mutable_joints(2)->set_name(Skel(r).joints(1).name()); });
   });
-  add("root with a parent", kInvalid, "first joint must be the root",
-      [](const RawBvh& raw) { return Edit(raw, [](Requests& r) { Skel(r).mutable_joints(0)->set_parent(0); }); });
-  add("parent after child", kInvalid, "parent index",
-      [](const RawBvh& raw) { return Edit(raw, [](Requests& r) { Skel(r).mutable_joints(3)->set_parent(7); }); });
+  add("root with a parent", kInvalid, "first joint must be the root", [](const RawBvh& raw) {
+    return Edit(raw, [](Requests& r) { Skel(r).mutable_joints(0)->set_parent(0); });
+  });
+  add("parent after child", kInvalid, "parent index", [](const RawBvh& raw) {
+    return Edit(raw, [](Requests& r) { Skel(r).mutable_joints(3)->set_parent(7); });
+  });
   add("unspecified channel", kInvalid, "joints[1].channels[0] is 0", [](const RawBvh& raw) {
-    return Edit(raw, [](Requests& r) { Skel(r).mutable_joints(1)->set_channels(0, pb::CHANNEL_UNSPECIFIED); });
+    return Edit(raw, [](Requests& r) {
+      Skel(r).mutable_joints(1)->set_channels(0, pb::CHANNEL_UNSPECIFIED);
+    });
   });
   add("unknown channel number", kInvalid, "is 99", [](const RawBvh& raw) {
     return Edit(raw, [](Requests& r) {
@@ -138,20 +153,25 @@ std::vector<BadCase> Cases() {
     });
   });
   add("seven channels", kInvalid, "a joint has at most 6", [](const RawBvh& raw) {
-    return Edit(raw, [](Requests& r) { Skel(r).mutable_joints(1)->add_channels(pb::CHANNEL_X_ROTATION); });
+    return Edit(
+        raw, [](Requests& r) { Skel(r).mutable_joints(1)->add_channels(pb::CHANNEL_X_ROTATION); });
   });
   add("NaN offset", kInvalid, "joints[2].offset is not finite", [](const RawBvh& raw) {
-    return Edit(raw, [](Requests& r) { Skel(r).mutable_joints(2)->mutable_offset()->set_x(std::nan("")); });
+    return Edit(
+        raw, [](Requests& r) { Skel(r).mutable_joints(2)->mutable_offset()->set_x(std::nan("")); });
   });
   add("skeleton without channels", kInvalid, "has no channels", [](const RawBvh& raw) {
     return Edit(raw, [](Requests& r) {
       for (auto& j : *Skel(r).mutable_joints()) j.clear_channels();
     });
   });
-  add("clip id too long", kInvalid, "clip_id is 300 bytes",
-      [](const RawBvh& raw) { return Edit(raw, [](Requests& r) { Clip(r).set_clip_id(std::string(300, 'c')); }); });
+  add("clip id too long", kInvalid, "clip_id is 300 bytes", [](const RawBvh& raw) {
+    return Edit(raw, [](Requests& r) { Clip(r).set_clip_id(std::string(300, 'c')); });
+  });
   add("window stride out of range", kInvalid, "header.window_stride must be in [1, 1000], got 5000",
-      [](const RawBvh& raw) { return Edit(raw, [](Requests& r) { r[0].mutable_header()->set_window_stride(5000); }); });
+      [](const RawBvh& raw) {
+        return Edit(raw, [](Requests& r) { r[0].mutable_header()->set_window_stride(5000); });
+      });
   add("unknown override body part", kInvalid, "humanoid_overrides[0].body_part 'tail'",
       [](const RawBvh& raw) {
         return Edit(raw, [](Requests& r) {
@@ -160,13 +180,14 @@ std::vector<BadCase> Cases() {
           o->set_joint("Hips");
         });
       });
-  add("override naming a missing joint", kInvalid, "no joint named 'Tentacle'", [](const RawBvh& raw) {
-    return Edit(raw, [](Requests& r) {
-      auto* o = Clip(r).add_humanoid_overrides();
-      o->set_body_part("left_hand");
-      o->set_joint("Tentacle");
-    });
-  });
+  add("override naming a missing joint", kInvalid, "no joint named 'Tentacle'",
+      [](const RawBvh& raw) {
+        return Edit(raw, [](Requests& r) {
+          auto* o = Clip(r).add_humanoid_overrides();
+          o->set_body_part("left_hand");
+          o->set_joint("Tentacle");
+        });
+      });
   add("override given twice", kInvalid, "overridden twice", [](const RawBvh& raw) {
     return Edit(raw, [&](Requests& r) {
       for (int i = 0; i < 2; ++i) {
@@ -176,16 +197,18 @@ std::vector<BadCase> Cases() {
       }
     });
   });
-  add("batch out of order", kInvalid, "first_frame is 16, expected 0", [](const RawBvh& raw) {
-    return Edit(raw, [](Requests& r) { std::swap(r[1], r[2]); });
-  });
+  add("batch out of order", kInvalid, "first_frame is 16, expected 0",
+      [](const RawBvh& raw) { return Edit(raw, [](Requests& r) { std::swap(r[1], r[2]); }); });
   add("batch repeated", kInvalid, "first_frame is 0, expected 16", [](const RawBvh& raw) {
     return Edit(raw, [](Requests& r) { r.insert(r.begin() + 2, r[1]); });
   });
   add("ragged batch", kInvalid, "not a whole number of frames of 132 channels",
-      [](const RawBvh& raw) { return Edit(raw, [](Requests& r) { r[1].mutable_frames()->add_values(0); }); });
-  add("empty batch", kInvalid, ".values is empty",
-      [](const RawBvh& raw) { return Edit(raw, [](Requests& r) { r[1].mutable_frames()->clear_values(); }); });
+      [](const RawBvh& raw) {
+        return Edit(raw, [](Requests& r) { r[1].mutable_frames()->add_values(0); });
+      });
+  add("empty batch", kInvalid, ".values is empty", [](const RawBvh& raw) {
+    return Edit(raw, [](Requests& r) { r[1].mutable_frames()->clear_values(); });
+  });
   add("NaN in frame 19", kInvalid, "frame 19 (joint '", [](const RawBvh& raw) {
     return Edit(raw, [](Requests& r) {
       r[2].mutable_frames()->set_values(3 * 132 + 5, std::numeric_limits<double>::quiet_NaN());
@@ -196,17 +219,22 @@ std::vector<BadCase> Cases() {
       r[1].mutable_frames()->set_values(0, std::numeric_limits<double>::infinity());
     });
   });
-  add("absurd value", kInvalid, "beyond +-1e7",
-      [](const RawBvh& raw) { return Edit(raw, [](Requests& r) { r[1].mutable_frames()->set_values(7, 1e9); }); });
-  add("more frames than declared", kInvalid, "but the header declared num_frames", [](const RawBvh& raw) {
-    return Edit(raw, [](Requests& r) { Clip(r).set_num_frames(Clip(r).num_frames() - 5); });
+  add("absurd value", kInvalid, "beyond +-1e7", [](const RawBvh& raw) {
+    return Edit(raw, [](Requests& r) { r[1].mutable_frames()->set_values(7, 1e9); });
   });
+  add("more frames than declared", kInvalid, "but the header declared num_frames",
+      [](const RawBvh& raw) {
+        return Edit(raw, [](Requests& r) { Clip(r).set_num_frames(Clip(r).num_frames() - 5); });
+      });
   add("stream closed mid-way", kInvalid, "ended after 96 of the 128 frames",
       [](const RawBvh& raw) { return Edit(raw, [](Requests& r) { r.resize(r.size() - 2); }); });
-  add("second header", kInvalid, "a second header after 16 frames",
-      [](const RawBvh& raw) { return Edit(raw, [](Requests& r) { r.insert(r.begin() + 2, r[0]); }); });
+  add("second header", kInvalid, "a second header after 16 frames", [](const RawBvh& raw) {
+    return Edit(raw, [](Requests& r) { r.insert(r.begin() + 2, r[0]); });
+  });
   add("message with nothing after header", kInvalid, "neither header nor frames",
-      [](const RawBvh& raw) { return Edit(raw, [](Requests& r) { r.insert(r.begin() + 1, pb::AnalyzeRequest()); }); });
+      [](const RawBvh& raw) {
+        return Edit(raw, [](Requests& r) { r.insert(r.begin() + 1, pb::AnalyzeRequest()); });
+      });
   add("oversize message", kExhausted, "", [](const RawBvh& raw) {
     // One batch of about 5 MiB, over the 4 MiB receive limit.
     RawBvh big{raw.skeleton, raw.frame_time_s, 0, {}};
@@ -221,20 +249,22 @@ std::vector<BadCase> Cases() {
                      std::vector<double>(raw.values.begin(), raw.values.begin() + 3 * 132)};
     return AnalyzeRequestsFor(shortened, 3);
   });
-  add("skeleton that is not a humanoid", kPrecondition, "cannot be processed", [](const RawBvh& raw) {
-    return Edit(raw, [](Requests& r) {
-      int i = 0;
-      for (auto& j : *Skel(r).mutable_joints()) j.set_name("bone" + std::to_string(i++));
-    });
-  });
+  add("skeleton that is not a humanoid", kPrecondition, "cannot be processed",
+      [](const RawBvh& raw) {
+        return Edit(raw, [](Requests& r) {
+          int i = 0;
+          for (auto& j : *Skel(r).mutable_joints()) j.set_name("bone" + std::to_string(i++));
+        });
+      });
   add_stylize("stylize without target", "set target_point or target_word",
               [](pb::StylizeHeader& h) { h.clear_target_word(); });
   add_stylize("stylize unknown word", "'ecstatic' is not an emotion word; one of: ",
               [](pb::StylizeHeader& h) { h.set_target_word("ecstatic"); });
-  add_stylize("stylize target outside the disk", "must lie in the unit disk", [](pb::StylizeHeader& h) {
-    h.mutable_target_point()->set_valence(0.9);
-    h.mutable_target_point()->set_arousal(0.9);
-  });
+  add_stylize("stylize target outside the disk", "must lie in the unit disk",
+              [](pb::StylizeHeader& h) {
+                h.mutable_target_point()->set_valence(0.9);
+                h.mutable_target_point()->set_arousal(0.9);
+              });
   add_stylize("stylize NaN target", "header.target_point.valence must be in [-1, 1]",
               [](pb::StylizeHeader& h) { h.mutable_target_point()->set_valence(std::nan("")); });
   add_stylize("stylize strength", "header.strength must be in [0, 2], got 3",

@@ -32,10 +32,9 @@ struct Child {
 // Starts the binary with `args` and extra environment entries.
 Child Spawn(const std::vector<std::string>& args, const std::vector<std::string>& env) {
   Child child;
-  child.stderr_path = ::testing::TempDir() + "/server_binary_test_" +
-                      std::to_string(::getpid()) + "_" +
-                      std::to_string(std::chrono::steady_clock::now().time_since_epoch().count()) +
-                      ".log";
+  child.stderr_path =
+      ::testing::TempDir() + "/server_binary_test_" + std::to_string(::getpid()) + "_" +
+      std::to_string(std::chrono::steady_clock::now().time_since_epoch().count()) + ".log";
   int pipe_fds[2];
   if (pipe(pipe_fds) != 0) return child;
   child.pid = fork();

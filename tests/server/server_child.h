@@ -117,8 +117,10 @@ inline double MetricValue(const std::string& exposition, const std::string& pref
 //   localhost). Empty string on success, else openssl's output.
 inline std::string MakeCa(const std::string& dir, const std::string& ca) {
   // In a subshell, so RunCommand's 2>&1 takes every command's output.
-  const auto r = RunCommand("(cd '" + dir + "' && openssl req -x509 -newkey rsa:2048 -nodes -days 2 "
-                            "-subj '/CN=" + ca + "' -keyout " + ca + ".key -out " + ca + ".crt)");
+  const auto r = RunCommand("(cd '" + dir +
+                            "' && openssl req -x509 -newkey rsa:2048 -nodes -days 2 "
+                            "-subj '/CN=" +
+                            ca + "' -keyout " + ca + ".key -out " + ca + ".crt)");
   return r.exit_code == 0 ? "" : r.out;
 }
 
@@ -128,11 +130,11 @@ inline std::string MakeLeaf(const std::string& dir, const std::string& ca, const
   WriteWholeFile(dir + "/" + ext, server ? "subjectAltName=IP:127.0.0.1,DNS:localhost\n"
                                            "extendedKeyUsage=serverAuth\n"
                                          : "extendedKeyUsage=clientAuth\n");
-  const auto r = RunCommand(
-      "(cd '" + dir + "' && openssl req -newkey rsa:2048 -nodes -subj '/CN=" + name + "' -keyout " +
-      name + ".key -out " + name + ".csr && openssl x509 -req -in " + name + ".csr -CA " + ca +
-      ".crt -CAkey " + ca + ".key -CAcreateserial -days 2 -extfile " + ext + " -out " + name +
-      ".crt)");
+  const auto r =
+      RunCommand("(cd '" + dir + "' && openssl req -newkey rsa:2048 -nodes -subj '/CN=" + name +
+                 "' -keyout " + name + ".key -out " + name + ".csr && openssl x509 -req -in " +
+                 name + ".csr -CA " + ca + ".crt -CAkey " + ca +
+                 ".key -CAcreateserial -days 2 -extfile " + ext + " -out " + name + ".crt)");
   return r.exit_code == 0 ? "" : r.out;
 }
 

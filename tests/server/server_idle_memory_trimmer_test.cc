@@ -33,7 +33,8 @@ bool WaitForTrims(const Script& s, int want, milliseconds limit) {
 
 TEST(IdleMemoryTrimmer, TrimsOnceAfterWorkThenIdle) {
   Script s;
-  IdleMemoryTrimmer trimmer(milliseconds(100), [&] { return s.Now(); }, [&] { ++s.trims; });
+  IdleMemoryTrimmer trimmer(
+      milliseconds(100), [&] { return s.Now(); }, [&] { ++s.trims; });
   // Nothing has run yet: no trim however long it idles.
   std::this_thread::sleep_for(milliseconds(400));
   EXPECT_EQ(s.trims.load(), 0);
@@ -54,7 +55,8 @@ TEST(IdleMemoryTrimmer, TrimsOnceAfterWorkThenIdle) {
 
 TEST(IdleMemoryTrimmer, WorkArrivingBetweenLooksKeepsItFromTrimming) {
   Script s;
-  IdleMemoryTrimmer trimmer(milliseconds(400), [&] { return s.Now(); }, [&] { ++s.trims; });
+  IdleMemoryTrimmer trimmer(
+      milliseconds(400), [&] { return s.Now(); }, [&] { ++s.trims; });
   // Short calls every 30 ms: pending is 0 at most looks, but completions
   // keep changing, so the server never counts as idle.
   const auto end = std::chrono::steady_clock::now() + milliseconds(1500);

@@ -155,9 +155,9 @@ TEST_F(ServerLifecycle, SighupRefusesGarbageKeepsServingThenSwapsInAValidBundle)
 
   ReplaceFile(bundle_, "this is not a bundle\n");
   child->Signal(SIGHUP);
-  EXPECT_EQ(WaitForMetric(child->metrics_port(),
-                          "circumplex_bundle_reloads_total{result=\"failed\"}", 1),
-            1);
+  EXPECT_EQ(
+      WaitForMetric(child->metrics_port(), "circumplex_bundle_reloads_total{result=\"failed\"}", 1),
+      1);
   EXPECT_EQ(BundleHash(*stub), old_hash);
   const AnalyzeOutcome during = Analyze(*stub, AnalyzeRequestsFor(raw, 32));
   ASSERT_TRUE(during.status.ok()) << during.status.error_message();
@@ -169,15 +169,14 @@ TEST_F(ServerLifecycle, SighupRefusesGarbageKeepsServingThenSwapsInAValidBundle)
   const std::string tiny_bytes = ReadWholeFile(tiny);
   ReplaceFile(bundle_, tiny_bytes);
   child->Signal(SIGHUP);
-  EXPECT_EQ(WaitForMetric(child->metrics_port(), "circumplex_bundle_reloads_total{result=\"ok\"}",
-                          1),
-            1);
+  EXPECT_EQ(
+      WaitForMetric(child->metrics_port(), "circumplex_bundle_reloads_total{result=\"ok\"}", 1), 1);
   EXPECT_EQ(BundleHash(*stub), FormatHash(Fnv1a64(tiny_bytes)));
   std::string status_line;
   const std::string text = HttpGet(child->metrics_port(), "/metrics", &status_line);
-  EXPECT_EQ(MetricValue(text, "circumplex_bundle_info{hash=\"" + FormatHash(Fnv1a64(tiny_bytes)) +
-                                  "\""),
-            1)
+  EXPECT_EQ(
+      MetricValue(text, "circumplex_bundle_info{hash=\"" + FormatHash(Fnv1a64(tiny_bytes)) + "\""),
+      1)
       << text;
   child->Signal(SIGTERM);
   EXPECT_EQ(child->WaitExit(std::chrono::seconds(30)), 0);
@@ -197,9 +196,8 @@ TEST_F(ServerLifecycle, WatchReloadsWhenTheFileChanges) {
     GTEST_SKIP() << "the test model is the tiny one: no second bundle to swap in";
   }
   ReplaceFile(bundle_, tiny_bytes);
-  EXPECT_GE(WaitForMetric(child->metrics_port(), "circumplex_bundle_reloads_total{result=\"ok\"}",
-                          1),
-            1);
+  EXPECT_GE(
+      WaitForMetric(child->metrics_port(), "circumplex_bundle_reloads_total{result=\"ok\"}", 1), 1);
   EXPECT_EQ(BundleHash(*stub), FormatHash(Fnv1a64(tiny_bytes)));
 }
 

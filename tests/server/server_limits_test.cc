@@ -116,7 +116,8 @@ TEST(ServerLimits, OneConnectionCannotOpenMoreThanMaxConcurrentStreams) {
   pb::EmotionReport held_report;
   auto holder = stub->AnalyzeEmotion(&held, &held_report);
   // Let stream 1 reach the server before asking for a second.
-  ASSERT_TRUE(channel->WaitForConnected(std::chrono::system_clock::now() + std::chrono::seconds(10)));
+  ASSERT_TRUE(
+      channel->WaitForConnected(std::chrono::system_clock::now() + std::chrono::seconds(10)));
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
 
   auto info = [](pb::Stylizer::Stub& s, std::chrono::milliseconds timeout) {

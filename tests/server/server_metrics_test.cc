@@ -64,13 +64,16 @@ TEST(ServerMetrics, ScrapeCountsTheCallsMadeAndDescribesTheBundle) {
   EXPECT_EQ(value("circumplex_requests_total{method=\"GetModelInfo\",code=\"OK\"}"), 3);
   EXPECT_EQ(value("circumplex_requests_total{method=\"Stylize\",code=\"OK\"}"), 1);
   EXPECT_EQ(value("circumplex_request_duration_seconds_count{method=\"AnalyzeEmotion\"}"), 3);
-  EXPECT_EQ(value("circumplex_request_duration_seconds_bucket{method=\"AnalyzeEmotion\",le=\"+Inf\"}"),
-            3);
-  // Stages only for calls that reached a worker.
-  EXPECT_EQ(value("circumplex_stage_duration_seconds_count{method=\"AnalyzeEmotion\",stage=\"queue\"}"),
-            2);
   EXPECT_EQ(
-      value("circumplex_stage_duration_seconds_count{method=\"AnalyzeEmotion\",stage=\"analysis\"}"),
+      value("circumplex_request_duration_seconds_bucket{method=\"AnalyzeEmotion\",le=\"+Inf\"}"),
+      3);
+  // Stages only for calls that reached a worker.
+  EXPECT_EQ(
+      value("circumplex_stage_duration_seconds_count{method=\"AnalyzeEmotion\",stage=\"queue\"}"),
+      2);
+  EXPECT_EQ(
+      value(
+          "circumplex_stage_duration_seconds_count{method=\"AnalyzeEmotion\",stage=\"analysis\"}"),
       2);
   EXPECT_EQ(value("circumplex_stage_duration_seconds_count{method=\"Stylize\",stage=\"ik\"}"), 1);
   EXPECT_EQ(value("circumplex_frames_received_total{method=\"AnalyzeEmotion\"}"),
@@ -125,23 +128,22 @@ TEST(MetricsExposition, HistogramBucketsAreCumulativeAndLabelsEscaped) {
   const std::string m = "method=\"Analyze\\\"Emotion\\\\\"";
   EXPECT_EQ(MetricValue(text, "circumplex_requests_total{" + m + ",code=\"OK\"}"), 2) << text;
   auto bucket = [&](const std::string& le) {
-    return MetricValue(text, "circumplex_request_duration_seconds_bucket{" + m + ",le=\"" + le +
-                                 "\"}");
+    return MetricValue(text,
+                       "circumplex_request_duration_seconds_bucket{" + m + ",le=\"" + le + "\"}");
   };
   EXPECT_EQ(bucket("0.0025"), 0);
   EXPECT_EQ(bucket("0.005"), 1);
   EXPECT_EQ(bucket("1"), 1);
   EXPECT_EQ(bucket("2.5"), 2);
   EXPECT_EQ(bucket("+Inf"), 2);
-  EXPECT_NEAR(MetricValue(text, "circumplex_request_duration_seconds_sum{" + m + "}"), 2.003,
-              1e-9);
-  EXPECT_EQ(MetricValue(text, "circumplex_stage_duration_seconds_count{" + m +
-                                  ",stage=\"queue\"}"),
+  EXPECT_NEAR(MetricValue(text, "circumplex_request_duration_seconds_sum{" + m + "}"), 2.003, 1e-9);
+  EXPECT_EQ(MetricValue(text, "circumplex_stage_duration_seconds_count{" + m + ",stage=\"queue\"}"),
             2);
   EXPECT_EQ(MetricValue(text, "circumplex_frames_received_total{" + m + "}"), 20);
   metrics.CountReload(false);
-  EXPECT_EQ(MetricValue(metrics.Render(nullptr), "circumplex_bundle_reloads_total{result=\"failed\"}"),
-            1);
+  EXPECT_EQ(
+      MetricValue(metrics.Render(nullptr), "circumplex_bundle_reloads_total{result=\"failed\"}"),
+      1);
   EXPECT_EQ(server::EscapeLabelValue("a\nb"), "a\\nb");
 }
 

@@ -23,8 +23,7 @@ struct Seed {
 };
 
 Seed ReadSeed(const std::string& name) {
-  const std::string bytes =
-      ReadWholeFile(SourceDir() + "/fuzz/corpus/request_validation/" + name);
+  const std::string bytes = ReadWholeFile(SourceDir() + "/fuzz/corpus/request_validation/" + name);
   Seed seed;
   EXPECT_FALSE(bytes.empty()) << name;
   if (bytes.empty()) return seed;
@@ -61,11 +60,11 @@ Status RunNamedSeed(const std::string& name, int* frames) {
 }
 
 TEST(RequestStream, ValidSeedsGiveTheirClips) {
-  for (const auto& [name, frames] : std::vector<std::pair<std::string, int>>{
-           {"analyze_valid_two_batches", 3},
-           {"analyze_bvh_text", 2},
-           {"stylize_valid_word", 3},
-           {"stylize_point_one_frame", 1}}) {
+  for (const auto& [name, frames] :
+       std::vector<std::pair<std::string, int>>{{"analyze_valid_two_batches", 3},
+                                                {"analyze_bvh_text", 2},
+                                                {"stylize_valid_word", 3},
+                                                {"stylize_point_one_frame", 1}}) {
     int got = -1;
     const Status status = RunNamedSeed(name, &got);
     EXPECT_TRUE(status.ok()) << name << ": " << status.ToString();

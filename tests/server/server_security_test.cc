@@ -63,8 +63,8 @@ class ServerSecurity : public ::testing::Test {
     }
     grpc::ChannelArguments args;
     args.SetMaxReceiveMessageSize(-1);
-    return grpc::CreateCustomChannel("127.0.0.1:" + std::to_string(port),
-                                     grpc::SslCredentials(ssl), args);
+    return grpc::CreateCustomChannel("127.0.0.1:" + std::to_string(port), grpc::SslCredentials(ssl),
+                                     args);
   }
 
   static grpc::Status ModelInfo(const std::shared_ptr<grpc::Channel>& channel,
@@ -124,9 +124,9 @@ TEST_F(ServerSecurity, BearerTokenGuardsEveryStylizerMethodButNotHealth) {
   EXPECT_EQ(wrong.error_code(), grpc::StatusCode::UNAUTHENTICATED);
   EXPECT_EQ(wrong.error_message().find(kToken), std::string::npos);  // never echoed
   // A prefix of the right token, and the right token in another scheme.
-  EXPECT_EQ(ModelInfo(channel, std::string("Bearer ") + std::string(kToken).substr(0, 10))
-                .error_code(),
-            grpc::StatusCode::UNAUTHENTICATED);
+  EXPECT_EQ(
+      ModelInfo(channel, std::string("Bearer ") + std::string(kToken).substr(0, 10)).error_code(),
+      grpc::StatusCode::UNAUTHENTICATED);
   const grpc::Status basic = ModelInfo(channel, std::string("Basic ") + kToken);
   EXPECT_EQ(basic.error_code(), grpc::StatusCode::UNAUTHENTICATED);
   EXPECT_NE(basic.error_message().find("not a bearer token"), std::string::npos);
@@ -205,17 +205,17 @@ TEST_F(ServerSecurity, TheCircumplexClientSpeaksTlsClientCertificatesAndTokens) 
   ASSERT_NE(server, nullptr);
   const std::string base = cli + " info --server 127.0.0.1:" + std::to_string(server->port()) +
                            " --tls-ca " + Path("ca.crt");
-  const std::string good_cert = " --tls-cert " + Path("client.crt") + " --tls-key " +
-                                Path("client.key");
-  const std::string bad_cert = " --tls-cert " + Path("intruder.crt") + " --tls-key " +
-                               Path("intruder.key");
+  const std::string good_cert =
+      " --tls-cert " + Path("client.crt") + " --tls-key " + Path("client.key");
+  const std::string bad_cert =
+      " --tls-cert " + Path("intruder.crt") + " --tls-key " + Path("intruder.key");
 
   const auto ok = RunCommand(base + good_cert + " --token-file " + Path("token") + " --json");
   EXPECT_EQ(ok.exit_code, 0) << ok.out;
   EXPECT_NE(ok.out.find("bundle_hash"), std::string::npos) << ok.out;
 
-  const auto env_token = RunCommand("CIRCUMPLEX_TOKEN=" + std::string(kToken) + " " + base +
-                                    good_cert);
+  const auto env_token =
+      RunCommand("CIRCUMPLEX_TOKEN=" + std::string(kToken) + " " + base + good_cert);
   EXPECT_EQ(env_token.exit_code, 0) << env_token.out;
 
   const auto no_token = RunCommand(base + good_cert);
@@ -229,15 +229,15 @@ TEST_F(ServerSecurity, TheCircumplexClientSpeaksTlsClientCertificatesAndTokens) 
 
   const auto intruder = RunCommand(base + bad_cert + " --token-file " + Path("token"));
   EXPECT_EQ(intruder.exit_code, 2) << intruder.out;
-  const auto plaintext = RunCommand(cli + " info --server 127.0.0.1:" +
-                                    std::to_string(server->port()) + " --token-file " +
-                                    Path("token"));
+  const auto plaintext =
+      RunCommand(cli + " info --server 127.0.0.1:" + std::to_string(server->port()) +
+                 " --token-file " + Path("token"));
   EXPECT_EQ(plaintext.exit_code, 2) << plaintext.out;
 
   // Health needs the certificate (mTLS) but no token.
-  const auto health = RunCommand(cli + " health --server 127.0.0.1:" +
-                                 std::to_string(server->port()) + " --tls-ca " + Path("ca.crt") +
-                                 good_cert);
+  const auto health =
+      RunCommand(cli + " health --server 127.0.0.1:" + std::to_string(server->port()) +
+                 " --tls-ca " + Path("ca.crt") + good_cert);
   EXPECT_EQ(health.exit_code, 0) << health.out;
   EXPECT_NE(health.out.find("SERVING"), std::string::npos) << health.out;
 

@@ -97,8 +97,7 @@ class ServerStubTest : public ::testing::Test {
   std::unique_ptr<pb::Stylizer::Stub> stub_;
 };
 
-inline std::vector<pb::AnalyzeRequest> AnalyzeRequestsFor(const RawBvh& raw,
-                                                          int frames_per_batch,
+inline std::vector<pb::AnalyzeRequest> AnalyzeRequestsFor(const RawBvh& raw, int frames_per_batch,
                                                           const std::string& clip_id = "clip") {
   std::vector<pb::AnalyzeRequest> out(1);
   *out[0].mutable_header()->mutable_clip() = ClipHeaderFor(raw, clip_id);
@@ -144,8 +143,7 @@ struct StylizeOutcome {
   int messages = 0;
 };
 
-inline std::vector<pb::StylizeRequest> StylizeRequestsFor(const RawBvh& raw,
-                                                          int frames_per_batch,
+inline std::vector<pb::StylizeRequest> StylizeRequestsFor(const RawBvh& raw, int frames_per_batch,
                                                           const pb::StylizeHeader& options) {
   std::vector<pb::StylizeRequest> out(1);
   *out[0].mutable_header() = options;
@@ -171,7 +169,9 @@ inline StylizeOutcome RunStylize(pb::Stylizer::Stub& stub,
     ++out.messages;
     switch (response.kind_case()) {
       case pb::StylizeResponse::kProgress: out.progress.push_back(response.progress()); break;
-      case pb::StylizeResponse::kOutputHeader: out.headers.push_back(response.output_header()); break;
+      case pb::StylizeResponse::kOutputHeader:
+        out.headers.push_back(response.output_header());
+        break;
       case pb::StylizeResponse::kFrames: out.batches.push_back(response.frames()); break;
       case pb::StylizeResponse::kSummary: out.summaries.push_back(response.summary()); break;
       default: break;
@@ -183,8 +183,7 @@ inline StylizeOutcome RunStylize(pb::Stylizer::Stub& stub,
 
 // Waits until the server's pool has no task (running or queued); returns
 // the time it took, or a negative duration after `limit`.
-inline std::chrono::milliseconds WaitForIdlePool(Server& server,
-                                                 std::chrono::milliseconds limit) {
+inline std::chrono::milliseconds WaitForIdlePool(Server& server, std::chrono::milliseconds limit) {
   const auto start = std::chrono::steady_clock::now();
   while (server.pool().pending() > 0) {
     if (std::chrono::steady_clock::now() - start > limit) return std::chrono::milliseconds(-1);

@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include <Eigen/Geometry>
 #include <gtest/gtest.h>
+#include <Eigen/Geometry>
 
 namespace circumplex::testing {
 
@@ -40,9 +40,8 @@ constexpr double kLengthTol = 1e-9;
   } while (0)
 
 // Quaternions equal up to sign (q and -q are the same rotation).
-#define EXPECT_QUAT_NEAR(a, b, tol)                                        \
+#define EXPECT_QUAT_NEAR(a, b, tol)                                         \
   EXPECT_NEAR(std::abs((a).normalized().dot((b).normalized())), 1.0, (tol)) \
-      << "quaternions differ: " << (a).coeffs().transpose() << " vs "       \
-      << (b).coeffs().transpose()
+      << "quaternions differ: " << (a).coeffs().transpose() << " vs " << (b).coeffs().transpose()
 
 #endif  // CIRCUMPLEX_TESTS_SUPPORT_TEST_DATA_H_

@@ -84,8 +84,7 @@ TEST(ClipReceiverValidity, RefusesEveryMalformedStep) {
     RequestLimits small = limits;
     small.max_values = 50;
     ClipReceiver r(small);
-    EXPECT_EQ(r.AcceptHeader(TinyHeader(6), "header.clip").code(),
-              StatusCode::kResourceExhausted);
+    EXPECT_EQ(r.AcceptHeader(TinyHeader(6), "header.clip").code(), StatusCode::kResourceExhausted);
   }
 }
 

@@ -41,10 +41,10 @@
 namespace circumplex {
 
 struct RuleResidualColumns {
-  std::vector<int> columns;      // derived-feature columns
-  std::vector<double> desired;   // normalised targets
-  std::vector<double> min;       // Model::normalization min
-  std::vector<double> inv_range; // 1 / (max - min), > 0
+  std::vector<int> columns;       // derived-feature columns
+  std::vector<double> desired;    // normalised targets
+  std::vector<double> min;        // Model::normalization min
+  std::vector<double> inv_range;  // 1 / (max - min), > 0
   int size() const { return static_cast<int>(columns.size()); }
 };
 

@@ -49,9 +49,8 @@ Result<Analysed> Analyse(const std::string& path) {
 
 Result<Analysed> AnalyseStar(const std::vector<testing::StarPose>& poses) {
   const Clip clip = testing::MakeStarClip(poses);
-  CIRCUMPLEX_ASSIGN_OR_RETURN(
-      WindowFeatures features,
-      ComputeWindowFeatures(clip, testing::StarMap(), testing::StarBody()));
+  CIRCUMPLEX_ASSIGN_OR_RETURN(WindowFeatures features,
+                              ComputeWindowFeatures(clip, testing::StarMap(), testing::StarBody()));
   CIRCUMPLEX_ASSIGN_OR_RETURN(BodyTrack track,
                               BuildBodyTrack(clip, testing::StarMap(), testing::StarBody()));
   return Analysed{std::move(track), std::move(features)};
@@ -157,8 +156,8 @@ TEST(WindowEvaluator, ContextFramesFollowTheColumns) {
   EXPECT_EQ(WindowContextFrames(Span<const int>(all), 1.0 / 60.0), 30);
 
   const FeatureDependencies hand = ColumnDependencies(FindFeature("hand_hand_distance.max"));
-  EXPECT_EQ(hand.body_parts, (1u << static_cast<int>(P::kLeftHand)) |
-                                 (1u << static_cast<int>(P::kRightHand)));
+  EXPECT_EQ(hand.body_parts,
+            (1u << static_cast<int>(P::kLeftHand)) | (1u << static_cast<int>(P::kRightHand)));
   EXPECT_FALSE(hand.frame_time);
   EXPECT_TRUE(ColumnDependencies(FindFeature("jerk.std")).frame_time);
   EXPECT_TRUE(ColumnDependencies(FindFeature("hands_level.up")).piecewise_constant);
@@ -179,7 +178,8 @@ TEST(WindowEvaluator, DoubleEqualsComputeWindowFeaturesOnBandaiClips) {
     ASSERT_TRUE(a.ok()) << a.status().ToString();
     const int count = a->features.num_windows();
     std::set<int> windows;
-    for (int k : {0, 1, 2, 3, 14, 15, 16, count / 2, count - 17, count - 16, count - 4, count - 1}) {
+    for (int k :
+         {0, 1, 2, 3, 14, 15, 16, count / 2, count - 17, count - 16, count - 4, count - 1}) {
       if (k >= 0 && k < count) windows.insert(k);
     }
     for (int k : windows) ExpectWindowMatches(*a, k, all);

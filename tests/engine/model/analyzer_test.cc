@@ -62,8 +62,7 @@ TEST(AnalyzerValidity, RefusesBadOptionsAndClips) {
   // A skeleton that is not a humanoid.
   std::vector<JointDesc> joints(1);
   joints[0].name = "Box";
-  joints[0].channels = {ChannelType::kXposition, ChannelType::kYposition,
-                        ChannelType::kZposition};
+  joints[0].channels = {ChannelType::kXposition, ChannelType::kYposition, ChannelType::kZposition};
   auto box = Skeleton::Create(joints);
   ASSERT_TRUE(box.ok());
   auto clip = Clip::Create(*box, 1.0 / 30, 10,
@@ -162,15 +161,13 @@ TEST_F(AnalyzerOnRealData, ResultDoesNotDependOnUnitOrRate) {
 }
 
 TEST_F(AnalyzerOnRealData, WindowStrideThinsTheTimeline) {
-  const Clip clip =
-      LoadOrDie(testing::DataDir() + "/bandai-namco-1/bvh/dataset-1_bow_sad_001.bvh");
+  const Clip clip = LoadOrDie(testing::DataDir() + "/bandai-namco-1/bvh/dataset-1_bow_sad_001.bvh");
   AnalyzeOptions every_fifth;
   every_fifth.window_stride = 5;
   auto fine = AnalyzeClip(*model_, clip);
   auto coarse = AnalyzeClip(*model_, clip, every_fifth);
   ASSERT_TRUE(fine.ok() && coarse.ok());
-  EXPECT_EQ(static_cast<int>(coarse->timeline.size()),
-            (clip.num_frames() - kWindowFrames) / 5 + 1);
+  EXPECT_EQ(static_cast<int>(coarse->timeline.size()), (clip.num_frames() - kWindowFrames) / 5 + 1);
   EXPECT_DOUBLE_EQ(coarse->timeline[1].time_s - coarse->timeline[0].time_s, 5.0 / 30.0);
 }
 

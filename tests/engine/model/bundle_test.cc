@@ -52,9 +52,8 @@ TEST(BundleValidity, RefusesDamagedOrHostileBundles) {
               b->set_feature_schema_version(kFeatureSchemaVersion + 1);
             }),
             "m.bundle: bundle uses feature schema version " +
-                std::to_string(kFeatureSchemaVersion + 1) +
-                ", this engine computes version " + std::to_string(kFeatureSchemaVersion) +
-                " (retrain the model)");
+                std::to_string(kFeatureSchemaVersion + 1) + ", this engine computes version " +
+                std::to_string(kFeatureSchemaVersion) + " (retrain the model)");
   EXPECT_EQ(ErrorAfter([](pb::ModelBundle* b) { b->mutable_feature_names()->SwapElements(0, 1); }),
             std::string("m.bundle: feature 0 is '") + FeatureSchema()[1].name +
                 "' in the model but '" + FeatureSchema()[0].name + "' in this engine");
@@ -70,16 +69,17 @@ TEST(BundleValidity, RefusesDamagedOrHostileBundles) {
               b->mutable_cluster_models(0)->mutable_regression()->mutable_linear()->set_rows(4);
             }),
             "m.bundle: cluster 0: regression linear weights: matrix of 4 x 2 holds 6 values");
-  EXPECT_EQ(ErrorAfter([](pb::ModelBundle* b) {
-              b->mutable_cluster_models(0)->mutable_regression()->mutable_linear()->set_rows(
-                  0xffffffffu);
-            }),
-            "m.bundle: cluster 0: regression linear weights: matrix of 4294967295 x 2 holds 6 "
-            "values");
-  EXPECT_EQ(ErrorAfter([](pb::ModelBundle* b) {
-              b->mutable_pose_clusters()->mutable_medoids(1)->mutable_bone_rotations()->RemoveLast();
-            }),
-            "m.bundle: pose cluster 1: pose has 43 rotation values, expected 44");
+  EXPECT_EQ(
+      ErrorAfter([](pb::ModelBundle* b) {
+        b->mutable_cluster_models(0)->mutable_regression()->mutable_linear()->set_rows(0xffffffffu);
+      }),
+      "m.bundle: cluster 0: regression linear weights: matrix of 4294967295 x 2 holds 6 "
+      "values");
+  EXPECT_EQ(
+      ErrorAfter([](pb::ModelBundle* b) {
+        b->mutable_pose_clusters()->mutable_medoids(1)->mutable_bone_rotations()->RemoveLast();
+      }),
+      "m.bundle: pose cluster 1: pose has 43 rotation values, expected 44");
   EXPECT_EQ(ErrorAfter([](pb::ModelBundle* b) { b->mutable_pose_clusters()->add_sizes(3); }),
             "m.bundle: pose clusters: 2 medoids but 3 sizes");
   EXPECT_EQ(ErrorAfter([](pb::ModelBundle* b) { b->mutable_cluster_models()->RemoveLast(); }),
@@ -92,8 +92,9 @@ TEST(BundleValidity, RefusesDamagedOrHostileBundles) {
               b->mutable_cluster_models(0)->set_selected_features(1, 0);
             }),
             "m.bundle: cluster 0: selected features not strictly increasing");
-  EXPECT_EQ(ErrorAfter([](pb::ModelBundle* b) { b->mutable_global_model()->set_uses_global(true); }),
-            "m.bundle: global model: cannot defer to itself");
+  EXPECT_EQ(
+      ErrorAfter([](pb::ModelBundle* b) { b->mutable_global_model()->set_uses_global(true); }),
+      "m.bundle: global model: cannot defer to itself");
   EXPECT_NE(ErrorAfter([](pb::ModelBundle* b) {
               b->mutable_global_model()->mutable_exemplar_points()->set_rows(1);
             }),

@@ -59,10 +59,10 @@ TEST(ParseDevClipName, ReadsMotionStyleTakeFromTheFileName) {
   EXPECT_EQ(n->motion, "walk-turn-left");
   EXPECT_EQ(n->style, "active");
   EXPECT_EQ(n->take, "003");
-  for (const char* bad : {"dataset-2_walk_active.bvh", "dataset-2_walk_active_001_x.bvh",
-                          "clip_walk_active_001.bvh", "dataset-2_walk_active_01a.bvh",
-                          "dataset-2__active_001.bvh", "dataset-2_walk_active_001.txt",
-                          "my_clip.bvh"}) {
+  for (const char* bad :
+       {"dataset-2_walk_active.bvh", "dataset-2_walk_active_001_x.bvh", "clip_walk_active_001.bvh",
+        "dataset-2_walk_active_01a.bvh", "dataset-2__active_001.bvh",
+        "dataset-2_walk_active_001.txt", "my_clip.bvh"}) {
     EXPECT_FALSE(ParseDevClipName(bad).has_value()) << bad;
   }
 }
@@ -87,8 +87,7 @@ TEST(GeneralizationOptions, ValidateNamesTheBadOption) {
 
 std::string DevDir() { return testing::DataDir() + "/bandai-namco-2-dev/bvh"; }
 std::string BundlePath() { return testing::SourceDir() + "/models/default.bundle"; }
-std::string DevFile(const std::string& motion, const std::string& style,
-                    const std::string& take) {
+std::string DevFile(const std::string& motion, const std::string& style, const std::string& take) {
   return DevDir() + "/dataset-2_" + motion + "_" + style + "_" + take + ".bvh";
 }
 
@@ -435,8 +434,8 @@ TEST_F(GeneralizationOnDevSet, TooShortClipsAreSkippedByNameAndTheRestAnalysed) 
   ASSERT_EQ(sweep->clips.size(), 1u);
   EXPECT_EQ(sweep->clips[0].file, good);
 
-  auto perturb = RunPerturbationChecks(*model_, {three_file, four_file, good},
-                                       GeneralizationOptions());
+  auto perturb =
+      RunPerturbationChecks(*model_, {three_file, four_file, good}, GeneralizationOptions());
   ASSERT_TRUE(perturb.ok()) << perturb.status().ToString();
   ASSERT_EQ(perturb->skipped.size(), 2u);
   EXPECT_EQ(perturb->skipped[1].file, four_file);

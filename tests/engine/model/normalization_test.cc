@@ -32,9 +32,7 @@ TEST(NormalizationValidity, RefusesBadInputAndRanges) {
 
 TEST(Normalization, MapsTrainingRangeOntoUnitIntervalAndClamps) {
   Eigen::MatrixXd train(3, 3);
-  train << 1.0, -2.0, 5.0,
-           3.0,  0.0, 5.0,
-           2.0,  2.0, 5.0;
+  train << 1.0, -2.0, 5.0, 3.0, 0.0, 5.0, 2.0, 2.0, 5.0;
   auto fit = FitNormalization(train);
   ASSERT_TRUE(fit.ok()) << fit.status().ToString();
   EXPECT_TRUE(fit->Validate().ok());

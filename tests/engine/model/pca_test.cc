@@ -7,8 +7,8 @@
 #include <random>
 #include <vector>
 
-#include <Eigen/QR>
 #include <gtest/gtest.h>
+#include <Eigen/QR>
 
 namespace circumplex {
 namespace {

@@ -132,8 +132,8 @@ std::vector<int> NaiveWard(const std::vector<PoseDescriptor>& poses, int k) {
     for (int x = 0; x < n; ++x) {
       if (!alive[x] || x == a || x == b) continue;
       const double nx = members[x].size();
-      d[a][x] = d[x][a] = ((na + nx) * d[a][x] + (nb + nx) * d[b][x] - nx * d[a][b]) /
-                          (na + nb + nx);
+      d[a][x] = d[x][a] =
+          ((na + nx) * d[a][x] + (nb + nx) * d[b][x] - nx * d[a][b]) / (na + nb + nx);
     }
     members[a].insert(members[a].end(), members[b].begin(), members[b].end());
     alive[b] = false;
@@ -376,15 +376,15 @@ TEST(PoseClustersRealData, BandaiPosesClusterDeterministically) {
   std::vector<int> deep_bow;
   for (size_t i = 0; i < poses.size(); ++i) {
     if (group_of_pose[i] == "walk") ++walk_count[labels_a[i]];
-    if (group_of_pose[i] == "bow" &&
-        QuaternionAngleRad(poses[i].bones[0]) * 180 / M_PI > 25.0) {
+    if (group_of_pose[i] == "bow" && QuaternionAngleRad(poses[i].bones[0]) * 180 / M_PI > 25.0) {
       deep_bow.push_back(labels_a[i]);
     }
   }
   ASSERT_FALSE(deep_bow.empty());
-  const int walk_main = std::max_element(walk_count.begin(), walk_count.end(),
-                                         [](auto& x, auto& y) { return x.second < y.second; })
-                            ->first;
+  const int walk_main =
+      std::max_element(walk_count.begin(), walk_count.end(), [](auto& x, auto& y) {
+        return x.second < y.second;
+      })->first;
   for (int label : deep_bow) EXPECT_NE(label, walk_main);
   std::cout << poses.size() << " real poses, cluster sizes:";
   for (int s : a->sizes) std::cout << " " << s;

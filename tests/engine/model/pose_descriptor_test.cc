@@ -24,8 +24,8 @@ namespace {
 using testing::BodyPositions;
 using testing::Placement;
 using testing::Posture;
-using testing::TestMetrics;
 using testing::TestMap;
+using testing::TestMetrics;
 using testing::ToWorld;
 
 double AngleDeg(const Eigen::Quaterniond& q) { return QuaternionAngleRad(q) * 180.0 / M_PI; }
@@ -48,7 +48,8 @@ TEST(PoseDescriptorValidity, RefusesBadInput) {
   const Placement at;
   std::vector<Eigen::Vector3d> world = ToWorld(BodyPositions(Posture::kTPose), at);
   EXPECT_FALSE(ComputePoseDescriptor(Span<const Eigen::Vector3d>(world.data(), 12), TestMap(),
-                                     TestMetrics(at)).ok())
+                                     TestMetrics(at))
+                   .ok())
       << "right foot joint outside the span";
   BodyMetrics body = TestMetrics(at);
   body.height_units = 0.0;
@@ -88,9 +89,8 @@ TEST(PoseDescriptor, BonesPointWhereTheBodyDoes) {
   // Heading frame (forward, left, up): the arm points up, slightly out.
   EXPECT_GT(dir.z(), 0.99);
   EXPECT_GT(dir.y(), 0.0);
-  const Eigen::Vector3d right_arm =
-      d.bones[static_cast<int>(PoseBone::kRightUpperArm)] *
-      GetPoseBoneInfo(PoseBone::kRightUpperArm).tpose_dir;
+  const Eigen::Vector3d right_arm = d.bones[static_cast<int>(PoseBone::kRightUpperArm)] *
+                                    GetPoseBoneInfo(PoseBone::kRightUpperArm).tpose_dir;
   EXPECT_GT(right_arm.z(), 0.99);
   EXPECT_LT(right_arm.y(), 0.0);
   // Crouched thighs point forward.
@@ -258,14 +258,14 @@ TEST(PoseDescriptorRealData, CmuAndBandaiWalksAgreeDespiteDifferentSkeletons) {
   ASSERT_FALSE(bandai.poses.empty());
   EXPECT_GT(cmu.median_height, 0.4);
   EXPECT_LT(cmu.median_height, 0.65);
-  for (PoseBone bone : {PoseBone::kSpine, PoseBone::kNeck, PoseBone::kShoulderLine,
-                        PoseBone::kLeftThigh, PoseBone::kLeftShin, PoseBone::kRightThigh,
-                        PoseBone::kRightShin}) {
+  for (PoseBone bone :
+       {PoseBone::kSpine, PoseBone::kNeck, PoseBone::kShoulderLine, PoseBone::kLeftThigh,
+        PoseBone::kLeftShin, PoseBone::kRightThigh, PoseBone::kRightShin}) {
     const Eigen::Vector3d a = MeanDirection(cmu, bone);
     const Eigen::Vector3d b = MeanDirection(bandai, bone);
     const double deg = std::acos(std::clamp(a.dot(b), -1.0, 1.0)) * 180.0 / M_PI;
-    EXPECT_LT(deg, 25.0) << GetPoseBoneInfo(bone).name << ": cmu " << a.transpose()
-                         << " bandai " << b.transpose();
+    EXPECT_LT(deg, 25.0) << GetPoseBoneInfo(bone).name << ": cmu " << a.transpose() << " bandai "
+                         << b.transpose();
     // And both near the T-pose direction (upright trunk, legs under the body).
     EXPECT_GT(a.dot(GetPoseBoneInfo(bone).tpose_dir), 0.8) << GetPoseBoneInfo(bone).name;
     EXPECT_GT(b.dot(GetPoseBoneInfo(bone).tpose_dir), 0.8) << GetPoseBoneInfo(bone).name;

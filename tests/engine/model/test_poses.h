@@ -80,9 +80,9 @@ inline void Jitter(std::vector<Eigen::Vector3d>* p, double amplitude, std::mt199
 }
 
 struct Placement {
-  double yaw_deg = 0.0;                      // about up
+  double yaw_deg = 0.0;                                // about up
   Eigen::Vector3d offset_m = Eigen::Vector3d::Zero();  // body coordinates
-  double units_per_m = 1.0;                  // 100: centimetres
+  double units_per_m = 1.0;                            // 100: centimetres
   bool z_up = false;  // false: Y up, facing +Z, left +X (BVH); true: Z up
 };
 

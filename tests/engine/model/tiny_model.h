@@ -66,8 +66,8 @@ inline Model TinyModel() {
   model.cluster_models[1].training_windows = 3;
   model.cluster_models[1].training_clips = 1;
   model.global = TinyClusterModel({5, 9});
-  for (const auto& [label, v, a] : {std::make_tuple("happy", 0.9, 0.1),
-                                    std::make_tuple("sad", -0.8, -0.4)}) {
+  for (const auto& [label, v, a] :
+       {std::make_tuple("happy", 0.9, 0.1), std::make_tuple("sad", -0.8, -0.4)}) {
     EmotionCentre e;
     e.label = label;
     e.point = AffectPoint{v, a};

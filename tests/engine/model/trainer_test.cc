@@ -43,8 +43,7 @@ TEST(TrainerValidity, RefusesBadOptions) {
 
   TrainingSet empty;
   EXPECT_EQ(FitModel(empty, {}, TrainingOptions{}).status().message(), "no clips to fit");
-  EXPECT_EQ(FitModel(empty, {3}, TrainingOptions{}).status().message(),
-            "clip index out of range");
+  EXPECT_EQ(FitModel(empty, {3}, TrainingOptions{}).status().message(), "clip index out of range");
 }
 
 TEST(TrainerValidity, NamesTheClipThatFails) {
@@ -182,8 +181,8 @@ TEST_F(SharedManifestTraining, MatchesTheCommittedDefaultBundle) {
   auto committed = ReadBundleBytes(path);
   ASSERT_TRUE(committed.ok()) << committed.status().ToString();
   EXPECT_TRUE(*committed == bytes_)
-      << "models/default.bundle differs from a fresh training (" << committed->size()
-      << " vs " << bytes_.size() << " bytes): retrain it with the documented command";
+      << "models/default.bundle differs from a fresh training (" << committed->size() << " vs "
+      << bytes_.size() << " bytes): retrain it with the documented command";
 }
 
 }  // namespace

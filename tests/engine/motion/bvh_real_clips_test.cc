@@ -21,8 +21,8 @@ using testing::kAngleTolDeg;
 using testing::ListBvh;
 
 struct RoundTripReport {
-  double max_value_error = 0.0;       // degrees or file units
-  double max_rotation_error = 0.0;    // 1 - |dot| between quaternions
+  double max_value_error = 0.0;     // degrees or file units
+  double max_rotation_error = 0.0;  // 1 - |dot| between quaternions
   bool layout_identical = true;
 };
 
@@ -46,10 +46,9 @@ RoundTripReport RoundTrip(const std::string& path, bool with_hint) {
                             raw->num_frames == back->num_frames &&
                             raw->frame_time_s == back->frame_time_s;
   for (int j = 0; report.layout_identical && j < a.num_joints(); ++j) {
-    report.layout_identical = a.name(j) == b.name(j) && a.parent(j) == b.parent(j) &&
-                              a.offset(j) == b.offset(j) &&
-                              a.joint(j).channels == b.joint(j).channels &&
-                              a.joint(j).end_site == b.joint(j).end_site;
+    report.layout_identical =
+        a.name(j) == b.name(j) && a.parent(j) == b.parent(j) && a.offset(j) == b.offset(j) &&
+        a.joint(j).channels == b.joint(j).channels && a.joint(j).end_site == b.joint(j).end_site;
   }
   if (!report.layout_identical) return report;
   for (size_t i = 0; i < raw->values.size(); ++i) {

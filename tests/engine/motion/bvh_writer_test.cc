@@ -12,8 +12,8 @@
 #include <string>
 #include <vector>
 
-#include <Eigen/Geometry>
 #include <gtest/gtest.h>
+#include <Eigen/Geometry>
 
 #include "engine/motion/bvh.h"
 #include "tests/support/test_data.h"
@@ -23,8 +23,8 @@ namespace {
 
 using testing::kAngleTolDeg;
 
-#define EXPECT_CONTAINS(haystack, needle)                                        \
-  EXPECT_NE(std::string(haystack).find(needle), std::string::npos)               \
+#define EXPECT_CONTAINS(haystack, needle)                          \
+  EXPECT_NE(std::string(haystack).find(needle), std::string::npos) \
       << "text \"" << (haystack) << "\"\n  does not contain \"" << (needle) << "\""
 
 RawBvh ParseOrDie(const std::string& text) {
@@ -78,15 +78,20 @@ RawBvh RoundTrip(const RawBvh& raw, bool with_hint = true) {
 std::string LayoutsFile() {
   const char* kLayouts[] = {
       "6 Xposition Yposition Zposition Zrotation Xrotation Yrotation",
-      "3 Xrotation Yrotation Zrotation", "3 Xrotation Zrotation Yrotation",
-      "3 Yrotation Xrotation Zrotation", "3 Yrotation Zrotation Xrotation",
-      "3 Zrotation Yrotation Xrotation", "3 Zrotation Xrotation Yrotation",
-      "2 Yrotation Xrotation",           "1 Zrotation",
-      "3 Yposition Zposition Xposition", "0",
+      "3 Xrotation Yrotation Zrotation",
+      "3 Xrotation Zrotation Yrotation",
+      "3 Yrotation Xrotation Zrotation",
+      "3 Yrotation Zrotation Xrotation",
+      "3 Zrotation Yrotation Xrotation",
+      "3 Zrotation Xrotation Yrotation",
+      "2 Yrotation Xrotation",
+      "1 Zrotation",
+      "3 Yposition Zposition Xposition",
+      "0",
       "6 Zrotation Xposition Yrotation Yposition Xrotation Zposition",
   };
-  std::string text = "HIERARCHY\nROOT J0\n{\n\tOFFSET 0.1 0.2 0.3\n\tCHANNELS " +
-                     std::string(kLayouts[0]) + "\n";
+  std::string text =
+      "HIERARCHY\nROOT J0\n{\n\tOFFSET 0.1 0.2 0.3\n\tCHANNELS " + std::string(kLayouts[0]) + "\n";
   int channels = 6;
   const int n = sizeof(kLayouts) / sizeof(kLayouts[0]);
   for (int j = 1; j < n; ++j) {
@@ -150,8 +155,7 @@ TEST(BvhWriter, ZeroOneTwoAndManyFramesRoundTrip) {
     std::string text = head + "Frames: " + std::to_string(frames) + "\nFrame Time: 0.04\n";
     for (int f = 0; f < frames; ++f) {
       text += std::to_string(f * 0.5) + " " + std::to_string(std::sin(f * 0.1) * 170) + " " +
-              std::to_string(std::cos(f * 0.07) * 80) + " " + std::to_string(f * 3.0 - 400) +
-              "\n";
+              std::to_string(std::cos(f * 0.07) * 80) + " " + std::to_string(f * 3.0 - 400) + "\n";
     }
     const RawBvh raw = ParseOrDie(text);
     const RawBvh back = RoundTrip(raw);
@@ -225,8 +229,9 @@ TEST(BvhWriter, HintPastItsEndAndMismatchedHints) {
   const std::string head =
       "HIERARCHY\nROOT A\n{\nOFFSET 0 0 0\nCHANNELS 3 Zrotation Xrotation Yrotation\n}\n"
       "MOTION\n";
-  const RawBvh three = ParseOrDie(head + "Frames: 3\nFrame Time: 0.1\n"
-                                         "400 10 0\n401 10 0\n402 10 0\n");
+  const RawBvh three = ParseOrDie(head +
+                                  "Frames: 3\nFrame Time: 0.1\n"
+                                  "400 10 0\n401 10 0\n402 10 0\n");
   const RawBvh one = ParseOrDie(head + "Frames: 1\nFrame Time: 0.1\n400 10 0\n");
   Result<Clip> clip = BuildClip(three);
   ASSERT_TRUE(clip.ok());

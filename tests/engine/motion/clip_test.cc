@@ -19,7 +19,8 @@ TEST(ClipValidity, RefusesBadFrames) {
   EXPECT_FALSE(make(-1.0, 1, 3, 1).ok());
   EXPECT_FALSE(make(std::nan(""), 1, 3, 1).ok());
   EXPECT_NE(make(0.1, 2, 3, 2).status().message().find("expected 6 rotations"), std::string::npos);
-  EXPECT_NE(make(0.1, 2, 6, 1).status().message().find("expected 2 translations"), std::string::npos);
+  EXPECT_NE(make(0.1, 2, 6, 1).status().message().find("expected 2 translations"),
+            std::string::npos);
   std::vector<Eigen::Quaterniond> zero(3, Eigen::Quaterniond(0, 0, 0, 0));
   auto bad = Clip::Create(testing::TwoBoneSkeleton(), 0.1, 1, zero, {Eigen::Vector3d::Zero()});
   ASSERT_FALSE(bad.ok());

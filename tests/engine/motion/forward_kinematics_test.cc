@@ -20,9 +20,12 @@ TEST(ForwardKinematics, TwoBoneChain) {
   // Frame 1: root moved to (5,0,0) and rotated 90 deg about Z; a rotated a
   // further 90 deg: a = root + Rz90 (1,0,0) = (5,1,0);
   // b = a + Rz180 (0,2,0) = (5,-1,0).
-  std::vector<Eigen::Quaterniond> rot = {
-      Eigen::Quaterniond::Identity(), Eigen::Quaterniond::Identity(), Eigen::Quaterniond::Identity(),
-      AboutZ(90), AboutZ(90), Eigen::Quaterniond::Identity()};
+  std::vector<Eigen::Quaterniond> rot = {Eigen::Quaterniond::Identity(),
+                                         Eigen::Quaterniond::Identity(),
+                                         Eigen::Quaterniond::Identity(),
+                                         AboutZ(90),
+                                         AboutZ(90),
+                                         Eigen::Quaterniond::Identity()};
   std::vector<Eigen::Vector3d> tr = {Eigen::Vector3d::Zero(), Eigen::Vector3d(5, 0, 0)};
   auto clip = Clip::Create(testing::TwoBoneSkeleton(), 1.0 / 30, 2, rot, tr);
   ASSERT_TRUE(clip.ok()) << clip.status().ToString();

@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include <Eigen/Geometry>
 #include <gtest/gtest.h>
+#include <Eigen/Geometry>
 
 #include "engine/motion/forward_kinematics.h"
 
@@ -28,18 +28,17 @@ void ExpectContains(const std::string& text, const std::string& part) {
 
 struct J {
   std::string name;
-  std::string parent;  // "" for the root
+  std::string parent;    // "" for the root
   double length = 10.0;  // 0: a zero-length connector
 };
 
 bool HasPlaceholder(const std::string& s) { return s.find('{') != std::string::npos; }
 
 std::string Substitute(std::string s, bool left) {
-  const std::pair<const char*, const char*> keys[] = {
-      {"{Side}", left ? "Left" : "Right"},
-      {"{side}", left ? "left" : "right"},
-      {"{S}", left ? "L" : "R"},
-      {"{s}", left ? "l" : "r"}};
+  const std::pair<const char*, const char*> keys[] = {{"{Side}", left ? "Left" : "Right"},
+                                                      {"{side}", left ? "left" : "right"},
+                                                      {"{S}", left ? "L" : "R"},
+                                                      {"{s}", left ? "l" : "r"}};
   for (const auto& [key, value] : keys) {
     for (size_t at = s.find(key); at != std::string::npos; at = s.find(key)) {
       s.replace(at, std::string(key).size(), value);
@@ -649,10 +648,10 @@ Result<Clip> WalkingClip(int frames, const Eigen::Matrix3d& file_from_std,
     if (f % 2 == 1) {
       const Eigen::Quaterniond knee(Eigen::AngleAxisd(60 * M_PI / 180, Eigen::Vector3d::UnitX()));
       const Eigen::Quaterniond hip(Eigen::AngleAxisd(-30 * M_PI / 180, Eigen::Vector3d::UnitX()));
-      rotations[f * n + fig.left_knee] = Eigen::Quaterniond(axes * knee.toRotationMatrix() *
-                                                            axes.transpose());
-      rotations[f * n + fig.left_hip] = Eigen::Quaterniond(axes * hip.toRotationMatrix() *
-                                                           axes.transpose());
+      rotations[f * n + fig.left_knee] =
+          Eigen::Quaterniond(axes * knee.toRotationMatrix() * axes.transpose());
+      rotations[f * n + fig.left_hip] =
+          Eigen::Quaterniond(axes * hip.toRotationMatrix() * axes.transpose());
       // In the rest-rotated frame, local rotations are conjugated too.
       rotations[f * n + fig.left_knee] =
           rest_from_std * rotations[f * n + fig.left_knee] * rest_from_std.conjugate();
@@ -714,8 +713,8 @@ TEST(MeasureBodyTest, Validity) {
   std::vector<Eigen::Vector3d> flat = world;
   const int n = clip->num_joints();
   for (int f = 0; f < clip->num_frames(); ++f) {
-    for (BodyPart p : {BodyPart::kLeftKnee, BodyPart::kLeftFoot, BodyPart::kRightKnee,
-                       BodyPart::kRightFoot}) {
+    for (BodyPart p :
+         {BodyPart::kLeftKnee, BodyPart::kLeftFoot, BodyPart::kRightKnee, BodyPart::kRightFoot}) {
       const BodyPart hip = (p == BodyPart::kLeftKnee || p == BodyPart::kLeftFoot)
                                ? BodyPart::kLeftHip
                                : BodyPart::kRightHip;
@@ -801,9 +800,9 @@ TEST(MeasureBodyTest, YDownKeepsTheSign) {
   EXPECT_EQ(m.metrics.up_axis, 1);
   EXPECT_EQ(m.metrics.up_sign, -1.0);
   EXPECT_NEAR(m.metrics.floor_height_units, kToeHeightCm, 1e-9);
-  EXPECT_NEAR(m.metrics.HeightAboveFloor(m.world[m.map[BodyPart::kHead]]) +
-                  m.metrics.floor_height_units,
-              0.87 * kHeightCm, 1e-9);
+  EXPECT_NEAR(
+      m.metrics.HeightAboveFloor(m.world[m.map[BodyPart::kHead]]) + m.metrics.floor_height_units,
+      0.87 * kHeightCm, 1e-9);
 }
 
 // Bandai-Namco: bones point along +X at rest, the root rotation stands the

@@ -96,8 +96,8 @@ Measured CheckClip(const std::string& path) {
   const int n = clip->num_joints();
   double closest = INFINITY;
   for (int f = 0; f < clip->num_frames(); ++f) {
-    for (BodyPart p : {BodyPart::kLeftFoot, BodyPart::kLeftToe, BodyPart::kRightFoot,
-                       BodyPart::kRightToe}) {
+    for (BodyPart p :
+         {BodyPart::kLeftFoot, BodyPart::kLeftToe, BodyPart::kRightFoot, BodyPart::kRightToe}) {
       if (hm[p] >= 0) {
         closest = std::min(closest, std::abs(m.HeightAboveFloor(world[f * n + hm[p]])));
       }
@@ -148,8 +148,8 @@ TEST(RealClipsTest, EveryBandaiNamcoClip) {
   ExpectJoint(s, *map, BodyPart::kRightToe, "Toes_R");
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::printf("bandai-namco: %zu clips, heights %.3f..%.3f m, %.1f s\n", paths.size(), min_h,
-              max_h, seconds);
+  std::printf("bandai-namco: %zu clips, heights %.3f..%.3f m, %.1f s\n", paths.size(), min_h, max_h,
+              seconds);
 }
 
 TEST(RealClipsTest, CmuClipsInTwoUnits) {

@@ -53,7 +53,7 @@ TEST(Resample, UpsamplingInterpolates) {
   auto out = ResampleClip(Ramp120(), 240.0);
   ASSERT_TRUE(out.ok());
   EXPECT_EQ(out->num_frames(), 241);
-  EXPECT_NEAR(out->local_translation(1, 0).x(), 0.5, 1e-9);  // lerp
+  EXPECT_NEAR(out->local_translation(1, 0).x(), 0.5, 1e-9);         // lerp
   EXPECT_QUAT_NEAR(out->local_rotation(1, 1), AboutZ(0.5), 1e-12);  // slerp
 }
 

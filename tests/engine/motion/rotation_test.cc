@@ -42,11 +42,11 @@ TEST(EulerToQuaternion, SingleAxesMatchHandWrittenMatrices) {
 TEST(EulerToQuaternion, ChannelOrderComposesLeftToRight) {
   // "Zrotation Xrotation Yrotation" 10 20 30 means Rz(10) Rx(20) Ry(30).
   const double angles[3] = {10.0, 20.0, 30.0};
-  const Eigen::Matrix3d zxy = EulerToQuaternion(Order(Axis::kZ, Axis::kX, Axis::kY), angles)
-                                  .toRotationMatrix();
+  const Eigen::Matrix3d zxy =
+      EulerToQuaternion(Order(Axis::kZ, Axis::kX, Axis::kY), angles).toRotationMatrix();
   EXPECT_TRUE(zxy.isApprox(Rz(10) * Rx(20) * Ry(30), 1e-12));
-  const Eigen::Matrix3d xyz = EulerToQuaternion(Order(Axis::kX, Axis::kY, Axis::kZ), angles)
-                                  .toRotationMatrix();
+  const Eigen::Matrix3d xyz =
+      EulerToQuaternion(Order(Axis::kX, Axis::kY, Axis::kZ), angles).toRotationMatrix();
   EXPECT_TRUE(xyz.isApprox(Rx(10) * Ry(20) * Rz(30), 1e-12));
   EXPECT_FALSE(zxy.isApprox(xyz, 1e-3)) << "different orders must differ";
 }

@@ -26,10 +26,12 @@ TEST(SkeletonValidity, RefusesBrokenHierarchies) {
   cases.push_back({"forward parent", {J("r", -1), J("a", 2), J("b", 0)}, "earlier joint"});
   cases.push_back({"duplicate", {J("r", -1), J("a", 0), J("a", 0)}, "duplicate joint name 'a'"});
   cases.push_back({"no name", {J("r", -1), J("", 0)}, "has no name"});
-  cases.push_back({"repeated channel", {J("r", -1, {C::kXrotation, C::kXrotation})}, "Xrotation repeated"});
+  cases.push_back(
+      {"repeated channel", {J("r", -1, {C::kXrotation, C::kXrotation})}, "Xrotation repeated"});
   cases.push_back({"seven channels",
-                   {J("r", -1, {C::kXposition, C::kYposition, C::kZposition, C::kXrotation,
-                                C::kYrotation, C::kZrotation, C::kZrotation})},
+                   {J("r", -1,
+                      {C::kXposition, C::kYposition, C::kZposition, C::kXrotation, C::kYrotation,
+                       C::kZrotation, C::kZrotation})},
                    "at most 6"});
   JointDesc nan = J("r", -1);
   nan.offset.x() = std::nan("");

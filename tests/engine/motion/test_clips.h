@@ -13,11 +13,21 @@ namespace circumplex::testing {
 inline Skeleton TwoBoneSkeleton() {
   using C = ChannelType;
   std::vector<JointDesc> joints(3);
-  joints[0] = {"root", -1, Eigen::Vector3d::Zero(),
-               {C::kXposition, C::kYposition, C::kZposition, C::kZrotation, C::kXrotation, C::kYrotation},
+  joints[0] = {
+      "root",
+      -1,
+      Eigen::Vector3d::Zero(),
+      {C::kXposition, C::kYposition, C::kZposition, C::kZrotation, C::kXrotation, C::kYrotation},
+      std::nullopt};
+  joints[1] = {"a",
+               0,
+               Eigen::Vector3d(1, 0, 0),
+               {C::kZrotation, C::kXrotation, C::kYrotation},
                std::nullopt};
-  joints[1] = {"a", 0, Eigen::Vector3d(1, 0, 0), {C::kZrotation, C::kXrotation, C::kYrotation}, std::nullopt};
-  joints[2] = {"b", 1, Eigen::Vector3d(0, 2, 0), {C::kZrotation, C::kXrotation, C::kYrotation},
+  joints[2] = {"b",
+               1,
+               Eigen::Vector3d(0, 2, 0),
+               {C::kZrotation, C::kXrotation, C::kYrotation},
                Eigen::Vector3d(0, 1, 0)};
   return std::move(Skeleton::Create(std::move(joints))).value();
 }

@@ -62,9 +62,9 @@ TEST(KeyframeInterpolationTest, IdentityDeltasCopyTheClipExactly) {
 
 TEST(KeyframeInterpolationTest, KeyframesGetTheirChangeExactly) {
   const Clip clip = TwoJointClip(21);
-  const std::vector<KeyframeDelta> keys = {Delta(clip, 0.0, 0.2, 0.1), Delta(clip, 1.0 / 6, -0.1, 0.3),
-                                           Delta(clip, 2.0 / 6, 0.4, -0.2), Delta(clip, 0.5, 0.0, 0.0),
-                                           Delta(clip, 20.0 / 30, 0.1, 0.05)};
+  const std::vector<KeyframeDelta> keys = {
+      Delta(clip, 0.0, 0.2, 0.1), Delta(clip, 1.0 / 6, -0.1, 0.3), Delta(clip, 2.0 / 6, 0.4, -0.2),
+      Delta(clip, 0.5, 0.0, 0.0), Delta(clip, 20.0 / 30, 0.1, 0.05)};
   for (DeltaInterpolation mode : {DeltaInterpolation::kSlerp, DeltaInterpolation::kCubic}) {
     const Result<Clip> out = ApplyKeyframeDeltas(clip, keys, mode);
     ASSERT_TRUE(out.ok()) << out.status().ToString();
@@ -79,7 +79,8 @@ TEST(KeyframeInterpolationTest, KeyframesGetTheirChangeExactly) {
 
 TEST(KeyframeInterpolationTest, SlerpHalfwayAndHoldAfterTheLastKeyframe) {
   const Clip clip = TwoJointClip(30);
-  const std::vector<KeyframeDelta> keys = {Delta(clip, 0.0, 0.0, 0.0), Delta(clip, 10.0 / 30, 0.4, 0.2)};
+  const std::vector<KeyframeDelta> keys = {Delta(clip, 0.0, 0.0, 0.0),
+                                           Delta(clip, 10.0 / 30, 0.4, 0.2)};
   const Result<Clip> out = ApplyKeyframeDeltas(clip, keys, DeltaInterpolation::kSlerp);
   ASSERT_TRUE(out.ok());
   const Eigen::Quaterniond half(Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitY()));
@@ -141,7 +142,8 @@ TEST(KeyframeInterpolationTest, RefusesBadKeyframes) {
 TEST(KeyframeInterpolationTest, DeltaFromPosesRoundTrips) {
   const Clip clip = TwoJointClip(10);
   const KeyframeDelta d = Delta(clip, 0.1, 0.25, -0.4);
-  std::vector<Eigen::Quaterniond> edited = {clip.local_rotation(3, 0), clip.local_rotation(3, 1) * d.rotation[1]};
+  std::vector<Eigen::Quaterniond> edited = {clip.local_rotation(3, 0),
+                                            clip.local_rotation(3, 1) * d.rotation[1]};
   std::vector<Eigen::Vector3d> moved = {clip.translations()[3] + d.translation[0]};
   const KeyframeDelta back = DeltaFromPoses(clip, 3, edited, moved, 0.1);
   EXPECT_TRUE(back.rotation[0].coeffs() == Eigen::Quaterniond::Identity().coeffs());
@@ -161,8 +163,8 @@ TEST(KeyframeInterpolationTest, LockFeetRestoresPlantedFeet) {
   const std::vector<Eigen::Vector3d> world = WorldPositions(*clip);
   const Result<BodyMetrics> body = MeasureBody(*clip, *map, world);
   ASSERT_TRUE(body.ok());
-  const Result<FootContacts> contacts = DetectFootContacts(world, clip->num_joints(), *map, *body,
-                                                           clip->frame_time_s());
+  const Result<FootContacts> contacts =
+      DetectFootContacts(world, clip->num_joints(), *map, *body, clip->frame_time_s());
   ASSERT_TRUE(contacts.ok());
   ASSERT_GT(contacts->CountLeft() + contacts->CountRight(), 20);
   const Result<IkRig> rig = IkRig::Create(clip->skeleton(), *map);
@@ -193,11 +195,13 @@ TEST(KeyframeInterpolationTest, LockFeetRestoresPlantedFeet) {
     for (int side = 0; side < 2; ++side) {
       const bool planted = (side == 0 ? contacts->left[f] : contacts->right[f]) != 0;
       const double d = (out[f * n + feet[side]] - world[f * n + feet[side]]).norm();
-      if (planted) worst = std::max(worst, d);
-      else moved_swing = std::max(moved_swing, d);
+      if (planted)
+        worst = std::max(worst, d);
+      else
+        moved_swing = std::max(moved_swing, d);
     }
   }
-  EXPECT_LT(worst, 1e-6);           // cm: planted feet exactly back
+  EXPECT_LT(worst, 1e-6);              // cm: planted feet exactly back
   EXPECT_NEAR(moved_swing, 2.0, 0.1);  // swinging feet just follow the body
 }
 

@@ -47,7 +47,8 @@ TEST(RcmInterpolantTest, SigmaIsTheMeanPairwiseDistance) {
 TEST(RcmInterpolantTest, ReproducesLinearDataEverywhere) {
   const std::vector<AffectPoint> centres = FiveCentres();
   Eigen::MatrixXd values(5, 1);
-  for (int k = 0; k < 5; ++k) values(k, 0) = 0.3 + 0.2 * centres[k].valence - 0.1 * centres[k].arousal;
+  for (int k = 0; k < 5; ++k)
+    values(k, 0) = 0.3 + 0.2 * centres[k].valence - 0.1 * centres[k].arousal;
   const Result<RcmInterpolant> f = RcmInterpolant::Fit(centres, values);
   ASSERT_TRUE(f.ok());
   for (const AffectPoint& e : {AffectPoint{0.5, 0.5}, AffectPoint{-0.7, 0.2}, AffectPoint{0, -1}}) {
@@ -74,7 +75,8 @@ TEST(RcmInterpolantTest, FewOrCollinearCentresDropTheLinearTerms) {
   ASSERT_TRUE(f.ok()) << f.status().ToString();
   for (int k = 0; k < 3; ++k) EXPECT_NEAR(f->Evaluate(line[k])[0], values(k, 0), 1e-12);
   // One centre: a constant.
-  const Result<RcmInterpolant> one = RcmInterpolant::Fit({{0.3, 0.3}}, Eigen::MatrixXd::Constant(1, 1, 0.8));
+  const Result<RcmInterpolant> one =
+      RcmInterpolant::Fit({{0.3, 0.3}}, Eigen::MatrixXd::Constant(1, 1, 0.8));
   ASSERT_TRUE(one.ok());
   EXPECT_DOUBLE_EQ(one->Evaluate({-0.9, 0.1})[0], 0.8);
 }
@@ -152,9 +154,9 @@ TEST(RcmFunctionsTest, DefaultModelInterpolatesItsCentres) {
   for (int c = 0; c < rcm->num_clusters(); ++c) {
     for (const EmotionCentre& e : model.emotions) {
       const Eigen::VectorXd v = rcm->Evaluate(c, e.point);
-      const Eigen::VectorXd expected = rcm->UsesGlobal(c)
-                                           ? e.mean_normalized_features
-                                           : Eigen::VectorXd(e.cluster_mean_normalized.row(c).transpose());
+      const Eigen::VectorXd expected =
+          rcm->UsesGlobal(c) ? e.mean_normalized_features
+                             : Eigen::VectorXd(e.cluster_mean_normalized.row(c).transpose());
       if (!rcm->UsesGlobal(c) && e.cluster_windows[c] < kMinCentreWindows) continue;
       EXPECT_LT((v - expected).cwiseAbs().maxCoeff(), 1e-9) << "cluster " << c << " " << e.label;
     }

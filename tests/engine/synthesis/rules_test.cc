@@ -170,9 +170,10 @@ TEST(RuleColumnsTest, BodyToWorldDeltaInvertsTheTrackAxes) {
   BodyMetrics y_up;
   y_up.up_axis = 1;
   y_up.height_units = 170.0;
-  EXPECT_LT((BodyToWorldDelta(y_up, {0.1, 0.2, 0.3}) - Eigen::Vector3d(0.2 * 170, 0.3 * 170, 0.1 * 170))
-                .norm(),
-            1e-12);
+  EXPECT_LT(
+      (BodyToWorldDelta(y_up, {0.1, 0.2, 0.3}) - Eigen::Vector3d(0.2 * 170, 0.3 * 170, 0.1 * 170))
+          .norm(),
+      1e-12);
   BodyMetrics z_down;
   z_down.up_axis = 2;
   z_down.up_sign = -1.0;
@@ -220,8 +221,10 @@ class RulesRealDataTest : public ::testing::Test {
     body_ = *body;
     // A normalisation with the clip's own window ranges, widened.
     const Eigen::MatrixXd& v = features_->windows.values;
-    norm_.min = v.colwise().minCoeff().transpose().array() - 0.1 * v.cwiseAbs().colwise().maxCoeff().transpose().array();
-    norm_.max = v.colwise().maxCoeff().transpose().array() + 0.1 * v.cwiseAbs().colwise().maxCoeff().transpose().array() + 1e-9;
+    norm_.min = v.colwise().minCoeff().transpose().array() -
+                0.1 * v.cwiseAbs().colwise().maxCoeff().transpose().array();
+    norm_.max = v.colwise().maxCoeff().transpose().array() +
+                0.1 * v.cwiseAbs().colwise().maxCoeff().transpose().array() + 1e-9;
   }
 
   RuleKeyframe Keyframe(int frame, const Eigen::VectorXd& shift) const {
@@ -248,7 +251,8 @@ TEST_F(RulesRealDataTest, RuleBodyIsPlausible) {
   EXPECT_GT(body_.pelvis_tpose_height, 0.45);
   EXPECT_LT(body_.pelvis_tpose_height, 0.65);
   double max_pelvis = 0.0;
-  for (int f = 0; f < track_->num_frames; ++f) max_pelvis = std::max(max_pelvis, track_->at(f, P::kPelvis).z());
+  for (int f = 0; f < track_->num_frames; ++f)
+    max_pelvis = std::max(max_pelvis, track_->at(f, P::kPelvis).z());
   EXPECT_GT(body_.pelvis_tpose_height, max_pelvis - 0.03);  // a walk's pelvis stays near it
   EXPECT_GT(body_.torso_tpose_length, 0.2);
   EXPECT_LT(body_.torso_tpose_length, 0.4);
@@ -277,7 +281,8 @@ TEST_F(RulesRealDataTest, TempoPowerLawMatchesTheEvaluator) {
       const int row = FeatureSchema()[columns[i]].basic;
       const double predicted = at1[i] * std::pow(c4, TempoOrder(columns[i]));
       if (row == 15 || row == 36) {
-        EXPECT_NEAR(warped[i], predicted, 0.5 * std::abs(predicted) + 0.2) << FeatureSchema()[columns[i]].name;
+        EXPECT_NEAR(warped[i], predicted, 0.5 * std::abs(predicted) + 0.2)
+            << FeatureSchema()[columns[i]].name;
       } else {
         EXPECT_NEAR(warped[i], predicted, 1e-9 * std::abs(predicted) + 1e-12)
             << FeatureSchema()[columns[i]].name;
@@ -323,8 +328,8 @@ TEST_F(RulesRealDataTest, ReusedHandCostEqualsAFreshOne) {
   const Result<WindowTrack> base = MakeWindowTrack(*track_, 40, 75, 0);
   ASSERT_TRUE(base.ok());
   RuleResidualColumns columns;
-  for (const char* name : {"hand_hand_distance.mean", "hand_chest_distance_left.max",
-                           "hand_head_distance_left.std"}) {
+  for (const char* name :
+       {"hand_hand_distance.mean", "hand_chest_distance_left.max", "hand_head_distance_left.std"}) {
     const int c = FindFeature(name);
     columns.columns.push_back(c);
     columns.desired.push_back(0.5);
@@ -414,7 +419,9 @@ TEST_F(RulesRealDataTest, SpatialRulesMoveFeaturesTowardsTheirTargets) {
   }
   std::vector<double> after(selected.size());
   EvaluateWindowFeatures(*w, Span<const int>(selected), after.data());
-  auto normalised = [&](int col, double raw) { return (raw - norm_.min[col]) / (norm_.max[col] - norm_.min[col]); };
+  auto normalised = [&](int col, double raw) {
+    return (raw - norm_.min[col]) / (norm_.max[col] - norm_.min[col]);
+  };
   EXPECT_LT(std::abs(normalised(hip, after[0]) - kf.desired[hip]), 0.5 * 0.05);
   EXPECT_LT(std::abs(normalised(hands, after[1]) - kf.desired[hands]), 0.5 * 0.08);
   // Bounds hold.
@@ -427,13 +434,15 @@ TEST_F(RulesRealDataTest, SpatialRulesMoveFeaturesTowardsTheirTargets) {
 TEST_F(RulesRealDataTest, NoRequestedChangeKeepsTheIdentityExactly) {
   const RuleKeyframe k = Keyframe(100, Eigen::VectorXd::Zero(kNumDerivedFeatures));
   RuleStats stats;
-  const Result<KeyframeCoefficients> c = SolveSpatialRules(*track_, body_, norm_, k, {}, nullptr, &stats);
+  const Result<KeyframeCoefficients> c =
+      SolveSpatialRules(*track_, body_, norm_, k, {}, nullptr, &stats);
   ASSERT_TRUE(c.ok());
   EXPECT_TRUE(c->IsIdentity());
   EXPECT_EQ(stats.solves, 0);
   const std::vector<KeyframeCoefficients> coefficients(1);
-  const Result<double> c4 = SolveTempoRule(*track_, body_, Span<const KeyframeCoefficients>(coefficients),
-                                           Span<const RuleKeyframe>(&k, 1), norm_, {}, nullptr);
+  const Result<double> c4 =
+      SolveTempoRule(*track_, body_, Span<const KeyframeCoefficients>(coefficients),
+                     Span<const RuleKeyframe>(&k, 1), norm_, {}, nullptr);
   ASSERT_TRUE(c4.ok());
   EXPECT_EQ(*c4, 1.0);
 }
@@ -455,14 +464,16 @@ TEST_F(RulesRealDataTest, TempoRuleRecoversAConsistentSpeedUp) {
     EvaluateWindowFeatures(*w, Span<const int>(columns), v.data());
     for (size_t i = 0; i < columns.size(); ++i) {
       const int c = columns[i];
-      k.desired[c] = (v[i] * std::pow(1.25, TempoOrder(c)) - norm_.min[c]) / (norm_.max[c] - norm_.min[c]);
+      k.desired[c] =
+          (v[i] * std::pow(1.25, TempoOrder(c)) - norm_.min[c]) / (norm_.max[c] - norm_.min[c]);
     }
     keys.push_back(k);
   }
   const std::vector<KeyframeCoefficients> identity(keys.size());
   RuleStats stats;
-  const Result<double> c4 = SolveTempoRule(*track_, body_, Span<const KeyframeCoefficients>(identity),
-                                           Span<const RuleKeyframe>(keys), norm_, {}, &stats);
+  const Result<double> c4 =
+      SolveTempoRule(*track_, body_, Span<const KeyframeCoefficients>(identity),
+                     Span<const RuleKeyframe>(keys), norm_, {}, &stats);
   ASSERT_TRUE(c4.ok()) << c4.status().ToString();
   EXPECT_NEAR(*c4, 1.25, 0.03);
 }
@@ -473,12 +484,14 @@ TEST_F(RulesRealDataTest, CancelledSolveStops) {
   std::atomic<bool> cancel{true};
   RuleSolveOptions options;
   options.stop.cancel = &cancel;
-  const Result<KeyframeCoefficients> c = SolveSpatialRules(*track_, body_, norm_, k, options, nullptr, nullptr);
+  const Result<KeyframeCoefficients> c =
+      SolveSpatialRules(*track_, body_, norm_, k, options, nullptr, nullptr);
   ASSERT_FALSE(c.ok());
   EXPECT_EQ(c.status().code(), StatusCode::kCancelled);
   options.stop.cancel = nullptr;
   options.stop.deadline = std::chrono::steady_clock::now();
-  const Result<KeyframeCoefficients> d = SolveSpatialRules(*track_, body_, norm_, k, options, nullptr, nullptr);
+  const Result<KeyframeCoefficients> d =
+      SolveSpatialRules(*track_, body_, norm_, k, options, nullptr, nullptr);
   ASSERT_FALSE(d.ok());
   EXPECT_EQ(d.status().code(), StatusCode::kDeadlineExceeded);
 }

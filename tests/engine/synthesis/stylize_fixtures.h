@@ -28,7 +28,8 @@ namespace circumplex::testing {
 // neither is possible.
 inline const Model* StylizeModel() {
   static const std::shared_ptr<const Model> model = []() -> std::shared_ptr<const Model> {
-    Result<std::shared_ptr<const Model>> loaded = LoadBundle(SourceDir() + "/models/default.bundle");
+    Result<std::shared_ptr<const Model>> loaded =
+        LoadBundle(SourceDir() + "/models/default.bundle");
     if (loaded.ok()) return *loaded;
     Result<Manifest> manifest = LoadManifest(DataDir() + "/bandai-namco-1/emotions.csv");
     if (!manifest.ok()) return nullptr;
@@ -121,7 +122,8 @@ inline Naturalness MeasureNaturalness(const Clip& input, const StylizeResult& re
   }
   if (reference->num_frames() != output.num_frames()) {
     return n.error = "reference frames differ: " + std::to_string(reference->num_frames()) +
-                     " vs " + std::to_string(output.num_frames()), n;
+                     " vs " + std::to_string(output.num_frames()),
+           n;
   }
   const std::vector<Eigen::Vector3d> world_ref = WorldPositions(*reference);
   const std::vector<Eigen::Vector3d> world_out = WorldPositions(output);
@@ -139,7 +141,8 @@ inline Naturalness MeasureNaturalness(const Clip& input, const StylizeResult& re
     }
   }
 
-  Result<FootContacts> contacts = DetectFootContacts(world_ref, joints, *map, *body, output.frame_time_s());
+  Result<FootContacts> contacts =
+      DetectFootContacts(world_ref, joints, *map, *body, output.frame_time_s());
   if (!contacts.ok()) return n.error = contacts.status().ToString(), n;
   Result<FootSliding> slide_ref =
       MeasureFootSliding(world_ref, joints, *map, *body, output.frame_time_s(), *contacts);
@@ -152,9 +155,9 @@ inline Naturalness MeasureNaturalness(const Clip& input, const StylizeResult& re
   constexpr double kJumpDeg = 30.0;
   for (int f = 1; f < frames; ++f) {
     for (int j = 0; j < joints; ++j) {
-      const double out_deg =
-          QuaternionAngleRad(output.local_rotation(f - 1, j).conjugate() * output.local_rotation(f, j)) *
-          180.0 / M_PI;
+      const double out_deg = QuaternionAngleRad(output.local_rotation(f - 1, j).conjugate() *
+                                                output.local_rotation(f, j)) *
+                             180.0 / M_PI;
       n.max_step_deg = std::max(n.max_step_deg, out_deg);
       if (out_deg <= kJumpDeg) continue;
       const double ref_deg = QuaternionAngleRad(reference->local_rotation(f - 1, j).conjugate() *

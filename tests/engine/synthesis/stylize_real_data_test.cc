@@ -30,17 +30,17 @@ const char* const kTargets[] = {"happy", "sad", "angry", "tired"};
 // edits are training clips judged by the model that steered them, so they
 // no longer choose defaults (stylize_unseen_test.cc judges unseen clips by
 // another model and by motion cues); they guard against regressions.
-constexpr int kSinglePassCloser = 31;  // reaches 33
+constexpr int kSinglePassCloser = 31;          // reaches 33
 constexpr double kSinglePassReduction = 0.04;  // reaches 0.055
-constexpr int kLoopCloser = 33;  // reaches 35 (80%)
-constexpr double kLoopReduction = 0.06;  // reaches 0.074
-constexpr int kCmuSinglePassCloser = 10;  // reaches 11
-constexpr int kCmuCloser = 10;  // reaches 11
-constexpr double kCmuReduction = 0.03;  // reaches 0.045
+constexpr int kLoopCloser = 33;                // reaches 35 (80%)
+constexpr double kLoopReduction = 0.06;        // reaches 0.074
+constexpr int kCmuSinglePassCloser = 10;       // reaches 11
+constexpr int kCmuCloser = 10;                 // reaches 11
+constexpr double kCmuReduction = 0.03;         // reaches 0.045
 
 struct Effectiveness {
   int edits = 0;
-  int closer = 0;              // re-analysed distance to the target shrank
+  int closer = 0;               // re-analysed distance to the target shrank
   double mean_reduction = 0.0;  // mean of (d_input - d_output) / d_input
   // Naturalness maxima over the edits (for the report).
   double max_bone_error = 0.0, max_sliding_excess = -1.0, max_step_deg = 0.0;
@@ -71,24 +71,27 @@ Effectiveness RunEdits(const Model& model, const std::vector<std::string>& files
       testing::ExpectNatural(n, name + " " + word);
       e.max_bone_error = std::max(e.max_bone_error, n.max_bone_error);
       if (n.sliding_input > 0.0) {
-        e.max_sliding_excess = std::max(e.max_sliding_excess, n.sliding_output / n.sliding_input - 1.0);
+        e.max_sliding_excess =
+            std::max(e.max_sliding_excess, n.sliding_output / n.sliding_input - 1.0);
       }
       e.max_step_deg = std::max(e.max_step_deg, n.max_step_deg);
       e.lowest_foot_cm = std::min(e.lowest_foot_cm, n.min_foot_output_cm);
-      std::printf("[%s] %-36s %-6s d %.2f -> %.2f  tempo %.2f passes %d  bones %.1e slide %.4f/%.4f "
-                  "step %.1f deg foot %.1f/%.1f cm\n",
-                  label, name.c_str(), word, before, after, r->diagnostics.tempo,
-                  r->diagnostics.passes, n.max_bone_error, n.sliding_input, n.sliding_output,
-                  n.max_step_deg, n.min_foot_input_cm, n.min_foot_output_cm);
+      std::printf(
+          "[%s] %-36s %-6s d %.2f -> %.2f  tempo %.2f passes %d  bones %.1e slide %.4f/%.4f "
+          "step %.1f deg foot %.1f/%.1f cm\n",
+          label, name.c_str(), word, before, after, r->diagnostics.tempo, r->diagnostics.passes,
+          n.max_bone_error, n.sliding_input, n.sliding_output, n.max_step_deg, n.min_foot_input_cm,
+          n.min_foot_output_cm);
     }
   }
   if (e.edits > 0) e.mean_reduction /= e.edits;
   std::printf("[%s] %d edits: %d closer to the target (%.0f%%), mean distance reduction %.0f%%\n",
               label, e.edits, e.closer, 100.0 * e.closer / std::max(e.edits, 1),
               100.0 * e.mean_reduction);
-  std::printf("[%s] naturalness maxima: bone error %.1e, sliding %+.0f%% vs input, largest step "
-              "%.1f deg, lowest foot %.1f cm\n",
-              label, e.max_bone_error, 100.0 * e.max_sliding_excess, e.max_step_deg, e.lowest_foot_cm);
+  std::printf(
+      "[%s] naturalness maxima: bone error %.1e, sliding %+.0f%% vs input, largest step "
+      "%.1f deg, lowest foot %.1f cm\n",
+      label, e.max_bone_error, 100.0 * e.max_sliding_excess, e.max_step_deg, e.lowest_foot_cm);
   return e;
 }
 
@@ -151,7 +154,9 @@ TEST_F(StylizeRealDataTest, DirectionOfTheEdits) {
     EXPECT_TRUE(f.ok());
     if (!f.ok()) return m;
     auto mean = [&](const char* name) { return f->windows.values.col(FindFeature(name)).mean(); };
-    m.speed = (mean("pelvis_speed.mean") + mean("hand_speed_left.mean") + mean("hand_speed_right.mean")) / 3;
+    m.speed =
+        (mean("pelvis_speed.mean") + mean("hand_speed_left.mean") + mean("hand_speed_right.mean")) /
+        3;
     m.volume = mean("volume_all_joints.mean");
     m.torso_height = mean("torso_height.mean");
     // Hand height above the floor, body heights, over every analysed frame.
@@ -159,7 +164,8 @@ TEST_F(StylizeRealDataTest, DirectionOfTheEdits) {
     EXPECT_TRUE(track.ok());
     if (!track.ok()) return m;
     for (int k = 0; k < track->num_frames; ++k) {
-      m.hand_height += 0.5 * (track->at(k, BodyPart::kLeftHand).z() + track->at(k, BodyPart::kRightHand).z());
+      m.hand_height +=
+          0.5 * (track->at(k, BodyPart::kLeftHand).z() + track->at(k, BodyPart::kRightHand).z());
     }
     m.hand_height /= track->num_frames;
     return m;
@@ -180,10 +186,10 @@ TEST_F(StylizeRealDataTest, DirectionOfTheEdits) {
       change.speed += (b.speed - a.speed) / files.size();
       change.volume += (b.volume - a.volume) / files.size();
     }
-    std::printf("towards %s (mean over %zu clips): hand height %+.4f, torso height %+.4f body "
-                "heights; speed %+.3f body heights/s; volume %+.4f body heights^3\n",
-                word, files.size(), change.hand_height, change.torso_height, change.speed,
-                change.volume);
+    std::printf(
+        "towards %s (mean over %zu clips): hand height %+.4f, torso height %+.4f body "
+        "heights; speed %+.3f body heights/s; volume %+.4f body heights^3\n",
+        word, files.size(), change.hand_height, change.torso_height, change.speed, change.volume);
     if (std::string(word) == "happy") {
       EXPECT_GT(change.hand_height, 0.01);  // ~2 cm for a 1.7 m body
       EXPECT_GT(change.volume, 0.0);

@@ -183,8 +183,8 @@ TEST_F(StylizeTest, ExemplarGuidanceRescuesAnEditTheRcmfPassesMiss) {
   const auto distance = [&](const StylizeResult& r) {
     return std::hypot(r.achieved.valence - o.target.valence, r.achieved.arousal - o.target.arousal);
   };
-  const double before = std::hypot(plain->input.valence - o.target.valence,
-                                   plain->input.arousal - o.target.arousal);
+  const double before =
+      std::hypot(plain->input.valence - o.target.valence, plain->input.arousal - o.target.arousal);
   EXPECT_EQ(plain->diagnostics.guided_passes, 0);
   EXPECT_GT(distance(*plain), before - 0.01) << "the RCMF passes alone now land: pick another edit";
 
@@ -232,7 +232,8 @@ TEST_F(StylizeTest, NarrowCoefficientRangesBoundTheEdit) {
     double sum = 0.0;
     for (int f = 0; f < clip.num_frames(); ++f) {
       for (int j = 0; j < clip.num_joints(); ++j) {
-        sum += QuaternionAngleRad(clip.local_rotation(f, j).conjugate() * r.clip.local_rotation(f, j));
+        sum +=
+            QuaternionAngleRad(clip.local_rotation(f, j).conjugate() * r.clip.local_rotation(f, j));
       }
     }
     return sum / (clip.num_frames() * clip.num_joints());
@@ -356,7 +357,8 @@ TEST_F(StylizeTest, CancelledMidwayStopsWithin50Ms) {
     StylizeOptions o;
     o.target = WordPoint(*FindWord("happy"));
     const Result<StylizeResult> r = Stylize(*model_, clip, o, control);
-    const double after_ms = std::chrono::duration<double, std::milli>(Clock::now() - set_at).count();
+    const double after_ms =
+        std::chrono::duration<double, std::milli>(Clock::now() - set_at).count();
     ASSERT_FALSE(r.ok()) << StylizeStageName(stage);
     EXPECT_EQ(r.status().code(), StatusCode::kCancelled);
     EXPECT_LT(after_ms, 50.0 * testing::kTimeScale) << StylizeStageName(stage);

@@ -121,14 +121,15 @@ TEST(StylizeUnseenTest, EditsMoveTheJudgeAndTheCuesTheRequestedWay) {
       testing::ExpectNatural(testing::MeasureNaturalness(*clip, *r), file + " " + word);
       std::printf("%-44s %-6s judge %.3f -> %.3f  steering %.3f -> %.3f  tempo %.2f  %s\n",
                   file.substr(file.rfind('/') + 1).c_str(), word, d0, d1,
-                  Distance(r->input, o.target), Distance(r->achieved, o.target),
-                  tempo, reversed.empty() ? "cues right" : reversed.c_str());
+                  Distance(r->input, o.target), Distance(r->achieved, o.target), tempo,
+                  reversed.empty() ? "cues right" : reversed.c_str());
     }
   }
-  std::printf("%d edits: %d closer by the judge (%.0f%%, mean reduction %.0f%%), cues right in %d "
-              "(%.0f%%)\n",
-              edits, closer, 100.0 * closer / edits, 100.0 * reduction / edits, cues_right,
-              100.0 * cues_right / edits);
+  std::printf(
+      "%d edits: %d closer by the judge (%.0f%%, mean reduction %.0f%%), cues right in %d "
+      "(%.0f%%)\n",
+      edits, closer, 100.0 * closer / edits, 100.0 * reduction / edits, cues_right,
+      100.0 * cues_right / edits);
   EXPECT_EQ(edits, 44);
   EXPECT_GE(closer, kMinJudgedCloser);
   EXPECT_GE(cues_right, kMinCuesRight);

@@ -89,8 +89,8 @@ TEST(TimeWarpTest, FasterPlaybackKeepsTheRateAndShortensTheClip) {
   // Output frame k shows input time 1.5 k / 30: the root at x = 1.5 k / 30.
   for (int k = 0; k < out->num_frames(); k += 7) {
     EXPECT_NEAR(out->local_translation(k, 0).x(), 1.5 * k / 30.0, 1e-9);
-    const Eigen::Quaterniond expected(Eigen::AngleAxisd(M_PI / 2 * 1.5 * k / 30.0,
-                                                        Eigen::Vector3d::UnitZ()));
+    const Eigen::Quaterniond expected(
+        Eigen::AngleAxisd(M_PI / 2 * 1.5 * k / 30.0, Eigen::Vector3d::UnitZ()));
     EXPECT_QUAT_NEAR(out->local_rotation(k, 0), expected, 1e-9);
   }
 }
@@ -135,7 +135,8 @@ TEST(TimeWarpTest, RealClipKeepsItsSkeletonAndLayout) {
   std::vector<Eigen::Quaterniond> r(clip->num_joints());
   std::vector<Eigen::Vector3d> t(clip->skeleton().num_translated_joints());
   SampleClipAt(*clip, 6 * 1.2 * clip->frame_time_s(), r.data(), t.data());
-  for (int j = 0; j < clip->num_joints(); ++j) EXPECT_QUAT_NEAR(out->local_rotation(6, j), r[j], 1e-9);
+  for (int j = 0; j < clip->num_joints(); ++j)
+    EXPECT_QUAT_NEAR(out->local_rotation(6, j), r[j], 1e-9);
 }
 
 }  // namespace
