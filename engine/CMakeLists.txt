@@ -11,6 +11,7 @@ target_include_directories(circumplex_common PUBLIC ${PROJECT_SOURCE_DIR})
 
 add_library(circumplex_motion
   motion/bvh_reader.cc
+  motion/body_part.cc
   motion/bvh_writer.cc
   motion/clip.cc
   motion/forward_kinematics.cc

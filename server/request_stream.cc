@@ -37,18 +37,12 @@ Status AnalyzeUpload::Accept(const pb::AnalyzeRequest& request, bool* was_header
   }
   const pb::AnalyzeHeader& header = request.header();
   CIRCUMPLEX_RETURN_IF_ERROR(receiver_.AcceptHeader(header.clip(), "header.clip"));
-  // Options need the overrides, which the receiver checked against the
-  // skeleton; it hands them over with the clip, so check the rest now.
-  CIRCUMPLEX_ASSIGN_OR_RETURN(options_, AnalyzeOptionsFromProto(header, {}));
+  CIRCUMPLEX_ASSIGN_OR_RETURN(options_, AnalyzeOptionsFromProto(header));
   *was_header = true;
   return Status::Ok();
 }
 
-Result<ReceivedClip> AnalyzeUpload::Finish() {
-  Result<ReceivedClip> clip = receiver_.Finish();
-  if (clip.ok()) options_.overrides = clip->overrides;
-  return clip;
-}
+Result<ReceivedClip> AnalyzeUpload::Finish() { return receiver_.Finish(); }
 
 Status StylizeUpload::Accept(const pb::StylizeRequest& request, bool* was_header) {
   *was_header = false;
@@ -58,15 +52,11 @@ Status StylizeUpload::Accept(const pb::StylizeRequest& request, bool* was_header
   }
   const pb::StylizeHeader& header = request.header();
   CIRCUMPLEX_RETURN_IF_ERROR(receiver_.AcceptHeader(header.clip(), "header.clip"));
-  CIRCUMPLEX_ASSIGN_OR_RETURN(options_, StylizeOptionsFromProto(header, {}));
+  CIRCUMPLEX_ASSIGN_OR_RETURN(options_, StylizeOptionsFromProto(header));
   *was_header = true;
   return Status::Ok();
 }
 
-Result<ReceivedClip> StylizeUpload::Finish() {
-  Result<ReceivedClip> clip = receiver_.Finish();
-  if (clip.ok()) options_.engine.overrides = clip->overrides;
-  return clip;
-}
+Result<ReceivedClip> StylizeUpload::Finish() { return receiver_.Finish(); }
 
 }  // namespace circumplex::server

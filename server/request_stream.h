@@ -19,7 +19,7 @@ class AnalyzeUpload final {
   explicit AnalyzeUpload(const RequestLimits& limits) : receiver_(limits) {}
   // One message; *was_header is set when it was the (accepted) header.
   Status Accept(const pb::AnalyzeRequest& request, bool* was_header);
-  // At the half-close: the whole clip; options() then holds its overrides.
+  // At the half-close: the whole clip.
   Result<ReceivedClip> Finish();
   const AnalyzeOptions& options() const { return options_; }
   const ClipReceiver& receiver() const { return receiver_; }

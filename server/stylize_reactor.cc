@@ -76,7 +76,6 @@ void StylizeReactor::StartJob() {
   record_.frames_in = clip->raw.num_frames;
   options_ = upload_.options();
   clip_id_ = clip->clip_id;
-  overrides_ = clip->overrides;
   input_.emplace(std::move(clip).value());
   deadline_ = EngineDeadline(*context_, env_.options->default_deadline_ms);
   posted_ = std::chrono::steady_clock::now();
@@ -110,8 +109,7 @@ Status StylizeReactor::RunEngine() {
     return DeadlineExceededError("the deadline passed while the call waited for a worker");
   }
   StylizeControl control;
-  control.cancel = &cancel_;
-  control.deadline = deadline_;
+  control.stop = {&cancel_, deadline_};
   control.progress = [this](StylizeStage stage, double fraction) { OnProgress(stage, fraction); };
   Result<StylizeResult> result =
       Stylize(*env_.model->model, input_->clip, options_.engine, control);
@@ -216,7 +214,7 @@ void StylizeReactor::NextOutput() {
   write_.Clear();
   switch (phase_) {
     case OutputPhase::kHeader:
-      OutputHeaderToProto(*output_raw_, clip_id_, overrides_,
+      OutputHeaderToProto(*output_raw_, clip_id_,
                           options_.return_bvh_text ? &output_text_ : nullptr,
                           write_.mutable_output_header());
       phase_ = options_.return_bvh_text || output_raw_->num_frames == 0 ? OutputPhase::kSummary

@@ -96,7 +96,6 @@ class StylizeReactor final
   // Job phase (the worker only), then output phase (the write owner only).
   std::optional<ReceivedClip> input_;  // freed when the engine is done
   std::string clip_id_;
-  HumanoidOverrides overrides_;
   std::optional<RawBvh> output_raw_;
   std::string output_text_;  // FormatBvh(output_raw_) when asked for text
   pb::StylizeSummary summary_;

@@ -223,9 +223,11 @@ Status ClipReceiver::AcceptHeader(const pb::ClipHeader& header, const std::strin
       break;
     }
   }
-  CIRCUMPLEX_ASSIGN_OR_RETURN(overrides_,
+  // The overrides ride on the skeleton, into the clip and the reply.
+  CIRCUMPLEX_ASSIGN_OR_RETURN(HumanoidOverrides overrides,
                               OverridesFromProto(header.humanoid_overrides(), raw_->skeleton,
                                                  field + ".humanoid_overrides"));
+  raw_->skeleton.set_humanoid_overrides(std::move(overrides));
   clip_id_ = header.clip_id();
   has_header_ = true;
   return Status::Ok();
@@ -292,19 +294,22 @@ Result<ReceivedClip> ClipReceiver::Finish() {
   Result<Clip> clip = BuildClip(*raw_);
   if (!clip.ok()) return clip.status().WithContext("clip");
   has_header_ = false;
-  ReceivedClip out{std::move(clip_id_), std::move(overrides_), std::move(*raw_),
-                   std::move(clip).value()};
+  ReceivedClip out{std::move(clip_id_), std::move(*raw_), std::move(clip).value()};
   raw_.reset();
   return out;
 }
 
-Result<AnalyzeOptions> AnalyzeOptionsFromProto(const pb::AnalyzeHeader& header,
-                                               HumanoidOverrides overrides) {
+namespace {
+
+// A header option's field as the request names it.
+std::string HeaderField(std::string_view field) { return "header." + std::string(field); }
+
+}  // namespace
+
+Result<AnalyzeOptions> AnalyzeOptionsFromProto(const pb::AnalyzeHeader& header) {
   AnalyzeOptions options;
-  options.overrides = std::move(overrides);
   options.window_stride = header.window_stride() == 0 ? 1 : header.window_stride();
-  CIRCUMPLEX_RETURN_IF_ERROR(
-      options.Validate([](std::string_view field) { return "header." + std::string(field); }));
+  CIRCUMPLEX_RETURN_IF_ERROR(options.Validate(HeaderField));
   return options;
 }
 
@@ -323,11 +328,9 @@ constexpr Interval<int> kSolverIterationsPolicy{1, 200};
 
 }  // namespace
 
-Result<StylizeRequestOptions> StylizeOptionsFromProto(const pb::StylizeHeader& header,
-                                                      HumanoidOverrides overrides) {
+Result<StylizeRequestOptions> StylizeOptionsFromProto(const pb::StylizeHeader& header) {
   StylizeRequestOptions out;
   StylizeOptions& o = out.engine;
-  o.overrides = std::move(overrides);
   switch (header.target_case()) {
     case pb::StylizeHeader::TARGET_NOT_SET:
       return InvalidArgumentError("header: set target_point or target_word");
@@ -390,8 +393,7 @@ Result<StylizeRequestOptions> StylizeOptionsFromProto(const pb::StylizeHeader& h
   }
   out.return_bvh_text = header.return_bvh_text();
   out.output_frames_per_batch = header.output_frames_per_batch();
-  CIRCUMPLEX_RETURN_IF_ERROR(
-      o.Validate([](std::string_view field) { return "header." + std::string(field); }));
+  CIRCUMPLEX_RETURN_IF_ERROR(o.Validate(HeaderField));
   return out;
 }
 
@@ -446,8 +448,7 @@ void ReportToProto(const AnalysisReport& report, const std::string& clip_id,
   }
 }
 
-void OutputHeaderToProto(const RawBvh& raw, const std::string& clip_id,
-                         const HumanoidOverrides& overrides, std::string* bvh_text,
+void OutputHeaderToProto(const RawBvh& raw, const std::string& clip_id, std::string* bvh_text,
                          pb::OutputHeader* out) {
   out->Clear();
   pb::ClipHeader* clip = out->mutable_clip();
@@ -459,7 +460,7 @@ void OutputHeaderToProto(const RawBvh& raw, const std::string& clip_id,
     clip->set_frame_time_s(raw.frame_time_s);
     clip->set_num_frames(raw.num_frames);
   }
-  for (const auto& [part, joint] : overrides.entries) {
+  for (const auto& [part, joint] : raw.skeleton.humanoid_overrides().entries) {
     pb::HumanoidOverride* o = clip->add_humanoid_overrides();
     o->set_body_part(BodyPartName(part));
     o->set_joint(joint);

@@ -61,8 +61,9 @@ constexpr size_t kMaxJointNameBytes = 256;
 // A clip as received, converted and checked.
 struct ReceivedClip {
   std::string clip_id;
-  HumanoidOverrides overrides;
-  RawBvh raw;  // the values as sent: the Euler-branch hint for output
+  // The values as sent (the Euler-branch hint for output). Its skeleton,
+  // like the clip's, carries the humanoid overrides.
+  RawBvh raw;
   Clip clip;
 };
 
@@ -95,7 +96,6 @@ class ClipReceiver final {
   int expected_frames_ = 0;
   int batches_ = 0;
   std::string clip_id_;
-  HumanoidOverrides overrides_;
   std::optional<RawBvh> raw_;  // set by the header
 };
 
@@ -111,8 +111,7 @@ Result<HumanoidOverrides> OverridesFromProto(
     const google::protobuf::RepeatedPtrField<pb::HumanoidOverride>& overrides,
     const Skeleton& skeleton, const std::string& field);
 
-Result<AnalyzeOptions> AnalyzeOptionsFromProto(const pb::AnalyzeHeader& header,
-                                               HumanoidOverrides overrides);
+Result<AnalyzeOptions> AnalyzeOptionsFromProto(const pb::AnalyzeHeader& header);
 
 // What a StylizeHeader asks for: the engine options and the reply's shape.
 struct StylizeRequestOptions {
@@ -121,8 +120,7 @@ struct StylizeRequestOptions {
   bool return_bvh_text = false;
   int output_frames_per_batch = 0;  // 0: server's choice
 };
-Result<StylizeRequestOptions> StylizeOptionsFromProto(const pb::StylizeHeader& header,
-                                                      HumanoidOverrides overrides);
+Result<StylizeRequestOptions> StylizeOptionsFromProto(const pb::StylizeHeader& header);
 
 pb::Quadrant QuadrantToProto(Quadrant q);
 pb::Stage StageToProto(StylizeStage stage);
@@ -132,11 +130,10 @@ void ReportToProto(const AnalysisReport& report, const std::string& clip_id,
                    pb::EmotionReport* out);
 
 // Output header for an edited clip in `raw`'s layout (skeleton, frame time,
-// frame count), echoing the input's clip id and overrides. With `bvh_text`
+// frame count, humanoid overrides), echoing the input's clip id. With `bvh_text`
 // (FormatBvh(raw), moved from), the header carries it instead of the
 // skeleton.
-void OutputHeaderToProto(const RawBvh& raw, const std::string& clip_id,
-                         const HumanoidOverrides& overrides, std::string* bvh_text,
+void OutputHeaderToProto(const RawBvh& raw, const std::string& clip_id, std::string* bvh_text,
                          pb::OutputHeader* out);
 
 // Frames [first, first + count) of `raw` into one batch.

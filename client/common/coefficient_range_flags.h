@@ -2,7 +2,7 @@
 // circumplex-offline (into StylizeOptions) and circumplex (into the
 // request header): "--tempo-range 0.8 1.25" and the like. Only the shape
 // (two numbers) is checked here; the engine's StylizeOptions::Validate
-// checks the values against its limits (stylize.h), naming the flag
+// checks the values against its limits (option_limits.h), naming the flag
 // offline and the header field through the server. The help texts quote
 // those limits and the defaults.
 #ifndef CIRCUMPLEX_CLIENT_COMMON_COEFFICIENT_RANGE_FLAGS_H_
@@ -15,7 +15,7 @@
 
 #include "engine/common/interval.h"
 #include "engine/common/status.h"
-#include "engine/synthesis/stylize.h"
+#include "engine/synthesis/option_limits.h"
 
 namespace circumplex::client {
 

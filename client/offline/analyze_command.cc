@@ -1,10 +1,14 @@
-// `circumplex-offline analyze --model BUNDLE FILE.bvh... [--json]`: per clip,
-// the point (valence, arousal), its quadrant, the nearest emotion word, the
-// share of its windows in each pose cluster, and a per-window timeline of
+// `circumplex-offline analyze [--model BUNDLE] FILE.bvh... [--json]`: per
+// clip, the point (valence, arousal), its quadrant, the nearest emotion word,
+// the share of its windows in each pose cluster, and a per-window timeline of
 // points. Text output samples the timeline every --timeline-step seconds;
 // JSON carries every window. Any source works (Bandai-Namco, CMU, ...).
-// A clip that fails is reported and the others are still analysed; the exit
-// code is then 1.
+// Without --model the bundle defaults as model_flags.h's ResolveBundle says;
+// the one used is named (stderr for text, "bundle" in JSON).
+// A clip that fails is reported on stderr after the previous clip's text
+// (stdout is flushed per clip) and the others are still analysed; a last
+// line counts the failures and the exit code is then 1.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -91,12 +95,16 @@ void PrintReport(const std::string& file, const AnalysisReport& r, double step_s
 }
 
 Status RunAnalyze(const AnalyzeArgs& args) {
-  CIRCUMPLEX_ASSIGN_OR_RETURN(const std::shared_ptr<const Model> model, LoadBundle(args.model));
+  CIRCUMPLEX_ASSIGN_OR_RETURN(const BundleChoice bundle, ResolveBundle(args.model));
+  CIRCUMPLEX_ASSIGN_OR_RETURN(const std::shared_ptr<const Model> model, LoadBundle(bundle.path));
   AnalyzeOptions options;
   options.window_stride = args.window_stride;
-  CIRCUMPLEX_ASSIGN_OR_RETURN(options.overrides, LoadOverridesFile(args.map_file));
+  CIRCUMPLEX_ASSIGN_OR_RETURN(const HumanoidOverrides overrides, LoadOverridesFile(args.map_file));
   CIRCUMPLEX_RETURN_IF_ERROR(options.Validate());
+  if (!args.json) AnnounceBundle(bundle);
   nlohmann::ordered_json clips = nlohmann::ordered_json::array();
+  int failed = 0;
+  int exit_code = 0;
   for (const std::string& file : args.files) {
     Result<AnalysisReport> report = [&]() -> Result<AnalysisReport> {
       auto clip = LoadBvhClip(file);
@@ -105,25 +113,36 @@ Status RunAnalyze(const AnalyzeArgs& args) {
         const std::string& m = clip.status().message();
         return m.rfind(file, 0) == 0 ? clip.status() : clip.status().WithContext(file);
       }
+      clip->set_humanoid_overrides(overrides);
       auto r = AnalyzeClip(*model, *clip, options);
       if (!r.ok()) return r.status().WithContext(file);
       return r;
     }();
     if (!report.ok()) {
-      ReportError(report.status());  // sets the exit code; go on with the rest
+      // stdout holds nothing unwritten here (flushed after each clip), so
+      // the line lands after the previous clip's text.
+      ReportError(report.status());
+      exit_code = std::max(exit_code, ExitCode());
+      ++failed;
       continue;
     }
     if (args.json) {
       clips.push_back(ReportToJson(file, *report));
     } else {
       PrintReport(file, *report, args.timeline_step_s);
+      std::fflush(stdout);
     }
   }
   if (args.json) {
     nlohmann::ordered_json j;
-    j["model"] = args.model;
+    j["bundle"] = bundle.path;
+    j["model"] = bundle.path;  // the older name of "bundle"
     j["clips"] = clips;
-    std::cout << j.dump(2) << "\n";
+    std::cout << j.dump(2) << std::endl;
+  }
+  if (failed > 0) {
+    std::fprintf(stderr, "error: %d of %zu files failed\n", failed, args.files.size());
+    SetExitCode(std::max(exit_code, 1));
   }
   return Status::Ok();
 }
@@ -134,7 +153,7 @@ void AddAnalyzeCommand(CLI::App& app) {
   auto args = std::make_shared<AnalyzeArgs>();
   CLI::App* cmd = app.add_subcommand(
       "analyze", "Where each clip's motion sits in the circumplex, with a timeline");
-  cmd->add_option("--model", args->model, "Model bundle (circumplex-offline train)")->required();
+  cmd->add_option("--model", args->model, ModelFlagHelp());
   cmd->add_option("files", args->files, "BVH files")->required();
   cmd->add_option("--map", args->map_file, "Humanoid map overrides: lines 'left_hand = JointName'");
   cmd->add_option("--window-stride", args->window_stride, "30 Hz frames between timeline windows")

@@ -106,7 +106,7 @@ Result<CrossDatasetInputs> ListCrossDatasetInputs(const EvaluateArgs& args) {
 Result<GeneralizationReport> RunCrossDataset(const Model& model, const CrossDatasetInputs& in,
                                              const HumanoidOverrides& overrides, int threads,
                                              GeneralizationOptions* options) {
-  options->analyze.overrides = overrides;
+  options->overrides = overrides;
   options->num_threads = threads;
   return EvaluateGeneralization(model, in.dev_files, in.sweep_files, *options);
 }
@@ -351,10 +351,12 @@ Status RunManifest(EvaluateArgs& args) {
   CIRCUMPLEX_RETURN_IF_ERROR(FinishTrainingFlags(&args.flags));
   TrainingOptions options = args.flags.options;
   if (!args.model.empty()) {
+    // Not defaulted: without --model the option flags are the options.
     CIRCUMPLEX_ASSIGN_OR_RETURN(const std::shared_ptr<const Model> model, LoadBundle(args.model));
     const int threads = options.num_threads;
     options = model->options;
     options.num_threads = threads;
+    if (!args.json) AnnounceBundle({args.model, "--model, for its training options"});
   }
   CIRCUMPLEX_ASSIGN_OR_RETURN(const HumanoidOverrides overrides, LoadOverridesFile(args.map_file));
   // Listed first so a mistyped --dev or --sweep fails before minutes of
@@ -384,6 +386,7 @@ Status RunManifest(EvaluateArgs& args) {
   if (args.json) {
     nlohmann::ordered_json j = EvaluationToJson(ev);
     j["manifest"] = args.manifest;
+    if (!args.model.empty()) j["bundle"] = args.model;
     if (cross) j["cross_dataset"] = CrossDatasetToJson(*cross, cross_options, args.dev);
     j["total_s"] = total_s;
     std::cout << j.dump(2) << "\n";

@@ -43,7 +43,7 @@ Status PrintClipFeatures(const std::string& file, const Clip& clip, double speed
 Status RunFeatures(const FeaturesArgs& args) {
   ClipExtractionOptions extraction;
   extraction.window_stride = args.window_stride;
-  CIRCUMPLEX_ASSIGN_OR_RETURN(extraction.overrides, LoadOverridesFile(args.map_file));
+  CIRCUMPLEX_ASSIGN_OR_RETURN(const HumanoidOverrides overrides, LoadOverridesFile(args.map_file));
   std::printf("file,speed,time_s");
   for (const FeatureInfo& info : FeatureSchema()) std::printf(",%s", info.name);
   std::printf("\n");
@@ -54,6 +54,7 @@ Status RunFeatures(const FeaturesArgs& args) {
       ReportError(m.rfind(file, 0) == 0 ? clip.status() : clip.status().WithContext(file));
       continue;
     }
+    clip->set_humanoid_overrides(overrides);
     for (const double speed : args.speeds) {
       const Status s = PrintClipFeatures(file, *clip, speed, extraction);
       if (!s.ok()) ReportError(s.WithContext(file));

@@ -1,9 +1,11 @@
-// `circumplex-offline stylize --model BUNDLE IN.bvh (--to WORD | --valence V
+// `circumplex-offline stylize [--model BUNDLE] IN.bvh (--to WORD | --valence V
 // --arousal A) [--strength S] -o OUT.bvh [--json]`: edits a clip towards a
 // target emotion (engine/synthesis/stylize.h) and writes it with the input's
 // hierarchy, names, channel order and frame rate. Prints the input's point,
 // the target, the point the output analyses to, the duration change and the
-// seconds each stage took.
+// seconds each stage took. Without --model the bundle defaults as
+// model_flags.h's ResolveBundle says; the one used is named (stderr for
+// text, "bundle" in JSON).
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -108,12 +110,15 @@ nlohmann::ordered_json PointJson(const AffectPoint& p) {
 
 Status RunStylize(StylizeArgs& args) {
   CIRCUMPLEX_ASSIGN_OR_RETURN(args.options.target, Target(args));
-  CIRCUMPLEX_ASSIGN_OR_RETURN(args.options.overrides, LoadOverridesFile(args.map_file));
   ApplyRanges(args.ranges, &args.options);
   CIRCUMPLEX_RETURN_IF_ERROR(args.options.Validate(StylizeFlag));
-  CIRCUMPLEX_ASSIGN_OR_RETURN(const std::shared_ptr<const Model> model, LoadBundle(args.model));
+  CIRCUMPLEX_ASSIGN_OR_RETURN(const BundleChoice bundle, ResolveBundle(args.model));
+  CIRCUMPLEX_ASSIGN_OR_RETURN(const std::shared_ptr<const Model> model, LoadBundle(bundle.path));
+  if (!args.json) AnnounceBundle(bundle);
   CIRCUMPLEX_ASSIGN_OR_RETURN(const RawBvh raw, ReadBvhFile(args.input));
-  CIRCUMPLEX_ASSIGN_OR_RETURN(const Clip clip, BuildClip(raw));
+  CIRCUMPLEX_ASSIGN_OR_RETURN(Clip clip, BuildClip(raw));
+  CIRCUMPLEX_ASSIGN_OR_RETURN(HumanoidOverrides overrides, LoadOverridesFile(args.map_file));
+  clip.set_humanoid_overrides(std::move(overrides));
   Result<StylizeResult> result = Stylize(*model, clip, args.options);
   if (!result.ok()) return result.status().WithContext(args.input);
   const StylizeResult& r = *result;
@@ -125,6 +130,7 @@ Status RunStylize(StylizeArgs& args) {
   const StylizeDiagnostics& d = r.diagnostics;
   if (args.json) {
     nlohmann::ordered_json j;
+    j["bundle"] = bundle.path;
     j["input_file"] = args.input;
     j["output_file"] = args.output;
     j["input"] = PointJson(r.input);
@@ -188,7 +194,7 @@ Status RunStylize(StylizeArgs& args) {
 void AddStylizeCommand(CLI::App& app) {
   auto args = std::make_shared<StylizeArgs>();
   CLI::App* cmd = app.add_subcommand("stylize", "Edit a clip towards a target emotion");
-  cmd->add_option("--model", args->model, "Model bundle (circumplex-offline train)")->required();
+  cmd->add_option("--model", args->model, ModelFlagHelp());
   cmd->add_option("input", args->input, "BVH file to edit")->required();
   cmd->add_option("-o,--output", args->output, "BVH file to write")->required();
   cmd->add_option("--to", args->word, "Target emotion word (e.g. happy, sad, angry, tired)");

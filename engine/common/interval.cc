@@ -16,4 +16,9 @@ Status CheckIn(std::string_view name, int v, const Interval<int>& range) {
                               ", " + std::to_string(range.max) + "], got " + std::to_string(v));
 }
 
+std::string NameOption(const OptionNamer& namer, std::string_view owner, std::string_view field) {
+  if (namer) return namer(field);
+  return std::string(owner) + "." + std::string(field);
+}
+
 }  // namespace circumplex

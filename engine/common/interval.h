@@ -4,6 +4,8 @@
 #ifndef CIRCUMPLEX_ENGINE_COMMON_INTERVAL_H_
 #define CIRCUMPLEX_ENGINE_COMMON_INTERVAL_H_
 
+#include <functional>
+#include <string>
 #include <string_view>
 
 #include "engine/common/status.h"
@@ -26,6 +28,14 @@ struct Interval {
 // "<name> must be in [min, max], got v" (numbers as MessageNumber prints them).
 Status CheckIn(std::string_view name, double v, const Interval<double>& range);
 Status CheckIn(std::string_view name, int v, const Interval<int>& range);
+
+// How a caller names an option in errors: its field ("strength",
+// "pelvis_range.min") to what the user wrote ("header.strength" on the wire,
+// "--strength" on a CLI). Options' Validate methods take one.
+using OptionNamer = std::function<std::string(std::string_view field)>;
+
+// `field` as `namer` names it; without a namer, "<owner>.<field>".
+std::string NameOption(const OptionNamer& namer, std::string_view owner, std::string_view field);
 
 }  // namespace circumplex
 

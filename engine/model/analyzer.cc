@@ -3,7 +3,7 @@
 namespace circumplex {
 
 Status AnalyzeOptions::Validate(const OptionNamer& name) const {
-  return CheckIn(name ? name("window_stride") : "AnalyzeOptions.window_stride", window_stride,
+  return CheckIn(NameOption(name, "AnalyzeOptions", "window_stride"), window_stride,
                  kWindowStrideLimits);
 }
 
@@ -11,7 +11,6 @@ Result<AnalysisReport> AnalyzeClip(const Model& model, const Clip& clip,
                                    const AnalyzeOptions& options) {
   CIRCUMPLEX_RETURN_IF_ERROR(options.Validate());
   ClipExtractionOptions extraction;
-  extraction.overrides = options.overrides;
   extraction.window_stride = options.window_stride;
   CIRCUMPLEX_ASSIGN_OR_RETURN(const ClipFeatures features, ExtractClipFeatures(clip, extraction));
   ClipPrediction prediction = PredictClip(model, features);

@@ -31,12 +31,10 @@ namespace circumplex {
 inline constexpr Interval<int> kWindowStrideLimits{1, 1000};
 
 struct AnalyzeOptions {
-  HumanoidOverrides overrides;
   int window_stride = 1;  // 30 Hz frames between timeline windows
 
   // An error names the option as `name` maps its field ("window_stride");
   // by default "AnalyzeOptions.window_stride".
-  using OptionNamer = std::function<std::string(std::string_view field)>;
   Status Validate(const OptionNamer& name = {}) const;
 };
 

@@ -16,7 +16,7 @@ Result<ClipFeatures> ExtractClipFeatures(const Clip& clip, const ClipExtractionO
   ClipFeatures out;
   out.source_rate_hz = clip.frame_rate_hz();
   out.source_frames = clip.num_frames();
-  CIRCUMPLEX_ASSIGN_OR_RETURN(out.map, MapHumanoid(clip.skeleton(), options.overrides));
+  CIRCUMPLEX_ASSIGN_OR_RETURN(out.map, MapHumanoid(clip.skeleton()));
 
   // Bandai-Namco clips already run at 30 Hz (their "Frame Time 0.0333333"
   // is 30.00003 Hz): analyse them in place rather than through a copy that

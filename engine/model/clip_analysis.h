@@ -36,8 +36,7 @@
 namespace circumplex {
 
 struct ClipExtractionOptions {
-  HumanoidOverrides overrides;  // for skeletons whose names defeat matching
-  int window_stride = 1;        // 30 Hz frames between windows, >= 1
+  int window_stride = 1;  // 30 Hz frames between windows, >= 1
   // Also collect the pose of every pose_stride-th frame (training's
   // clustering input); 0 collects none.
   int pose_stride = 0;

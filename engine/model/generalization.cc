@@ -60,12 +60,13 @@ Result<std::vector<ClipOutcome<T>>> ForEachFile(size_t num_files, int threads, c
 }
 
 // LoadBvhClip with the file named in every error (parse errors already
-// start with "<file>:<line>").
-Result<Clip> LoadClip(const std::string& file) {
+// start with "<file>:<line>") and the options' humanoid overrides.
+Result<Clip> LoadClip(const std::string& file, const GeneralizationOptions& options) {
   auto clip = LoadBvhClip(file);
   if (!clip.ok() && clip.status().message().rfind(file, 0) != 0) {
     return clip.status().WithContext(file);
   }
+  if (clip.ok()) clip->set_humanoid_overrides(options.overrides);
   return clip;
 }
 
@@ -99,7 +100,6 @@ Result<double> MeanRootSpeed(const Clip& clip, const std::string& file,
   const int column = FindFeature(kRootSpeedFeature);
   if (column < 0) return InternalError(std::string("no feature ") + kRootSpeedFeature);
   ClipExtractionOptions extraction;
-  extraction.overrides = options.analyze.overrides;
   extraction.window_stride = options.analyze.window_stride;
   auto features = ExtractClipFeatures(clip, extraction);
   if (!features.ok()) return features.status().WithContext(file);
@@ -122,7 +122,7 @@ std::vector<AffectPoint> LabelPoints(const Model& model) {
 Result<ClipOutcome<DevClipResult>> AnalyzeDevClip(const Model& model, const std::string& file,
                                                   const std::vector<AffectPoint>& labels,
                                                   const GeneralizationOptions& options) {
-  CIRCUMPLEX_ASSIGN_OR_RETURN(const Clip clip, LoadClip(file));
+  CIRCUMPLEX_ASSIGN_OR_RETURN(const Clip clip, LoadClip(file, options));
   ClipOutcome<DevClipResult> outcome;
   CIRCUMPLEX_ASSIGN_OR_RETURN(const std::optional<AnalysisReport> report,
                               AnalyzeOrSkip(model, clip, file, options, &outcome.skip_reason));
@@ -225,7 +225,7 @@ bool ArousalStrictlyIncreasing(const std::vector<AffectPoint>& points) {
 
 Result<ClipOutcome<TempoSweepClip>> SweepClip(const Model& model, const std::string& file,
                                               const GeneralizationOptions& options) {
-  CIRCUMPLEX_ASSIGN_OR_RETURN(const Clip clip, LoadClip(file));
+  CIRCUMPLEX_ASSIGN_OR_RETURN(const Clip clip, LoadClip(file, options));
   ClipOutcome<TempoSweepClip> outcome;
   TempoSweepClip sweep;
   sweep.file = file;
@@ -260,7 +260,7 @@ uint64_t NoiseSeedFor(const std::string& file, uint64_t seed) {
 
 Result<ClipOutcome<ClipDisplacements>> PerturbClip(const Model& model, const std::string& file,
                                                    const GeneralizationOptions& options) {
-  CIRCUMPLEX_ASSIGN_OR_RETURN(const Clip clip, LoadClip(file));
+  CIRCUMPLEX_ASSIGN_OR_RETURN(const Clip clip, LoadClip(file, options));
   ClipOutcome<ClipDisplacements> outcome;
   CIRCUMPLEX_ASSIGN_OR_RETURN(const std::optional<AnalysisReport> base,
                               AnalyzeOrSkip(model, clip, file, options, &outcome.skip_reason));

@@ -63,7 +63,8 @@
 namespace circumplex {
 
 struct GeneralizationOptions {
-  AnalyzeOptions analyze;  // humanoid overrides, timeline window stride
+  AnalyzeOptions analyze;       // timeline window stride
+  HumanoidOverrides overrides;  // set on every clip read
   // Playback speeds of the tempo sweep, strictly increasing, each in
   // [0.1, 10]; arousal must increase strictly along them.
   std::vector<double> tempo_speeds = {0.8, 0.9, 1.0, 1.1, 1.25};

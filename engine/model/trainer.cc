@@ -192,8 +192,8 @@ Result<ClipFeatures> ExtractOne(const ManifestEntry& entry, const TrainingOption
   CIRCUMPLEX_ASSIGN_OR_RETURN(const RawBvh raw, ParseBvh(text, entry.path));
   auto clip = BuildClip(raw);
   if (!clip.ok()) return clip.status().WithContext(entry.path);
+  clip->set_humanoid_overrides(overrides);
   ClipExtractionOptions extraction;
-  extraction.overrides = overrides;
   extraction.window_stride = options.window_stride;
   extraction.pose_stride = options.pose_stride;
   auto features = ExtractClipFeatures(*clip, extraction);

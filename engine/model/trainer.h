@@ -54,7 +54,8 @@ struct TrainingSet {
   std::string clips_hash;           // FormatHash over the clips' bytes
 };
 
-// Reads and extracts every clip of the manifest. Errors name the clip:
+// Reads and extracts every clip of the manifest, each given `overrides` (the
+// humanoid map fixes for the whole set). Errors name the clip:
 // "<path>: <reason>" (BVH errors already carry the path and line).
 Result<TrainingSet> ExtractTrainingSet(const Manifest& manifest, const TrainingOptions& options,
                                        const HumanoidOverrides& overrides = {});

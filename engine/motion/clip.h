@@ -14,6 +14,7 @@
 #ifndef CIRCUMPLEX_ENGINE_MOTION_CLIP_H_
 #define CIRCUMPLEX_ENGINE_MOTION_CLIP_H_
 
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -61,6 +62,11 @@ class Clip final {
   // Writable translation of a joint that has position channels (slot >= 0).
   Eigen::Vector3d& mutable_translation(int frame, int slot) {
     return translations_[static_cast<size_t>(frame) * skeleton_.num_translated_joints() + slot];
+  }
+
+  // The skeleton's humanoid overrides (Skeleton::humanoid_overrides).
+  void set_humanoid_overrides(HumanoidOverrides overrides) {
+    skeleton_.set_humanoid_overrides(std::move(overrides));
   }
 
   const std::vector<Eigen::Quaterniond>& local_rotations() const { return local_rotations_; }

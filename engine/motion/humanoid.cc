@@ -13,32 +13,15 @@
 #include "engine/motion/humanoid.h"
 
 #include <algorithm>
-#include <cctype>
 #include <cmath>
 #include <cstdint>
 #include <limits>
 #include <map>
 
+#include "engine/common/ascii.h"
+
 namespace circumplex {
 namespace {
-
-constexpr const char* kPartNames[kNumBodyParts] = {
-    "pelvis",    "chest",          "neck",        "head",       "left_shoulder", "left_elbow",
-    "left_hand", "right_shoulder", "right_elbow", "right_hand", "left_hip",      "left_knee",
-    "left_foot", "left_toe",       "right_hip",   "right_knee", "right_foot",    "right_toe",
-};
-
-std::string ToLower(std::string_view s) {
-  std::string out(s);
-  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return out;
-}
-
-std::string_view Trim(std::string_view s) {
-  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.front()))) s.remove_prefix(1);
-  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.remove_suffix(1);
-  return s;
-}
 
 // ---------------------------------------------------------------------------
 // Name tokens.
@@ -101,7 +84,7 @@ std::vector<std::string> Tokenize(std::string_view name) {
   std::vector<std::string> runs;
   std::string cur;
   auto flush = [&] {
-    if (!cur.empty()) runs.push_back(ToLower(cur));
+    if (!cur.empty()) runs.push_back(AsciiLower(cur));
     cur.clear();
   };
   for (size_t i = 0; i < name.size(); ++i) {
@@ -343,70 +326,6 @@ struct LimbParts {
 
 }  // namespace
 
-const char* BodyPartName(BodyPart part) {
-  const int i = PartIndex(part);
-  return i >= 0 && i < kNumBodyParts ? kPartNames[i] : "?";
-}
-
-bool ParseBodyPart(std::string_view name, BodyPart* part) {
-  const std::string lower = ToLower(name);
-  for (int i = 0; i < kNumBodyParts; ++i) {
-    if (lower == kPartNames[i]) {
-      *part = static_cast<BodyPart>(i);
-      return true;
-    }
-  }
-  return false;
-}
-
-Result<HumanoidOverrides> ParseHumanoidOverrides(std::string_view text, std::string_view source) {
-  HumanoidOverrides out;
-  std::map<BodyPart, int> seen_on_line;
-  int line_no = 0;
-  while (!text.empty()) {
-    ++line_no;
-    const size_t nl = text.find('\n');
-    std::string_view line = text.substr(0, nl);
-    text.remove_prefix(nl == std::string_view::npos ? text.size() : nl + 1);
-    const size_t hash = line.find('#');
-    if (hash != std::string_view::npos) line = line.substr(0, hash);
-    line = Trim(line);
-    if (line.empty()) continue;
-    const std::string where = std::string(source) + ":" + std::to_string(line_no) + ": ";
-    const size_t eq = line.find('=');
-    if (eq == std::string_view::npos) {
-      return InvalidArgumentError(where + "expected 'body_part = JointName', got '" +
-                                  std::string(line) + "'");
-    }
-    const std::string_view key = Trim(line.substr(0, eq));
-    const std::string_view value = Trim(line.substr(eq + 1));
-    BodyPart part;
-    if (!ParseBodyPart(key, &part)) {
-      std::string known;
-      for (int i = 0; i < kNumBodyParts; ++i) {
-        known += (i > 0 ? ", " : "") + std::string(kPartNames[i]);
-      }
-      return InvalidArgumentError(where + "unknown body part '" + std::string(key) +
-                                  "' (known: " + known + ")");
-    }
-    if (value.empty()) {
-      return InvalidArgumentError(where + "no joint name after '=' for " + BodyPartName(part));
-    }
-    if (value.find('=') != std::string_view::npos) {
-      return InvalidArgumentError(where + "expected one joint name for " + BodyPartName(part) +
-                                  ", got '" + std::string(value) + "'");
-    }
-    const auto [it, inserted] = seen_on_line.emplace(part, line_no);
-    if (!inserted) {
-      return InvalidArgumentError(where + BodyPartName(part) +
-                                  " is assigned twice (first on line " +
-                                  std::to_string(it->second) + ")");
-    }
-    out.entries.emplace_back(part, std::string(value));
-  }
-  return out;
-}
-
 namespace {
 
 // The map under construction. An overridden part is fixed: the automatic
@@ -428,9 +347,9 @@ struct MapDraft {
 int FindOverrideJoint(const Skeleton& skeleton, const std::string& joint_name) {
   int j = skeleton.FindJoint(joint_name);
   if (j < 0) {  // forgive case, if that is unambiguous
-    const std::string want = ToLower(joint_name);
+    const std::string want = AsciiLower(joint_name);
     for (int k = 0; k < skeleton.num_joints(); ++k) {
-      if (ToLower(skeleton.name(k)) != want) continue;
+      if (AsciiLower(skeleton.name(k)) != want) continue;
       if (j >= 0) {
         j = -2;
         break;
@@ -610,7 +529,8 @@ Status CheckDistinctJoints(const Skeleton& skeleton, const HumanoidMap& map) {
   for (int a = 0; a < kNumBodyParts; ++a) {
     for (int b = a + 1; b < kNumBodyParts; ++b) {
       if (map.joint[a] >= 0 && map.joint[a] == map.joint[b]) {
-        return InvalidArgumentError(std::string(kPartNames[a]) + " and " + kPartNames[b] +
+        return InvalidArgumentError(std::string(BodyPartName(static_cast<BodyPart>(a))) + " and " +
+                                    BodyPartName(static_cast<BodyPart>(b)) +
                                     " are both mapped to joint '" + skeleton.name(map.joint[a]) +
                                     "'");
       }
@@ -654,9 +574,9 @@ Status CheckChains(const Skeleton& skeleton, const Mapper& m, const HumanoidMap&
 
 // Overrides first, then limbs (they anchor everything), trunk (from the limb
 // roots), head and neck (below the chest); then the whole map is checked.
-Result<HumanoidMap> MapHumanoid(const Skeleton& skeleton, const HumanoidOverrides& overrides) {
+Result<HumanoidMap> MapHumanoid(const Skeleton& skeleton) {
   MapDraft draft;
-  CIRCUMPLEX_RETURN_IF_ERROR(ApplyOverrides(skeleton, overrides, &draft));
+  CIRCUMPLEX_RETURN_IF_ERROR(ApplyOverrides(skeleton, skeleton.humanoid_overrides(), &draft));
 
   const Mapper m(skeleton);
   MissingParts missing;
@@ -716,8 +636,9 @@ Status CheckMeasureInputs(const Clip& clip, const HumanoidMap& map,
     const int j = map.joint[i];
     const bool optional = IsOptionalBodyPart(static_cast<BodyPart>(i));
     if (j >= joints || j < -1 || (j == -1 && !optional)) {
-      return InvalidArgumentError(std::string("humanoid map: ") + kPartNames[i] +
-                                  " has joint index " + std::to_string(j) + " for a skeleton of " +
+      return InvalidArgumentError(std::string("humanoid map: ") +
+                                  BodyPartName(static_cast<BodyPart>(i)) + " has joint index " +
+                                  std::to_string(j) + " for a skeleton of " +
                                   std::to_string(joints) + " joints");
     }
   }

@@ -21,44 +21,11 @@
 
 #include "engine/common/span.h"
 #include "engine/common/status.h"
+#include "engine/motion/body_part.h"
 #include "engine/motion/clip.h"
 #include "engine/motion/skeleton.h"
 
 namespace circumplex {
-
-// "Shoulder" is the ball joint of the upper arm (not the clavicle); "hip"
-// the ball joint of the thigh; "foot" the ankle; "hand" the wrist.
-enum class BodyPart : int {
-  kPelvis = 0,
-  kChest,
-  kNeck,
-  kHead,
-  kLeftShoulder,
-  kLeftElbow,
-  kLeftHand,
-  kRightShoulder,
-  kRightElbow,
-  kRightHand,
-  kLeftHip,
-  kLeftKnee,
-  kLeftFoot,
-  kLeftToe,  // optional
-  kRightHip,
-  kRightKnee,
-  kRightFoot,
-  kRightToe,  // optional
-};
-constexpr int kNumBodyParts = 18;
-
-// "pelvis", "chest", ..., "left_hand", "right_toe": the names used in
-// override files, JSON output and messages.
-const char* BodyPartName(BodyPart part);
-// Inverse of BodyPartName; false when unknown.
-bool ParseBodyPart(std::string_view name, BodyPart* part);
-// Toes are optional (some skeletons end at the ankle).
-inline bool IsOptionalBodyPart(BodyPart p) {
-  return p == BodyPart::kLeftToe || p == BodyPart::kRightToe;
-}
 
 struct HumanoidMap {
   // Joint index per body part; -1 only for a missing optional part.
@@ -66,19 +33,10 @@ struct HumanoidMap {
   int operator[](BodyPart p) const { return joint[static_cast<int>(p)]; }
 };
 
-// Explicit assignments "body_part = JointName" that win over automatic
-// matching.
-struct HumanoidOverrides {
-  std::vector<std::pair<BodyPart, std::string>> entries;
-};
-
-// Parses override text: one "body_part = JointName" per line, '#' comments,
-// blank lines ignored. Errors name `source` and the line.
-Result<HumanoidOverrides> ParseHumanoidOverrides(std::string_view text, std::string_view source);
-
-// Finds every body part. The error names each required part it could not
-// find (and an override naming a joint the skeleton lacks).
-Result<HumanoidMap> MapHumanoid(const Skeleton& skeleton, const HumanoidOverrides& overrides = {});
+// Finds every body part, starting from the skeleton's humanoid overrides.
+// The error names each required part it could not find (and an override
+// naming a joint the skeleton lacks).
+Result<HumanoidMap> MapHumanoid(const Skeleton& skeleton);
 
 struct BodyMetrics {
   int up_axis = 1;       // 0 = X, 1 = Y, 2 = Z in the file's frame

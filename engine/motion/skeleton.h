@@ -14,11 +14,13 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
 
 #include "engine/common/status.h"
+#include "engine/motion/body_part.h"
 #include "engine/motion/rotation.h"
 
 namespace circumplex {
@@ -85,6 +87,14 @@ class Skeleton final {
   // Length of the bone from joint j's parent to j (file units); 0 for root.
   double bone_length(int j) const { return joints_[j].offset.norm(); }
 
+  // Joints named by hand for the body parts automatic matching misses; they
+  // describe the rig, so they travel with it into every clip made from it.
+  // MapHumanoid applies them and reports a name the skeleton lacks.
+  const HumanoidOverrides& humanoid_overrides() const { return humanoid_overrides_; }
+  void set_humanoid_overrides(HumanoidOverrides overrides) {
+    humanoid_overrides_ = std::move(overrides);
+  }
+
  private:
   Skeleton() = default;
 
@@ -93,6 +103,7 @@ class Skeleton final {
   std::vector<int> translation_slot_;
   int num_translated_ = 0;
   int num_channels_ = 0;
+  HumanoidOverrides humanoid_overrides_;
 };
 
 }  // namespace circumplex

@@ -58,6 +58,7 @@
 #include "engine/model/normalization.h"
 #include "engine/motion/clip.h"
 #include "engine/motion/humanoid.h"
+#include "engine/synthesis/option_limits.h"
 
 namespace circumplex {
 
@@ -284,13 +285,6 @@ inline void ApplySpatialRules(const RuleBody& body, const KeyframeCoefficients& 
 
 //------------------------------------------------------------------------------
 // Solving.
-
-// The default bounds of each rule's coefficients (c = 1 is the identity);
-// StylizeOptions starts from them too.
-inline constexpr Interval<double> kDefaultPelvisRange{0.7, 1.5};  // g1
-inline constexpr Interval<double> kDefaultTorsoRange{0.7, 1.5};   // g2
-inline constexpr Interval<double> kDefaultHandRange{0.5, 1.5};    // g3, each of the 8
-inline constexpr Interval<double> kDefaultTempoRange{0.6, 1.6};   // g4
 
 struct RuleBounds {
   Interval<double> pelvis = kDefaultPelvisRange;

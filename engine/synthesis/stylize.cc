@@ -45,12 +45,6 @@ Status CheckCoefficientRange(const std::string& min_name, const std::string& max
   return CheckIn(max_name, range.max, {1.0, limits.max});
 }
 
-// The caller's cancel flag and deadline as one token, for this file's checks
-// and the rule and IK solves it runs.
-StopToken StopOf(const StylizeControl& control) { return {control.cancel, control.deadline}; }
-
-Status StopStatus(const StylizeControl& control) { return StopOf(control).Check("stylize"); }
-
 void Progress(const StylizeControl& control, StylizeStage stage, double fraction) {
   if (control.progress) control.progress(stage, std::clamp(fraction, 0.0, 1.0));
 }
@@ -147,9 +141,7 @@ std::optional<Eigen::VectorXd> ExemplarShift(const ClusterModel& cm, Predictor p
 }  // namespace
 
 Status StylizeOptions::Validate(const OptionNamer& name) const {
-  const auto field = [&name](std::string_view f) {
-    return name ? name(f) : "StylizeOptions." + std::string(f);
-  };
+  const auto field = [&name](std::string_view f) { return NameOption(name, "StylizeOptions", f); };
   if (!std::isfinite(target.valence) || !std::isfinite(target.arousal) ||
       Radius(target) > 1.0 + 1e-9) {
     return InvalidArgumentError(field("target") + " must lie in the unit disk, got (" +
@@ -406,12 +398,12 @@ Status SolveRules(PassContext* p, StylizeDiagnostics* diag) {
                          options.tempo_range};
   rule_options.max_iterations = options.max_solver_iterations;
   rule_options.tempo = options.edit_tempo;
-  rule_options.stop = StopOf(p->control);
+  rule_options.stop = p->control.stop;
   RuleStats stats;
   std::vector<KeyframeCoefficients>& coefficients = p->coefficients;
   coefficients.reserve(p->keyframes.size());
   for (size_t k = 0; k < p->keyframes.size(); ++k) {
-    CIRCUMPLEX_RETURN_IF_ERROR(StopStatus(p->control));
+    CIRCUMPLEX_RETURN_IF_ERROR(p->control.stop.Check("stylize"));
     p->progress(StylizeStage::kRules,
                 kStageStart[1] + (kStageStart[2] - kStageStart[1]) * k / p->keyframes.size());
     const bool same_cluster = k > 0 && prediction.windows[p->keyframes[k].window].cluster ==
@@ -470,7 +462,7 @@ Status SolveKeyframeIk(PassContext* p, StylizeDiagnostics* diag) {
   CIRCUMPLEX_ASSIGN_OR_RETURN(p->rig, IkRig::Create(clip30.skeleton(), p->input.features.map));
   const JointLimits limits = DefaultJointLimits(clip30.skeleton(), p->input.features.map);
   IkOptions ik_options;
-  ik_options.stop = StopOf(p->control);
+  ik_options.stop = p->control.stop;
   const int slots = clip30.skeleton().num_translated_joints();
   std::vector<Eigen::Vector3d> world(clip30.num_joints());
   std::vector<Eigen::Vector3d> edited_translations(slots);
@@ -484,7 +476,7 @@ Status SolveKeyframeIk(PassContext* p, StylizeDiagnostics* diag) {
       previous.reset();
       continue;
     }
-    CIRCUMPLEX_RETURN_IF_ERROR(StopStatus(p->control));
+    CIRCUMPLEX_RETURN_IF_ERROR(p->control.stop.Check("stylize"));
     p->progress(StylizeStage::kIk,
                 kStageStart[2] + (kStageStart[3] - kStageStart[2]) * k / p->keyframes.size());
     const IkTargets goals = KeyframeGoals(*p, frame, p->coefficients[k], &world);
@@ -592,7 +584,7 @@ Result<StylizeResult> StylizePass(const Model& model, const RcmFunctions& rcm, c
                                   const StylizeControl& control, const PassProgress& progress,
                                   const PassSteering& steering, Analysis* output) {
   const Clock::time_point start = Clock::now();
-  CIRCUMPLEX_RETURN_IF_ERROR(StopStatus(control));
+  CIRCUMPLEX_RETURN_IF_ERROR(control.stop.Check("stylize"));
   PassContext p(model, rcm, clip, input, options, extraction, control, progress, steering);
 
   //--- Targets: keyframes and their desired features (timed as analysis).
@@ -617,14 +609,14 @@ Result<StylizeResult> StylizePass(const Model& model, const RcmFunctions& rcm, c
   result.timings.ik_s = Seconds(ruled, iked);
 
   //--- Interpolation to every input frame, feet locked, tempo.
-  CIRCUMPLEX_RETURN_IF_ERROR(StopStatus(control));
+  CIRCUMPLEX_RETURN_IF_ERROR(control.stop.Check("stylize"));
   progress(StylizeStage::kInterpolation, kStageStart[3]);
   CIRCUMPLEX_RETURN_IF_ERROR(InterpolateAndLockFeet(p, &result));
   const Clock::time_point interpolated = Clock::now();
   result.timings.interpolation_s = Seconds(iked, interpolated);
 
   //--- Validation: the output analysed like any clip.
-  CIRCUMPLEX_RETURN_IF_ERROR(StopStatus(control));
+  CIRCUMPLEX_RETURN_IF_ERROR(control.stop.Check("stylize"));
   progress(StylizeStage::kValidation, kStageStart[4]);
   CIRCUMPLEX_RETURN_IF_ERROR(ValidateOutput(p, &result, output));
   const Clock::time_point end = Clock::now();
@@ -868,7 +860,7 @@ Result<StylizeResult> Stylize(const Model& model, const Clip& clip, const Styliz
                               const StylizeControl& caller) {
   const Clock::time_point start = Clock::now();
   CIRCUMPLEX_RETURN_IF_ERROR(options.Validate());
-  CIRCUMPLEX_RETURN_IF_ERROR(StopStatus(caller));
+  CIRCUMPLEX_RETURN_IF_ERROR(caller.stop.Check("stylize"));
   // Progress never goes back, also when a second loop runs.
   StylizeControl control = caller;
   if (caller.progress) {
@@ -881,7 +873,6 @@ Result<StylizeResult> Stylize(const Model& model, const Clip& clip, const Styliz
   }
   Progress(control, StylizeStage::kAnalysis, 0.0);
   ClipExtractionOptions extraction;
-  extraction.overrides = options.overrides;
   extraction.window_stride = 1;
   CIRCUMPLEX_ASSIGN_OR_RETURN(Analysis analysis, Analyse(model, clip, extraction));
   CIRCUMPLEX_ASSIGN_OR_RETURN(const RcmFunctions rcm, RcmFunctions::Fit(model));

@@ -17,41 +17,22 @@
 #ifndef CIRCUMPLEX_ENGINE_SYNTHESIS_STYLIZE_H_
 #define CIRCUMPLEX_ENGINE_SYNTHESIS_STYLIZE_H_
 
-#include <atomic>
-#include <chrono>
 #include <functional>
-#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include "engine/common/interval.h"
 #include "engine/common/status.h"
+#include "engine/common/stop_token.h"
 #include "engine/model/emotion_space.h"
 #include "engine/model/model.h"
 #include "engine/motion/clip.h"
 #include "engine/motion/humanoid.h"
+#include "engine/synthesis/option_limits.h"
 #include "engine/synthesis/rules.h"
 
 namespace circumplex {
-
-// The limits of StylizeOptions, each defined here once and checked once, in
-// StylizeOptions::Validate. The server narrows some by policy and names the
-// proto field (wire/clip_codec.cc); the CLIs name their flags
-// (StylizeOptions::Validate's `name`).
-inline constexpr Interval<double> kStrengthLimits{0.0, 2.0};
-inline constexpr Interval<int> kKeyframeStrideLimits{1, 1000};
-// A spatial rule's bounds lie in this and hold 1 (min <= 1 <= max).
-inline constexpr Interval<double> kRuleCoefficientLimits{0.1, 10.0};
-// The tempo's bounds lie in this and hold 1: the output lasts 1 / c4 of the
-// input, so the floor also bounds how many frames an edit can add.
-inline constexpr Interval<double> kTempoLimits{0.25, 4.0};
-inline constexpr Interval<int> kSolverIterationsLimits{1, 1000};
-inline constexpr Interval<double> kCoefficientSmoothingLimits{0.0, 100.0};
-inline constexpr Interval<int> kMaxPassesLimits{1, 10};
-inline constexpr Interval<double> kPassToleranceLimits{0.0, 2.0};
-// Excluding 0: (0, 180].
-inline constexpr Interval<double> kMaxNewStepDegLimits{0.0, 180.0};
 
 struct StylizeOptions {
   AffectPoint target;       // in the unit disk (|target| <= 1)
@@ -65,8 +46,7 @@ struct StylizeOptions {
   Interval<double> tempo_range = kDefaultTempoRange;    // g4
   int max_solver_iterations = 5;  // per rule per keyframe (warm starts converge in ~2)
   bool pin_feet = true;           // hold feet in ground contact where they were
-  HumanoidOverrides overrides;
-  bool edit_tempo = true;  // false: g4 is skipped (c4 = 1, the duration is kept)
+  bool edit_tempo = true;         // false: g4 is skipped (c4 = 1, the duration is kept)
   // Gaussian smoothing of the rule coefficients over keyframes (sigma, in
   // keyframes; 0: none): keeps independent per-keyframe optima from
   // shaking the control joints (rules.h, SmoothCoefficients).
@@ -117,7 +97,6 @@ struct StylizeOptions {
   // `name` maps its field ("strength", "pelvis_range.min", "target"): the
   // default gives "StylizeOptions.strength must be in [0, 2], got 3"; the
   // server passes "header." + field, a CLI its flag.
-  using OptionNamer = std::function<std::string(std::string_view field)>;
   Status Validate(const OptionNamer& name = {}) const;
 };
 
@@ -126,8 +105,7 @@ const char* StylizeStageName(StylizeStage stage);  // "analysis", ...
 
 // Caller-owned controls of one call. All optional.
 struct StylizeControl {
-  const std::atomic<bool>* cancel = nullptr;  // set to true to stop
-  std::optional<std::chrono::steady_clock::time_point> deadline;
+  StopToken stop;  // the caller's cancel flag and deadline
   // Called from the working thread with the stage and the fraction of the
   // whole job done, [0, 1]; must be cheap and must not throw.
   std::function<void(StylizeStage stage, double fraction)> progress;

@@ -4,7 +4,9 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <string>
 #include <thread>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -106,6 +108,40 @@ TEST_F(StylizeTest, BvhTextReply) {
   EXPECT_EQ(got.headers[0].clip().num_frames(), 0);
   EXPECT_NEAR(got.headers[0].duration_s(), (parsed->num_frames - 1) * parsed->frame_time_s, 1e-6);
   ASSERT_EQ(got.summaries.size(), 1u);
+}
+
+// Humanoid overrides on the uploaded clip reach the engine (a rig whose
+// hand names defeat matching is edited) and come back on the reply's clip.
+TEST_F(StylizeTest, HumanoidOverridesReachTheEngineAndComeBack) {
+  CIRCUMPLEX_REQUIRE_DATA();
+  std::string text = ReadFileOrDie(BandaiClip("dataset-1_bow_normal_001.bvh"));
+  const size_t at = text.find("JOINT Hand_L");
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at + 6, 6, "Paw_L");
+  Result<RawBvh> raw = ParseBvh(text, "paw.bvh");
+  ASSERT_TRUE(raw.ok()) << raw.status().ToString();
+  pb::StylizeHeader header = WordTarget("sad");
+  std::vector<pb::StylizeRequest> requests = StylizeRequestsFor(*raw, 64, header);
+  {
+    grpc::ClientContext context;
+    const StylizeOutcome unmapped = RunStylize(*stub_, requests, &context);
+    EXPECT_EQ(unmapped.status.error_code(), grpc::StatusCode::FAILED_PRECONDITION)
+        << unmapped.status.error_message();
+    EXPECT_NE(unmapped.status.error_message().find("left_hand"), std::string::npos)
+        << unmapped.status.error_message();
+  }
+  pb::HumanoidOverride* o = requests[0].mutable_header()->mutable_clip()->add_humanoid_overrides();
+  o->set_body_part("left_hand");
+  o->set_joint("Paw_L");
+  grpc::ClientContext context;
+  const StylizeOutcome got = RunStylize(*stub_, requests, &context);
+  ASSERT_TRUE(got.status.ok()) << got.status.error_message();
+  ASSERT_EQ(got.headers.size(), 1u);
+  ASSERT_EQ(got.headers[0].clip().humanoid_overrides_size(), 1);
+  EXPECT_EQ(got.headers[0].clip().humanoid_overrides(0).body_part(), "left_hand");
+  EXPECT_EQ(got.headers[0].clip().humanoid_overrides(0).joint(), "Paw_L");
+  ASSERT_EQ(got.summaries.size(), 1u);
+  EXPECT_GT(got.summaries[0].edited_keyframes(), 0);
 }
 
 // The closed-loop and tempo fields reach the engine: one pass, the

@@ -144,7 +144,7 @@ TEST(ClipReceiver, BvhTextHeaderIsTheWholeClip) {
 TEST(StylizeOptionsFromProto, DefaultsAndWords) {
   pb::StylizeHeader h;
   h.set_target_word("HAPPY");
-  auto o = StylizeOptionsFromProto(h, {});
+  auto o = StylizeOptionsFromProto(h);
   ASSERT_TRUE(o.ok()) << o.status().ToString();
   EXPECT_EQ(o->target_word, "happy");
   EXPECT_DOUBLE_EQ(o->engine.strength, 1.0);
@@ -160,7 +160,7 @@ TEST(StylizeOptionsFromProto, DefaultsAndWords) {
   h.set_pass_tolerance(0.0);
   h.set_edit_tempo(false);
   h.set_exemplar_guidance(false);
-  o = StylizeOptionsFromProto(h, {});
+  o = StylizeOptionsFromProto(h);
   ASSERT_TRUE(o.ok());
   EXPECT_EQ(o->engine.strength, 0.0);
   EXPECT_FALSE(o->engine.pin_feet);
@@ -178,7 +178,7 @@ TEST(StylizeOptionsFromProto, CoefficientRangesOverTheDefaults) {
   h.mutable_hand_range()->set_max(1.2);
   h.mutable_pelvis_range()->set_max(1.0);
   h.mutable_torso_range()->set_min(1.0);
-  auto o = StylizeOptionsFromProto(h, {});
+  auto o = StylizeOptionsFromProto(h);
   ASSERT_TRUE(o.ok()) << o.status().ToString();
   const StylizeOptions defaults;
   EXPECT_EQ(o->engine.tempo_range.min, 0.9);
@@ -194,7 +194,7 @@ TEST(StylizeOptionsFromProto, CoefficientRangesOverTheDefaults) {
     pb::StylizeHeader bad;
     bad.set_target_word("sad");
     edit(bad);
-    const auto r = StylizeOptionsFromProto(bad, {});
+    const auto r = StylizeOptionsFromProto(bad);
     ASSERT_FALSE(r.ok()) << message;
     EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument);
     EXPECT_NE(r.status().message().find(message), std::string::npos) << r.status().message();

@@ -463,10 +463,12 @@ TEST(HumanoidOverridesTest, ParsesCommentsBlanksAndWhitespace) {
   EXPECT_TRUE(empty->entries.empty());
 }
 
-HumanoidOverrides Overrides(const char* text) {
+// `s` carrying the overrides parsed from `text`.
+Skeleton WithOverrides(Skeleton s, const char* text) {
   Result<HumanoidOverrides> r = ParseHumanoidOverrides(text, "test");
   EXPECT_TRUE(r.ok()) << r.status().ToString();
-  return r.ok() ? std::move(r).value() : HumanoidOverrides{};
+  s.set_humanoid_overrides(r.ok() ? std::move(r).value() : HumanoidOverrides{});
+  return s;
 }
 
 // Hands named "Paw": not found; the message lists every part that depends
@@ -503,7 +505,7 @@ TEST(MapHumanoidTest, MissingHandsNameEveryDependentPart) {
 
 TEST(MapHumanoidTest, OverridesFillWhatNamesCannot) {
   const Skeleton s = BuildSkeleton(kPaws);
-  Result<HumanoidMap> r = MapHumanoid(s, Overrides("left_hand = Paw_L\nright_hand = paw_r\n"));
+  Result<HumanoidMap> r = MapHumanoid(WithOverrides(s, "left_hand = Paw_L\nright_hand = paw_r\n"));
   ASSERT_TRUE(r.ok()) << r.status().ToString();
   ExpectMapping(s, *r,
                 {{"pelvis", "Hips"},
@@ -521,7 +523,7 @@ TEST(MapHumanoidTest, OverridesFillWhatNamesCannot) {
 
 TEST(MapHumanoidTest, OverridesWinOverNames) {
   const Skeleton s = BuildSkeleton(kCmu);
-  Result<HumanoidMap> r = MapHumanoid(s, Overrides("left_hand = lhand\nchest = Chest\n"));
+  Result<HumanoidMap> r = MapHumanoid(WithOverrides(s, "left_hand = lhand\nchest = Chest\n"));
   ASSERT_TRUE(r.ok()) << r.status().ToString();
   EXPECT_EQ(s.name((*r)[BodyPart::kLeftHand]), "lhand");
   EXPECT_EQ(s.name((*r)[BodyPart::kLeftElbow]), "LeftElbow");
@@ -550,19 +552,19 @@ TEST(MapHumanoidTest, UnmappableSkeletonNamesEveryRequiredPart) {
 TEST(MapHumanoidTest, OverrideErrors) {
   const Skeleton s = BuildSkeleton(kCmu);
   // A joint the skeleton lacks.
-  Result<HumanoidMap> r = MapHumanoid(s, Overrides("left_hand = LeftPaw\n"));
+  Result<HumanoidMap> r = MapHumanoid(WithOverrides(s, "left_hand = LeftPaw\n"));
   ASSERT_FALSE(r.ok());
   ExpectContains(r.status().message(), "no joint named 'LeftPaw'");
   // Two parts on one joint.
-  r = MapHumanoid(s, Overrides("neck = Head\n"));
+  r = MapHumanoid(WithOverrides(s, "neck = Head\n"));
   ASSERT_FALSE(r.ok());
   ExpectContains(r.status().message(), "neck and head are both mapped to joint 'Head'");
   // A hand that is not below its elbow.
-  r = MapHumanoid(s, Overrides("left_hand = LThumb\nleft_elbow = LFingers\n"));
+  r = MapHumanoid(WithOverrides(s, "left_hand = LThumb\nleft_elbow = LFingers\n"));
   ASSERT_FALSE(r.ok());
   ExpectContains(r.status().message(), "left_hand ('LThumb') is not below left_elbow ('LFingers')");
   // An arm that is not below its shoulder.
-  r = MapHumanoid(s, Overrides("left_shoulder = lowerneck\n"));
+  r = MapHumanoid(WithOverrides(s, "left_shoulder = lowerneck\n"));
   ASSERT_FALSE(r.ok());
   ExpectContains(r.status().message(), "left_elbow ('LeftElbow') is not below left_shoulder");
 }

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "engine/features/body_track.h"
@@ -102,6 +103,41 @@ TEST(StylizeOptionsTest, ValidateNamesTheFieldAsTheCallerSays) {
   o.strength = 1;
   o.pelvis_range = {0.7, 0.9};
   EXPECT_EQ(o.Validate(flag).message(), "--pelvis_range.max must be in [1, 10], got 0.9");
+}
+
+// A rig whose hand names defeat matching: the overrides set on the clip
+// carry it through analysis, editing and into the output clip.
+TEST_F(StylizeTest, HumanoidOverridesTravelWithTheClip) {
+  const std::string path = Bandai("walk_normal_002");
+  std::string text = testing::ReadFileOrDie(path);
+  for (const auto& [from, to] : {std::pair{"Hand_L", "Paw_L"}, std::pair{"Hand_R", "Paw_R"}}) {
+    const size_t at = text.find(std::string("JOINT ") + from);
+    ASSERT_NE(at, std::string::npos) << from;
+    text.replace(at + 6, std::string(from).size(), to);
+  }
+  Result<RawBvh> raw = ParseBvh(text, "paws.bvh");
+  ASSERT_TRUE(raw.ok()) << raw.status().ToString();
+  Result<Clip> clip = BuildClip(*raw);
+  ASSERT_TRUE(clip.ok()) << clip.status().ToString();
+  StylizeOptions o;
+  o.target = WordPoint(*FindWord("sad"));
+
+  const Result<StylizeResult> unmapped = Stylize(*model_, *clip, o);
+  ASSERT_FALSE(unmapped.ok());
+  EXPECT_NE(unmapped.status().message().find("left_hand"), std::string::npos)
+      << unmapped.status().ToString();
+
+  Result<HumanoidOverrides> overrides =
+      ParseHumanoidOverrides("left_hand = Paw_L\nright_hand = Paw_R\n", "paws.map");
+  ASSERT_TRUE(overrides.ok()) << overrides.status().ToString();
+  clip->set_humanoid_overrides(*overrides);
+  const Result<StylizeResult> r = Stylize(*model_, *clip, o);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_LT(Distance(r->achieved, r->target), Distance(r->input, r->target));
+  const HumanoidOverrides& kept = r->clip.skeleton().humanoid_overrides();
+  ASSERT_EQ(kept.entries.size(), 2u);
+  EXPECT_EQ(kept.entries[0].first, BodyPart::kLeftHand);
+  EXPECT_EQ(kept.entries[1].second, "Paw_R");
 }
 
 TEST_F(StylizeTest, StrengthZeroReturnsTheInput) {
@@ -328,12 +364,12 @@ TEST_F(StylizeTest, CancelledBeforeTheStart) {
   const Clip clip = Load(Bandai("walk_normal_002"));
   std::atomic<bool> cancel{true};
   StylizeControl control;
-  control.cancel = &cancel;
+  control.stop.cancel = &cancel;
   const Result<StylizeResult> r = Stylize(*model_, clip, StylizeOptions(), control);
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.status().code(), StatusCode::kCancelled);
-  control.cancel = nullptr;
-  control.deadline = Clock::now() - std::chrono::milliseconds(1);
+  control.stop.cancel = nullptr;
+  control.stop.deadline = Clock::now() - std::chrono::milliseconds(1);
   const Result<StylizeResult> late = Stylize(*model_, clip, StylizeOptions(), control);
   ASSERT_FALSE(late.ok());
   EXPECT_EQ(late.status().code(), StatusCode::kDeadlineExceeded);
@@ -347,7 +383,7 @@ TEST_F(StylizeTest, CancelledMidwayStopsWithin50Ms) {
     std::atomic<bool> cancel{false};
     Clock::time_point set_at{};
     StylizeControl control;
-    control.cancel = &cancel;
+    control.stop.cancel = &cancel;
     control.progress = [&](StylizeStage s, double) {
       if (s == stage && !cancel.load()) {
         set_at = Clock::now();
@@ -368,12 +404,12 @@ TEST_F(StylizeTest, CancelledMidwayStopsWithin50Ms) {
 TEST_F(StylizeTest, DeadlineInsideTheSolvesStopsPromptly) {
   const Clip clip = Load(testing::DataDir() + "/cmu-131/131_01.bvh");
   StylizeControl control;
-  control.deadline = Clock::now() + std::chrono::milliseconds(30);
+  control.stop.deadline = Clock::now() + std::chrono::milliseconds(30);
   StylizeOptions o;
   o.target = WordPoint(*FindWord("sad"));
   const Result<StylizeResult> r = Stylize(*model_, clip, o, control);
   const double over_ms =
-      std::chrono::duration<double, std::milli>(Clock::now() - *control.deadline).count();
+      std::chrono::duration<double, std::milli>(Clock::now() - *control.stop.deadline).count();
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.status().code(), StatusCode::kDeadlineExceeded);
   EXPECT_LT(over_ms, 50.0 * testing::kTimeScale);
