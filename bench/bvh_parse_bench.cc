@@ -7,22 +7,17 @@
 // the shared data beside the checkout). When the data is missing it parses a
 // synthetic clip of the same shape instead, so the program always measures
 // something. BuildClip is measured separately: it is Euler maths, not text.
-#include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <string>
 
 #include <benchmark/benchmark.h>
 
+#include "bench/support/bench_data.h"
 #include "engine/motion/bvh.h"
 
 namespace circumplex {
 namespace {
-
-std::string DataDir() {
-  const char* env = std::getenv("CIRCUMPLEX_DATA_DIR");
-  return (env != nullptr && *env != '\0') ? env : CIRCUMPLEX_DEFAULT_DATA_DIR;
-}
 
 std::string ReadFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -58,7 +53,7 @@ std::string SyntheticClip() {
 
 // The clip's text, or the synthetic one (with a note in the label).
 std::string ClipText(const std::string& relative, benchmark::State& state) {
-  std::string text = ReadFile(DataDir() + "/" + relative);
+  std::string text = ReadFile(bench::DataDir() + "/" + relative);
   if (text.empty()) {
     state.SetLabel("synthetic (no " + relative + ")");
     return SyntheticClip();

@@ -2,19 +2,14 @@
 // Goal (issue 2): at least 50 million joint transforms per second.
 #include <benchmark/benchmark.h>
 
-#include <cstdlib>
 #include <string>
 
+#include "bench/support/bench_data.h"
 #include "engine/motion/bvh.h"
 #include "engine/motion/forward_kinematics.h"
 
 namespace circumplex {
 namespace {
-
-std::string DataDir() {
-  const char* env = std::getenv("CIRCUMPLEX_DATA_DIR");
-  return env && *env ? env : CIRCUMPLEX_DEFAULT_DATA_DIR;
-}
 
 void RunFk(benchmark::State& state, const std::string& path) {
   Result<Clip> clip = LoadBvhClip(path);
@@ -39,7 +34,7 @@ void BM_FkSample(benchmark::State& state) {
 BENCHMARK(BM_FkSample)->Unit(benchmark::kMicrosecond);
 
 void BM_FkBandai(benchmark::State& state) {
-  RunFk(state, DataDir() + "/bandai-namco-1/bvh/dataset-1_walk_happy_001.bvh");
+  RunFk(state, bench::DataDir() + "/bandai-namco-1/bvh/dataset-1_walk_happy_001.bvh");
 }
 BENCHMARK(BM_FkBandai)->Unit(benchmark::kMicrosecond);
 

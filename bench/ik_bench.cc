@@ -7,50 +7,18 @@
 //   build-release/bench/ik_bench --benchmark_repetitions=5
 #include <benchmark/benchmark.h>
 
-#include <cstdlib>
 #include <string>
 #include <vector>
 
+#include "bench/support/bench_data.h"
 #include "engine/motion/bvh.h"
 #include "engine/motion/forward_kinematics.h"
 #include "engine/synthesis/ik.h"
 #include "engine/synthesis/joint_limits.h"
+#include "tests/support/bandai_map.h"
 
 namespace circumplex {
 namespace {
-
-std::string DataDir() {
-  const char* env = std::getenv("CIRCUMPLEX_DATA_DIR");
-  return env && *env ? env : CIRCUMPLEX_DEFAULT_DATA_DIR;
-}
-
-// The Bandai-Namco skeleton's joints by name (MapHumanoid would find the
-// same; naming them keeps the bench independent of the name matcher).
-HumanoidMap BandaiMap(const Skeleton& s) {
-  HumanoidMap m;
-  const std::pair<BodyPart, const char*> names[] = {
-      {BodyPart::kPelvis, "Hips"},
-      {BodyPart::kChest, "Chest"},
-      {BodyPart::kNeck, "Neck"},
-      {BodyPart::kHead, "Head"},
-      {BodyPart::kLeftShoulder, "UpperArm_L"},
-      {BodyPart::kLeftElbow, "LowerArm_L"},
-      {BodyPart::kLeftHand, "Hand_L"},
-      {BodyPart::kRightShoulder, "UpperArm_R"},
-      {BodyPart::kRightElbow, "LowerArm_R"},
-      {BodyPart::kRightHand, "Hand_R"},
-      {BodyPart::kLeftHip, "UpperLeg_L"},
-      {BodyPart::kLeftKnee, "LowerLeg_L"},
-      {BodyPart::kLeftFoot, "Foot_L"},
-      {BodyPart::kLeftToe, "Toes_L"},
-      {BodyPart::kRightHip, "UpperLeg_R"},
-      {BodyPart::kRightKnee, "LowerLeg_R"},
-      {BodyPart::kRightFoot, "Foot_R"},
-      {BodyPart::kRightToe, "Toes_R"},
-  };
-  for (const auto& [part, name] : names) m.joint[static_cast<int>(part)] = s.FindJoint(name);
-  return m;
-}
 
 // The edit described at the top, for one frame (Y up, cm).
 IkTargets EditTargets(const IkRig& rig, const HumanoidMap& map, const Clip& clip, int frame) {
@@ -78,12 +46,12 @@ struct Fixture {
 };
 
 std::optional<Fixture> Load(benchmark::State& state, const std::string& name) {
-  Result<Clip> clip = LoadBvhClip(DataDir() + "/bandai-namco-1/bvh/" + name);
+  Result<Clip> clip = LoadBvhClip(bench::DataDir() + "/bandai-namco-1/bvh/" + name);
   if (!clip.ok()) {
     state.SkipWithError(clip.status().ToString().c_str());
     return std::nullopt;
   }
-  const HumanoidMap map = BandaiMap(clip->skeleton());
+  const HumanoidMap map = testing::BandaiMap(clip->skeleton());
   Result<IkRig> rig = IkRig::Create(clip->skeleton(), map);
   if (!rig.ok()) {
     state.SkipWithError(rig.status().ToString().c_str());

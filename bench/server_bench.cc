@@ -60,6 +60,21 @@ RawBvh BenchClip() {
   return out;
 }
 
+double MillisecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+      .count();
+}
+
+// The clip's frames as upload messages of `per_batch` frames each.
+template <typename Request>
+void AppendFrameBatches(const RawBvh& raw, int per_batch, std::vector<Request>* requests) {
+  for (int f = 0; f < raw.num_frames; f += per_batch) {
+    requests->emplace_back();
+    server::FramesToProto(raw, f, std::min(per_batch, raw.num_frames - f),
+                          requests->back().mutable_frames());
+  }
+}
+
 void SetPercentiles(benchmark::State& state, std::vector<double> ms) {
   if (ms.empty()) return;
   std::sort(ms.begin(), ms.end());
@@ -77,8 +92,7 @@ void BM_AnalyzeOffline(benchmark::State& state) {
     auto clip = BuildClip(raw);
     auto report = AnalyzeClip(*model, *clip);
     benchmark::DoNotOptimize(report);
-    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
-                     .count());
+    ms.push_back(MillisecondsSince(start));
   }
   SetPercentiles(state, ms);
 }
@@ -125,11 +139,7 @@ void BM_AnalyzeRoundTrip(benchmark::State& state) {
   if (!bench.error.empty()) return state.SkipWithError(bench.error.c_str());
   std::vector<pb::AnalyzeRequest> requests(1);
   *requests[0].mutable_header()->mutable_clip() = BenchClipHeader(raw);
-  for (int f = 0; f < raw.num_frames; f += 128) {
-    requests.emplace_back();
-    server::FramesToProto(raw, f, std::min(128, raw.num_frames - f),
-                          requests.back().mutable_frames());
-  }
+  AppendFrameBatches(raw, 128, &requests);
   std::vector<double> ms;
   for (auto _ : state) {
     const auto start = std::chrono::steady_clock::now();
@@ -140,8 +150,7 @@ void BM_AnalyzeRoundTrip(benchmark::State& state) {
     writer->WritesDone();
     const grpc::Status status = writer->Finish();
     if (!status.ok()) return state.SkipWithError(status.error_message().c_str());
-    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
-                     .count());
+    ms.push_back(MillisecondsSince(start));
   }
   SetPercentiles(state, ms);
 }
@@ -160,8 +169,7 @@ void BM_StylizeOffline(benchmark::State& state) {
     auto result = Stylize(*model, *clip, options);
     if (!result.ok()) return state.SkipWithError(result.status().ToString().c_str());
     benchmark::DoNotOptimize(result);
-    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
-                     .count());
+    ms.push_back(MillisecondsSince(start));
   }
   SetPercentiles(state, ms);
 }
@@ -176,11 +184,7 @@ void BM_StylizeRoundTrip(benchmark::State& state) {
   pb::StylizeHeader* header = requests[0].mutable_header();
   *header->mutable_clip() = BenchClipHeader(raw);
   header->set_target_word("happy");
-  for (int f = 0; f < raw.num_frames; f += 128) {
-    requests.emplace_back();
-    server::FramesToProto(raw, f, std::min(128, raw.num_frames - f),
-                          requests.back().mutable_frames());
-  }
+  AppendFrameBatches(raw, 128, &requests);
   std::vector<double> ms;
   for (auto _ : state) {
     const auto start = std::chrono::steady_clock::now();
@@ -196,8 +200,7 @@ void BM_StylizeRoundTrip(benchmark::State& state) {
     const grpc::Status status = stream->Finish();
     if (!status.ok()) return state.SkipWithError(status.error_message().c_str());
     benchmark::DoNotOptimize(frames);
-    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
-                     .count());
+    ms.push_back(MillisecondsSince(start));
   }
   SetPercentiles(state, ms);
 }

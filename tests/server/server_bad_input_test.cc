@@ -44,46 +44,52 @@ StylizeRequests StylizeEdit(const RawBvh& raw,
   return StylizeRequestsFor(raw, 64, h);
 }
 
-std::vector<BadCase> Cases() {
-  using grpc::StatusCode;
-  const StatusCode kInvalid = StatusCode::INVALID_ARGUMENT;
-  const StatusCode kExhausted = StatusCode::RESOURCE_EXHAUSTED;
-  const StatusCode kPrecondition = StatusCode::FAILED_PRECONDITION;
-  std::vector<BadCase> c;
-  auto add = [&](std::string name, StatusCode code, std::string message,
-                 std::function<Requests(const RawBvh&)> f) {
-    c.push_back(BadCase{std::move(name), code, std::move(message), std::move(f), nullptr});
-  };
-  auto add_stylize = [&](std::string name, std::string message,
-                         std::function<void(pb::StylizeHeader&)> edit) {
-    c.push_back(BadCase{std::move(name), kInvalid, std::move(message), nullptr,
-                        [edit](const RawBvh& raw) { return StylizeEdit(raw, edit); }});
-  };
+using grpc::StatusCode;
+constexpr StatusCode kInvalid = StatusCode::INVALID_ARGUMENT;
+constexpr StatusCode kExhausted = StatusCode::RESOURCE_EXHAUSTED;
+constexpr StatusCode kPrecondition = StatusCode::FAILED_PRECONDITION;
 
-  add("empty stream", kInvalid, "ended without a header", [](const RawBvh&) { return Requests{}; });
-  add("frames before header", kInvalid,
-      "first message must be the header (AnalyzeRequest.header), got frames",
-      [](const RawBvh& raw) {
-        auto r = AnalyzeRequestsFor(raw, 16);
-        r.erase(r.begin());
-        return r;
-      });
-  add("empty first message", kInvalid, "got an empty message",
-      [](const RawBvh&) { return Requests(1); });
-  add("header with no motion", kInvalid, "set either skeleton",
-      [](const RawBvh& raw) { return Edit(raw, [](Requests& r) { Clip(r).clear_skeleton(); }); });
-  add("bvh_text with frame_time_s", kInvalid, "must be 0 with bvh_text", [](const RawBvh& raw) {
+struct CaseList {
+  std::vector<BadCase> cases;
+
+  void add(std::string name, StatusCode code, std::string message,
+           std::function<Requests(const RawBvh&)> f) {
+    cases.push_back(BadCase{std::move(name), code, std::move(message), std::move(f), nullptr});
+  }
+  void add_stylize(std::string name, std::string message,
+                   std::function<void(pb::StylizeHeader&)> edit) {
+    cases.push_back(BadCase{std::move(name), kInvalid, std::move(message), nullptr,
+                            [edit](const RawBvh& raw) { return StylizeEdit(raw, edit); }});
+  }
+};
+
+// The stream's order, the clip header's kind and the size limits.
+void AddHeaderCases(CaseList& c) {
+  c.add("empty stream", kInvalid, "ended without a header",
+        [](const RawBvh&) { return Requests{}; });
+  c.add("frames before header", kInvalid,
+        "first message must be the header (AnalyzeRequest.header), got frames",
+        [](const RawBvh& raw) {
+          auto r = AnalyzeRequestsFor(raw, 16);
+          r.erase(r.begin());
+          return r;
+        });
+  c.add("empty first message", kInvalid, "got an empty message",
+        [](const RawBvh&) { return Requests(1); });
+  c.add("header with no motion", kInvalid, "set either skeleton",
+        [](const RawBvh& raw) { return Edit(raw, [](Requests& r) { Clip(r).clear_skeleton(); }); });
+  c.add("bvh_text with frame_time_s", kInvalid, "must be 0 with bvh_text", [](const RawBvh& raw) {
     Requests r(1);
     Clip(r).set_bvh_text(FormatBvh(raw));
     Clip(r).set_frame_time_s(0.1);
     return r;
   });
-  add("malformed bvh_text", kInvalid, "header.clip.bvh_text:2: expected ROOT", [](const RawBvh&) {
+  c.add("malformed bvh_text", kInvalid, "header.clip.bvh_text:2: expected ROOT", [](const RawBvh&) {
     Requests r(1);
     Clip(r).set_bvh_text("HIERARCHY\nJOINT oops\n");
     return r;
   });
-  add("frames after bvh_text", kInvalid, "no frame batches may follow", [](const RawBvh& raw) {
+  c.add("frames after bvh_text", kInvalid, "no frame batches may follow", [](const RawBvh& raw) {
     Requests r = AnalyzeRequestsFor(raw, 16);
     r.resize(2);
     Clip(r).set_bvh_text(FormatBvh(raw));
@@ -91,104 +97,110 @@ std::vector<BadCase> Cases() {
     Clip(r).set_num_frames(0);
     return r;
   });
-  add("no joints", kInvalid, "joints is empty",
-      [](const RawBvh& raw) { return Edit(raw, [](Requests& r) { Skel(r).clear_joints(); }); });
-  add("zero frame time", kInvalid, "header.clip.frame_time_s must be in [1e-05, 10], got 0",
-      [](const RawBvh& raw) {
-        return Edit(raw, [](Requests& r) { Clip(r).set_frame_time_s(0); });
-      });
-  add("NaN frame time", kInvalid, "frame_time_s must be in", [](const RawBvh& raw) {
+  c.add("no joints", kInvalid, "joints is empty",
+        [](const RawBvh& raw) { return Edit(raw, [](Requests& r) { Skel(r).clear_joints(); }); });
+  c.add("zero frame time", kInvalid, "header.clip.frame_time_s must be in [1e-05, 10], got 0",
+        [](const RawBvh& raw) {
+          return Edit(raw, [](Requests& r) { Clip(r).set_frame_time_s(0); });
+        });
+  c.add("NaN frame time", kInvalid, "frame_time_s must be in", [](const RawBvh& raw) {
     return Edit(raw, [](Requests& r) { Clip(r).set_frame_time_s(std::nan("")); });
   });
-  add("zero frames declared", kInvalid, "num_frames must be >= 1",
-      [](const RawBvh& raw) { return Edit(raw, [](Requests& r) { Clip(r).set_num_frames(0); }); });
-  add("frames over the limit", kExhausted, "num_frames is 900000, over this server's limit",
-      [](const RawBvh& raw) {
-        return Edit(raw, [](Requests& r) { Clip(r).set_num_frames(900000); });
-      });
-  add("joints over the limit", kExhausted, "over this server's limit of 64", [](const RawBvh& raw) {
-    return Edit(raw, [](Requests& r) {
-      for (int i = 0; i < 50; ++i) {
-        pb::Joint* j = Skel(r).add_joints();
-        j->set_name("Extra" + std::to_string(i));
-        j->set_parent(0);
-      }
-    });
+  c.add("zero frames declared", kInvalid, "num_frames must be >= 1", [](const RawBvh& raw) {
+    return Edit(raw, [](Requests& r) { Clip(r).set_num_frames(0); });
   });
-  add("clip seconds over the limit", kExhausted, "over this server's limit of 600 s",
-      [](const RawBvh& raw) {
-        return Edit(raw, [](Requests& r) { Clip(r).set_frame_time_s(10.0); });
-      });
-  add("values over the limit", kExhausted, "values, over this server's limit",
-      [](const RawBvh& raw) {
-        return Edit(raw, [](Requests& r) {
-          Clip(r).set_frame_time_s(1e-4);
-          Clip(r).set_num_frames(190000);
+  c.add("frames over the limit", kExhausted, "num_frames is 900000, over this server's limit",
+        [](const RawBvh& raw) {
+          return Edit(raw, [](Requests& r) { Clip(r).set_num_frames(900000); });
         });
-      });
-  add("duplicate joint names", kInvalid, "duplicate joint name", [](const RawBvh& raw) {
+  c.add("joints over the limit", kExhausted, "over this server's limit of 64",
+        [](const RawBvh& raw) {
+          return Edit(raw, [](Requests& r) {
+            for (int i = 0; i < 50; ++i) {
+              pb::Joint* j = Skel(r).add_joints();
+              j->set_name("Extra" + std::to_string(i));
+              j->set_parent(0);
+            }
+          });
+        });
+  c.add("clip seconds over the limit", kExhausted, "over this server's limit of 600 s",
+        [](const RawBvh& raw) {
+          return Edit(raw, [](Requests& r) { Clip(r).set_frame_time_s(10.0); });
+        });
+  c.add("values over the limit", kExhausted, "values, over this server's limit",
+        [](const RawBvh& raw) {
+          return Edit(raw, [](Requests& r) {
+            Clip(r).set_frame_time_s(1e-4);
+            Clip(r).set_num_frames(190000);
+          });
+        });
+}
+
+// The skeleton, the clip id, analysis options and humanoid overrides.
+void AddSkeletonCases(CaseList& c) {
+  c.add("duplicate joint names", kInvalid, "duplicate joint name", [](const RawBvh& raw) {
     return Edit(raw,
                 [](Requests& r) { Skel(r).mutable_joints(2)->set_name(Skel(r).joints(1).name()); });
   });
-  add("root with a parent", kInvalid, "first joint must be the root", [](const RawBvh& raw) {
+  c.add("root with a parent", kInvalid, "first joint must be the root", [](const RawBvh& raw) {
     return Edit(raw, [](Requests& r) { Skel(r).mutable_joints(0)->set_parent(0); });
   });
-  add("parent after child", kInvalid, "parent index", [](const RawBvh& raw) {
+  c.add("parent after child", kInvalid, "parent index", [](const RawBvh& raw) {
     return Edit(raw, [](Requests& r) { Skel(r).mutable_joints(3)->set_parent(7); });
   });
-  add("unspecified channel", kInvalid, "joints[1].channels[0] is 0", [](const RawBvh& raw) {
+  c.add("unspecified channel", kInvalid, "joints[1].channels[0] is 0", [](const RawBvh& raw) {
     return Edit(raw, [](Requests& r) {
       Skel(r).mutable_joints(1)->set_channels(0, pb::CHANNEL_UNSPECIFIED);
     });
   });
-  add("unknown channel number", kInvalid, "is 99", [](const RawBvh& raw) {
+  c.add("unknown channel number", kInvalid, "is 99", [](const RawBvh& raw) {
     return Edit(raw, [](Requests& r) {
       Skel(r).mutable_joints(1)->set_channels(0, static_cast<pb::Channel>(99));
     });
   });
-  add("repeated channel", kInvalid, "repeated", [](const RawBvh& raw) {
+  c.add("repeated channel", kInvalid, "repeated", [](const RawBvh& raw) {
     return Edit(raw, [](Requests& r) {
       auto* j = Skel(r).mutable_joints(1);
       j->set_channels(4, j->channels(3));
     });
   });
-  add("seven channels", kInvalid, "a joint has at most 6", [](const RawBvh& raw) {
+  c.add("seven channels", kInvalid, "a joint has at most 6", [](const RawBvh& raw) {
     return Edit(
         raw, [](Requests& r) { Skel(r).mutable_joints(1)->add_channels(pb::CHANNEL_X_ROTATION); });
   });
-  add("NaN offset", kInvalid, "joints[2].offset is not finite", [](const RawBvh& raw) {
+  c.add("NaN offset", kInvalid, "joints[2].offset is not finite", [](const RawBvh& raw) {
     return Edit(
         raw, [](Requests& r) { Skel(r).mutable_joints(2)->mutable_offset()->set_x(std::nan("")); });
   });
-  add("skeleton without channels", kInvalid, "has no channels", [](const RawBvh& raw) {
+  c.add("skeleton without channels", kInvalid, "has no channels", [](const RawBvh& raw) {
     return Edit(raw, [](Requests& r) {
       for (auto& j : *Skel(r).mutable_joints()) j.clear_channels();
     });
   });
-  add("clip id too long", kInvalid, "clip_id is 300 bytes", [](const RawBvh& raw) {
+  c.add("clip id too long", kInvalid, "clip_id is 300 bytes", [](const RawBvh& raw) {
     return Edit(raw, [](Requests& r) { Clip(r).set_clip_id(std::string(300, 'c')); });
   });
-  add("window stride out of range", kInvalid, "header.window_stride must be in [1, 1000], got 5000",
-      [](const RawBvh& raw) {
-        return Edit(raw, [](Requests& r) { r[0].mutable_header()->set_window_stride(5000); });
-      });
-  add("unknown override body part", kInvalid, "humanoid_overrides[0].body_part 'tail'",
-      [](const RawBvh& raw) {
-        return Edit(raw, [](Requests& r) {
-          auto* o = Clip(r).add_humanoid_overrides();
-          o->set_body_part("tail");
-          o->set_joint("Hips");
+  c.add("window stride out of range", kInvalid,
+        "header.window_stride must be in [1, 1000], got 5000", [](const RawBvh& raw) {
+          return Edit(raw, [](Requests& r) { r[0].mutable_header()->set_window_stride(5000); });
         });
-      });
-  add("override naming a missing joint", kInvalid, "no joint named 'Tentacle'",
-      [](const RawBvh& raw) {
-        return Edit(raw, [](Requests& r) {
-          auto* o = Clip(r).add_humanoid_overrides();
-          o->set_body_part("left_hand");
-          o->set_joint("Tentacle");
+  c.add("unknown override body part", kInvalid, "humanoid_overrides[0].body_part 'tail'",
+        [](const RawBvh& raw) {
+          return Edit(raw, [](Requests& r) {
+            auto* o = Clip(r).add_humanoid_overrides();
+            o->set_body_part("tail");
+            o->set_joint("Hips");
+          });
         });
-      });
-  add("override given twice", kInvalid, "overridden twice", [](const RawBvh& raw) {
+  c.add("override naming a missing joint", kInvalid, "no joint named 'Tentacle'",
+        [](const RawBvh& raw) {
+          return Edit(raw, [](Requests& r) {
+            auto* o = Clip(r).add_humanoid_overrides();
+            o->set_body_part("left_hand");
+            o->set_joint("Tentacle");
+          });
+        });
+  c.add("override given twice", kInvalid, "overridden twice", [](const RawBvh& raw) {
     return Edit(raw, [&](Requests& r) {
       for (int i = 0; i < 2; ++i) {
         auto* o = Clip(r).add_humanoid_overrides();
@@ -197,45 +209,49 @@ std::vector<BadCase> Cases() {
       }
     });
   });
-  add("batch out of order", kInvalid, "first_frame is 16, expected 0",
-      [](const RawBvh& raw) { return Edit(raw, [](Requests& r) { std::swap(r[1], r[2]); }); });
-  add("batch repeated", kInvalid, "first_frame is 0, expected 16", [](const RawBvh& raw) {
+}
+
+// Frame batches, the stream's end, and clips the engine cannot process.
+void AddFrameCases(CaseList& c) {
+  c.add("batch out of order", kInvalid, "first_frame is 16, expected 0",
+        [](const RawBvh& raw) { return Edit(raw, [](Requests& r) { std::swap(r[1], r[2]); }); });
+  c.add("batch repeated", kInvalid, "first_frame is 0, expected 16", [](const RawBvh& raw) {
     return Edit(raw, [](Requests& r) { r.insert(r.begin() + 2, r[1]); });
   });
-  add("ragged batch", kInvalid, "not a whole number of frames of 132 channels",
-      [](const RawBvh& raw) {
-        return Edit(raw, [](Requests& r) { r[1].mutable_frames()->add_values(0); });
-      });
-  add("empty batch", kInvalid, ".values is empty", [](const RawBvh& raw) {
+  c.add("ragged batch", kInvalid, "not a whole number of frames of 132 channels",
+        [](const RawBvh& raw) {
+          return Edit(raw, [](Requests& r) { r[1].mutable_frames()->add_values(0); });
+        });
+  c.add("empty batch", kInvalid, ".values is empty", [](const RawBvh& raw) {
     return Edit(raw, [](Requests& r) { r[1].mutable_frames()->clear_values(); });
   });
-  add("NaN in frame 19", kInvalid, "frame 19 (joint '", [](const RawBvh& raw) {
+  c.add("NaN in frame 19", kInvalid, "frame 19 (joint '", [](const RawBvh& raw) {
     return Edit(raw, [](Requests& r) {
       r[2].mutable_frames()->set_values(3 * 132 + 5, std::numeric_limits<double>::quiet_NaN());
     });
   });
-  add("infinite value", kInvalid, "values must be finite", [](const RawBvh& raw) {
+  c.add("infinite value", kInvalid, "values must be finite", [](const RawBvh& raw) {
     return Edit(raw, [](Requests& r) {
       r[1].mutable_frames()->set_values(0, std::numeric_limits<double>::infinity());
     });
   });
-  add("absurd value", kInvalid, "beyond +-1e7", [](const RawBvh& raw) {
+  c.add("absurd value", kInvalid, "beyond +-1e7", [](const RawBvh& raw) {
     return Edit(raw, [](Requests& r) { r[1].mutable_frames()->set_values(7, 1e9); });
   });
-  add("more frames than declared", kInvalid, "but the header declared num_frames",
-      [](const RawBvh& raw) {
-        return Edit(raw, [](Requests& r) { Clip(r).set_num_frames(Clip(r).num_frames() - 5); });
-      });
-  add("stream closed mid-way", kInvalid, "ended after 96 of the 128 frames",
-      [](const RawBvh& raw) { return Edit(raw, [](Requests& r) { r.resize(r.size() - 2); }); });
-  add("second header", kInvalid, "a second header after 16 frames", [](const RawBvh& raw) {
+  c.add("more frames than declared", kInvalid, "but the header declared num_frames",
+        [](const RawBvh& raw) {
+          return Edit(raw, [](Requests& r) { Clip(r).set_num_frames(Clip(r).num_frames() - 5); });
+        });
+  c.add("stream closed mid-way", kInvalid, "ended after 96 of the 128 frames",
+        [](const RawBvh& raw) { return Edit(raw, [](Requests& r) { r.resize(r.size() - 2); }); });
+  c.add("second header", kInvalid, "a second header after 16 frames", [](const RawBvh& raw) {
     return Edit(raw, [](Requests& r) { r.insert(r.begin() + 2, r[0]); });
   });
-  add("message with nothing after header", kInvalid, "neither header nor frames",
-      [](const RawBvh& raw) {
-        return Edit(raw, [](Requests& r) { r.insert(r.begin() + 1, pb::AnalyzeRequest()); });
-      });
-  add("oversize message", kExhausted, "", [](const RawBvh& raw) {
+  c.add("message with nothing after header", kInvalid, "neither header nor frames",
+        [](const RawBvh& raw) {
+          return Edit(raw, [](Requests& r) { r.insert(r.begin() + 1, pb::AnalyzeRequest()); });
+        });
+  c.add("oversize message", kExhausted, "", [](const RawBvh& raw) {
     // One batch of about 5 MiB, over the 4 MiB receive limit.
     RawBvh big{raw.skeleton, raw.frame_time_s, 0, {}};
     while (big.values.size() * sizeof(double) < (size_t{5} << 20)) {
@@ -244,42 +260,54 @@ std::vector<BadCase> Cases() {
     }
     return AnalyzeRequestsFor(big, big.num_frames);
   });
-  add("clip too short to analyse", kPrecondition, "cannot be processed", [](const RawBvh& raw) {
+  c.add("clip too short to analyse", kPrecondition, "cannot be processed", [](const RawBvh& raw) {
     RawBvh shortened{raw.skeleton, raw.frame_time_s, 3,
                      std::vector<double>(raw.values.begin(), raw.values.begin() + 3 * 132)};
     return AnalyzeRequestsFor(shortened, 3);
   });
-  add("skeleton that is not a humanoid", kPrecondition, "cannot be processed",
-      [](const RawBvh& raw) {
-        return Edit(raw, [](Requests& r) {
-          int i = 0;
-          for (auto& j : *Skel(r).mutable_joints()) j.set_name("bone" + std::to_string(i++));
+  c.add("skeleton that is not a humanoid", kPrecondition, "cannot be processed",
+        [](const RawBvh& raw) {
+          return Edit(raw, [](Requests& r) {
+            int i = 0;
+            for (auto& j : *Skel(r).mutable_joints()) j.set_name("bone" + std::to_string(i++));
+          });
         });
-      });
-  add_stylize("stylize without target", "set target_point or target_word",
-              [](pb::StylizeHeader& h) { h.clear_target_word(); });
-  add_stylize("stylize unknown word", "'ecstatic' is not an emotion word; one of: ",
-              [](pb::StylizeHeader& h) { h.set_target_word("ecstatic"); });
-  add_stylize("stylize target outside the disk", "must lie in the unit disk",
-              [](pb::StylizeHeader& h) {
-                h.mutable_target_point()->set_valence(0.9);
-                h.mutable_target_point()->set_arousal(0.9);
-              });
-  add_stylize("stylize NaN target", "header.target_point.valence must be in [-1, 1]",
-              [](pb::StylizeHeader& h) { h.mutable_target_point()->set_valence(std::nan("")); });
-  add_stylize("stylize strength", "header.strength must be in [0, 2], got 3",
-              [](pb::StylizeHeader& h) { h.set_strength(3); });
-  add_stylize("stylize keyframe stride", "header.keyframe_stride must be in [1, 30], got 0",
-              [](pb::StylizeHeader& h) { h.set_keyframe_stride(0); });
-  add_stylize("stylize iterations", "header.max_solver_iterations must be in [1, 200]",
-              [](pb::StylizeHeader& h) { h.set_max_solver_iterations(1000); });
-  add_stylize("stylize passes", "header.max_passes must be in [1, 10], got 0",
-              [](pb::StylizeHeader& h) { h.set_max_passes(0); });
-  add_stylize("stylize pass tolerance", "header.pass_tolerance must be in [0, 2]",
-              [](pb::StylizeHeader& h) { h.set_pass_tolerance(-0.5); });
-  add_stylize("stylize output batch", "output_frames_per_batch must be >= 0",
-              [](pb::StylizeHeader& h) { h.set_output_frames_per_batch(-1); });
-  return c;
+}
+
+// Stylize header options.
+void AddStylizeCases(CaseList& c) {
+  c.add_stylize("stylize without target", "set target_point or target_word",
+                [](pb::StylizeHeader& h) { h.clear_target_word(); });
+  c.add_stylize("stylize unknown word", "'ecstatic' is not an emotion word; one of: ",
+                [](pb::StylizeHeader& h) { h.set_target_word("ecstatic"); });
+  c.add_stylize("stylize target outside the disk", "must lie in the unit disk",
+                [](pb::StylizeHeader& h) {
+                  h.mutable_target_point()->set_valence(0.9);
+                  h.mutable_target_point()->set_arousal(0.9);
+                });
+  c.add_stylize("stylize NaN target", "header.target_point.valence must be in [-1, 1]",
+                [](pb::StylizeHeader& h) { h.mutable_target_point()->set_valence(std::nan("")); });
+  c.add_stylize("stylize strength", "header.strength must be in [0, 2], got 3",
+                [](pb::StylizeHeader& h) { h.set_strength(3); });
+  c.add_stylize("stylize keyframe stride", "header.keyframe_stride must be in [1, 30], got 0",
+                [](pb::StylizeHeader& h) { h.set_keyframe_stride(0); });
+  c.add_stylize("stylize iterations", "header.max_solver_iterations must be in [1, 200]",
+                [](pb::StylizeHeader& h) { h.set_max_solver_iterations(1000); });
+  c.add_stylize("stylize passes", "header.max_passes must be in [1, 10], got 0",
+                [](pb::StylizeHeader& h) { h.set_max_passes(0); });
+  c.add_stylize("stylize pass tolerance", "header.pass_tolerance must be in [0, 2]",
+                [](pb::StylizeHeader& h) { h.set_pass_tolerance(-0.5); });
+  c.add_stylize("stylize output batch", "output_frames_per_batch must be >= 0",
+                [](pb::StylizeHeader& h) { h.set_output_frames_per_batch(-1); });
+}
+
+std::vector<BadCase> Cases() {
+  CaseList c;
+  AddHeaderCases(c);
+  AddSkeletonCases(c);
+  AddFrameCases(c);
+  AddStylizeCases(c);
+  return std::move(c.cases);
 }
 
 TEST(BadInput, EachEndsItsCallWithCodeAndMessage) {

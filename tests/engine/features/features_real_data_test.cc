@@ -6,31 +6,11 @@
 #include <vector>
 
 #include "engine/features/features.h"
-#include "engine/motion/bvh.h"
-#include "engine/motion/forward_kinematics.h"
-#include "engine/motion/humanoid.h"
-#include "engine/motion/resample.h"
+#include "tests/engine/features/analysed_file.h"
 #include "tests/support/test_data.h"
 
 namespace circumplex {
 namespace {
-
-struct Analysed {
-  WindowFeatures features;
-  BodyMetrics body;
-};
-
-// Load, map, measure, resample to 30 Hz, compute.
-Result<Analysed> Analyse(const std::string& path) {
-  CIRCUMPLEX_ASSIGN_OR_RETURN(Clip clip, LoadBvhClip(path));
-  CIRCUMPLEX_ASSIGN_OR_RETURN(HumanoidMap map, MapHumanoid(clip.skeleton()));
-  const std::vector<Eigen::Vector3d> world = WorldPositions(clip);
-  CIRCUMPLEX_ASSIGN_OR_RETURN(BodyMetrics body,
-                              MeasureBody(clip, map, Span<const Eigen::Vector3d>(world)));
-  CIRCUMPLEX_ASSIGN_OR_RETURN(Clip clip_30hz, ResampleClip(clip, kAnalysisRateHz));
-  CIRCUMPLEX_ASSIGN_OR_RETURN(WindowFeatures features, ComputeWindowFeatures(clip_30hz, map, body));
-  return Analysed{std::move(features), body};
-}
 
 double Column(const WindowFeatures& wf, const std::string& name, int window) {
   const int c = FindFeature(name);
@@ -41,7 +21,7 @@ double Column(const WindowFeatures& wf, const std::string& name, int window) {
 TEST(FeaturesRealData, WalkIsPlausible) {
   CIRCUMPLEX_REQUIRE_DATA();
   const std::string path = testing::DataDir() + "/bandai-namco-1/bvh/dataset-1_walk_normal_001.bvh";
-  auto analysed = Analyse(path);
+  auto analysed = testing::AnalyseFile(path);
   ASSERT_TRUE(analysed.ok()) << analysed.status().ToString();
   const WindowFeatures& wf = analysed->features;
   ASSERT_GT(wf.num_windows(), 100);
@@ -79,7 +59,7 @@ TEST(FeaturesRealData, EveryBandaiClipIsFinite) {
   ASSERT_FALSE(paths.empty());
   for (const std::string& path : paths) {
     SCOPED_TRACE(path);
-    auto analysed = Analyse(path);
+    auto analysed = testing::AnalyseFile(path);
     ASSERT_TRUE(analysed.ok()) << analysed.status().ToString();
     const WindowFeatures& wf = analysed->features;
     ASSERT_GE(wf.num_windows(), 1);

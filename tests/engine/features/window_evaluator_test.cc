@@ -17,6 +17,7 @@
 #include "engine/motion/forward_kinematics.h"
 #include "engine/motion/humanoid.h"
 #include "engine/motion/resample.h"
+#include "tests/engine/features/analysed_file.h"
 #include "tests/engine/features/star_clip.h"
 #include "tests/support/test_data.h"
 
@@ -36,15 +37,9 @@ struct Analysed {
 };
 
 Result<Analysed> Analyse(const std::string& path) {
-  CIRCUMPLEX_ASSIGN_OR_RETURN(Clip clip, LoadBvhClip(path));
-  CIRCUMPLEX_ASSIGN_OR_RETURN(HumanoidMap map, MapHumanoid(clip.skeleton()));
-  const std::vector<Eigen::Vector3d> world = WorldPositions(clip);
-  CIRCUMPLEX_ASSIGN_OR_RETURN(BodyMetrics body,
-                              MeasureBody(clip, map, Span<const Eigen::Vector3d>(world)));
-  CIRCUMPLEX_ASSIGN_OR_RETURN(Clip clip_30hz, ResampleClip(clip, kAnalysisRateHz));
-  CIRCUMPLEX_ASSIGN_OR_RETURN(WindowFeatures features, ComputeWindowFeatures(clip_30hz, map, body));
-  CIRCUMPLEX_ASSIGN_OR_RETURN(BodyTrack track, BuildBodyTrack(clip_30hz, map, body));
-  return Analysed{std::move(track), std::move(features)};
+  CIRCUMPLEX_ASSIGN_OR_RETURN(testing::AnalysedFile a, testing::AnalyseFile(path));
+  CIRCUMPLEX_ASSIGN_OR_RETURN(BodyTrack track, BuildBodyTrack(a.clip_30hz, a.map, a.body));
+  return Analysed{std::move(track), std::move(a.features)};
 }
 
 Result<Analysed> AnalyseStar(const std::vector<testing::StarPose>& poses) {

@@ -275,6 +275,24 @@ TEST(Ik, PinnedFeetHoldWhileThePelvisLowers) {
   ExpectBoneLengthsKept(clip, out, 0, rig.translation_joint());
 }
 
+// A standing frame with both feet pinned and the pelvis held where it is:
+// where the tests that bend the trunk or reach start.
+struct PinnedStandingFrame {
+  Clip clip;
+  IkRig rig;
+  std::vector<Eigen::Vector3d> p;  // the frame's joint positions
+  IkTargets targets;
+};
+PinnedStandingFrame PinnedStanding() {
+  Clip clip = StandingClip();
+  IkRig rig = TestRig();
+  std::vector<Eigen::Vector3d> p = FramePositions(clip, 0);
+  IkTargets targets;
+  PinFeet(rig, p, true, true, &targets);
+  targets[IkEffector::kPelvis] = p[tj::kHips];
+  return {std::move(clip), std::move(rig), std::move(p), std::move(targets)};
+}
+
 // The head swung forward by 0.2 rad about the pelvis, as a bow would.
 Eigen::Vector3d BowedHead(const std::vector<Eigen::Vector3d>& p, double angle_rad) {
   return p[tj::kHips] +
@@ -282,12 +300,7 @@ Eigen::Vector3d BowedHead(const std::vector<Eigen::Vector3d>& p, double angle_ra
 }
 
 TEST(Ik, AHeadTargetBendsTheSpineOverSeveralJoints) {
-  const Clip clip = StandingClip();
-  const IkRig rig = TestRig();
-  const std::vector<Eigen::Vector3d> p = FramePositions(clip, 0);
-  IkTargets targets;
-  PinFeet(rig, p, true, true, &targets);
-  targets[IkEffector::kPelvis] = p[tj::kHips];
+  auto [clip, rig, p, targets] = PinnedStanding();
   const Eigen::Vector3d goal = BowedHead(p, 0.2);  // ~11 cm forward
   targets[IkEffector::kHead] = goal;
   auto s = SolveFrameIk(rig, clip, 0, targets, {}, {});
@@ -313,12 +326,7 @@ TEST(Ik, AHeadTargetBendsTheSpineOverSeveralJoints) {
 }
 
 TEST(Ik, UnreachableTargetDegradesGracefully) {
-  const Clip clip = StandingClip();
-  const IkRig rig = TestRig();
-  const std::vector<Eigen::Vector3d> p = FramePositions(clip, 0);
-  IkTargets targets;
-  PinFeet(rig, p, true, true, &targets);
-  targets[IkEffector::kPelvis] = p[tj::kHips];
+  auto [clip, rig, p, targets] = PinnedStanding();
   targets[IkEffector::kHead] = p[tj::kHead];
   const Eigen::Vector3d goal = p[tj::kLShoulder] + Eigen::Vector3d(300, 0, 0);  // 3 m out
   targets[IkEffector::kLeftHand] = goal;
@@ -338,12 +346,7 @@ TEST(Ik, UnreachableTargetDegradesGracefully) {
 }
 
 TEST(Ik, JointLimitsHoldSoftly) {
-  const Clip clip = StandingClip();
-  const IkRig rig = TestRig();
-  const std::vector<Eigen::Vector3d> p = FramePositions(clip, 0);
-  IkTargets targets;
-  PinFeet(rig, p, true, true, &targets);
-  targets[IkEffector::kPelvis] = p[tj::kHips];
+  auto [clip, rig, p, targets] = PinnedStanding();
   targets[IkEffector::kHead] = BowedHead(p, 0.3);
   auto free = SolveFrameIk(rig, clip, 0, targets, {}, {});
   ASSERT_TRUE(free.ok());
@@ -408,12 +411,7 @@ TEST(Ik, CancelledOrLateSolveStopsAtOnce) {
 TEST(Ik, ADeadlineStopsALongSolveEarly) {
   // An unreachable bow with tolerances no solve can meet: without the
   // deadline this runs all 1000 iterations (~15 ms).
-  const Clip clip = StandingClip();
-  const IkRig rig = TestRig();
-  const std::vector<Eigen::Vector3d> p = FramePositions(clip, 0);
-  IkTargets targets;
-  PinFeet(rig, p, true, true, &targets);
-  targets[IkEffector::kPelvis] = p[tj::kHips];
+  auto [clip, rig, p, targets] = PinnedStanding();
   targets[IkEffector::kHead] = p[tj::kHead] + Eigen::Vector3d(0, -80, 80);
   targets[IkEffector::kLeftHand] = p[tj::kLHand] + Eigen::Vector3d(0, 0, 150);
   IkOptions options;

@@ -1,5 +1,5 @@
-// A small humanoid built in code, and the hand-made humanoid map of the
-// Bandai-Namco skeleton, for the synthesis tests.
+// A small humanoid built in code, for the synthesis tests (and the
+// hand-made map of the Bandai-Namco skeleton, tests/support/bandai_map.h).
 //
 // The constructed body is Y up, in centimetres, with identity rest rotations
 // (a T-pose): pelvis at 100 cm, spine/chest/neck/head above it, clavicle ->
@@ -16,6 +16,7 @@
 
 #include "engine/motion/clip.h"
 #include "engine/motion/humanoid.h"
+#include "tests/support/bandai_map.h"
 
 namespace circumplex::testing {
 
@@ -147,33 +148,6 @@ inline Clip StandingClip(int frames = 1) {
   }
   return std::move(Clip::Create(TestHumanoidSkeleton(), 1.0 / 30, frames, rotations, translations))
       .value();
-}
-
-// The Bandai-Namco skeleton's map, by its joint names (-1 where absent).
-inline HumanoidMap BandaiMap(const Skeleton& s) {
-  HumanoidMap m;
-  const std::pair<BodyPart, const char*> names[] = {
-      {BodyPart::kPelvis, "Hips"},
-      {BodyPart::kChest, "Chest"},
-      {BodyPart::kNeck, "Neck"},
-      {BodyPart::kHead, "Head"},
-      {BodyPart::kLeftShoulder, "UpperArm_L"},
-      {BodyPart::kLeftElbow, "LowerArm_L"},
-      {BodyPart::kLeftHand, "Hand_L"},
-      {BodyPart::kRightShoulder, "UpperArm_R"},
-      {BodyPart::kRightElbow, "LowerArm_R"},
-      {BodyPart::kRightHand, "Hand_R"},
-      {BodyPart::kLeftHip, "UpperLeg_L"},
-      {BodyPart::kLeftKnee, "LowerLeg_L"},
-      {BodyPart::kLeftFoot, "Foot_L"},
-      {BodyPart::kLeftToe, "Toes_L"},
-      {BodyPart::kRightHip, "UpperLeg_R"},
-      {BodyPart::kRightKnee, "LowerLeg_R"},
-      {BodyPart::kRightFoot, "Foot_R"},
-      {BodyPart::kRightToe, "Toes_R"},
-  };
-  for (const auto& [part, name] : names) m.joint[static_cast<int>(part)] = s.FindJoint(name);
-  return m;
 }
 
 }  // namespace circumplex::testing
