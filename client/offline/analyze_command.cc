@@ -109,9 +109,11 @@ Status RunAnalyze(const AnalyzeArgs& args) {
     Result<AnalysisReport> report = [&]() -> Result<AnalysisReport> {
       auto clip = LoadBvhClip(file);
       if (!clip.ok()) {
-        // Parse errors already start with "<file>:<line>"; others get it.
+        // Parse errors ("<file>:<line>: ...") and open errors ("cannot open
+        // <file>") already name the file; others get it.
         const std::string& m = clip.status().message();
-        return m.rfind(file, 0) == 0 ? clip.status() : clip.status().WithContext(file);
+        const bool named = m.rfind(file, 0) == 0 || m.rfind("cannot open " + file, 0) == 0;
+        return named ? clip.status() : clip.status().WithContext(file);
       }
       clip->set_humanoid_overrides(overrides);
       auto r = AnalyzeClip(*model, *clip, options);

@@ -112,19 +112,29 @@ struct HumanoidSection {
   std::string body_error;  // when map && !body
 };
 
-Status RunInspect(const InspectArgs& args) {
+// Everything inspect reports, computed once for both formats.
+struct InspectReport {
+  Clip clip;
+  std::vector<Eigen::Vector3d> world;  // every joint at every frame
+  HumanoidSection humanoid;
+  Box rest, frames;
+  const BodyMetrics* body() const { return humanoid.body ? &*humanoid.body : nullptr; }
+};
+
+Result<InspectReport> BuildReport(const InspectArgs& args) {
   CIRCUMPLEX_ASSIGN_OR_RETURN(RawBvh raw, ReadBvhFile(args.file, args.limits));
-  CIRCUMPLEX_ASSIGN_OR_RETURN(Clip clip, BuildClip(raw));
+  CIRCUMPLEX_ASSIGN_OR_RETURN(Clip built, BuildClip(raw));
+  InspectReport r{std::move(built), {}, {}, {}, {}};
+  Clip& clip = r.clip;
   CIRCUMPLEX_ASSIGN_OR_RETURN(HumanoidOverrides overrides, LoadOverridesFile(args.map_file));
   clip.set_humanoid_overrides(std::move(overrides));
-  const std::vector<Eigen::Vector3d> world = WorldPositions(clip);
+  r.world = WorldPositions(clip);
   const Skeleton& sk = clip.skeleton();
-
-  HumanoidSection humanoid;
+  HumanoidSection& humanoid = r.humanoid;
   Result<HumanoidMap> mapped = MapHumanoid(sk);
   if (mapped.ok()) {
     humanoid.map = *mapped;
-    Result<BodyMetrics> body = MeasureBody(clip, *humanoid.map, world);
+    Result<BodyMetrics> body = MeasureBody(clip, *humanoid.map, r.world);
     if (body.ok()) {
       humanoid.body = *body;
     } else {
@@ -135,71 +145,85 @@ Status RunInspect(const InspectArgs& args) {
     if (args.require_humanoid) return mapped.status().WithContext(args.file);
     humanoid.map_error = mapped.status().message();
   }
-  const Box rest = RestExtent(sk);
-  const Box frames = FramesExtent(world);
-  const BodyMetrics* body = humanoid.body ? &*humanoid.body : nullptr;
+  r.rest = RestExtent(sk);
+  r.frames = FramesExtent(r.world);
+  return r;
+}
 
-  if (args.json) {
-    Json j;
-    j["file"] = args.file;
-    j["joints"] = sk.num_joints();
-    j["channels"] = sk.num_channels();
-    j["frames"] = clip.num_frames();
-    j["frame_rate_hz"] = clip.frame_rate_hz();
-    j["frame_time_s"] = clip.frame_time_s();
-    j["duration_s"] = clip.duration_s();
-    // Measured from a humanoid only; null otherwise.
-    j["unit"] = body ? Json(body->unit_name) : Json(nullptr);
-    j["metres_per_unit"] = body ? Json(body->metres_per_unit) : Json(nullptr);
-    j["up_axis"] = body ? Json(AxisName(body->up_axis, body->up_sign)) : Json(nullptr);
-    j["body_height_m"] = body ? Json(body->height_m) : Json(nullptr);
-    j["floor_height_units"] = body ? Json(body->floor_height_units) : Json(nullptr);
-    Json h;
-    h["mapped"] = humanoid.map.has_value();
-    h["error"] = humanoid.map ? Json(nullptr) : Json(humanoid.map_error);
-    h["measured"] = body != nullptr;
-    h["measure_error"] = humanoid.map && !body ? Json(humanoid.body_error) : Json(nullptr);
-    j["humanoid"] = h;
-    if (humanoid.map) {
-      Json parts = Json::object();
-      for (int p = 0; p < kNumBodyParts; ++p) {
-        const int joint = humanoid.map->joint[p];
-        parts[BodyPartName(static_cast<BodyPart>(p))] =
-            joint < 0 ? Json(nullptr) : Json(sk.name(joint));
-      }
-      j["humanoid_map"] = parts;
-    } else {
-      j["humanoid_map"] = nullptr;
+void PrintJson(const InspectArgs& args, const InspectReport& r) {
+  const Clip& clip = r.clip;
+  const Skeleton& sk = clip.skeleton();
+  const HumanoidSection& humanoid = r.humanoid;
+  const BodyMetrics* body = r.body();
+  const std::vector<Eigen::Vector3d>& world = r.world;
+  const Box& rest = r.rest;
+  const Box& frames = r.frames;
+  Json j;
+  j["file"] = args.file;
+  j["joints"] = sk.num_joints();
+  j["channels"] = sk.num_channels();
+  j["frames"] = clip.num_frames();
+  j["frame_rate_hz"] = clip.frame_rate_hz();
+  j["frame_time_s"] = clip.frame_time_s();
+  j["duration_s"] = clip.duration_s();
+  // Measured from a humanoid only; null otherwise.
+  j["unit"] = body ? Json(body->unit_name) : Json(nullptr);
+  j["metres_per_unit"] = body ? Json(body->metres_per_unit) : Json(nullptr);
+  j["up_axis"] = body ? Json(AxisName(body->up_axis, body->up_sign)) : Json(nullptr);
+  j["body_height_m"] = body ? Json(body->height_m) : Json(nullptr);
+  j["floor_height_units"] = body ? Json(body->floor_height_units) : Json(nullptr);
+  Json h;
+  h["mapped"] = humanoid.map.has_value();
+  h["error"] = humanoid.map ? Json(nullptr) : Json(humanoid.map_error);
+  h["measured"] = body != nullptr;
+  h["measure_error"] = humanoid.map && !body ? Json(humanoid.body_error) : Json(nullptr);
+  j["humanoid"] = h;
+  if (humanoid.map) {
+    Json parts = Json::object();
+    for (int p = 0; p < kNumBodyParts; ++p) {
+      const int joint = humanoid.map->joint[p];
+      parts[BodyPartName(static_cast<BodyPart>(p))] =
+          joint < 0 ? Json(nullptr) : Json(sk.name(joint));
     }
-    Json names = Json::array();
-    for (int i = 0; i < sk.num_joints(); ++i) names.push_back(sk.name(i));
-    j["joint_names"] = names;
-    Json hierarchy = Json::array();
-    for (int i = 0; i < sk.num_joints(); ++i) {
-      const JointDesc& joint = sk.joint(i);
-      Json channels = Json::array();
-      for (const ChannelType c : joint.channels) channels.push_back(ChannelTypeName(c));
-      hierarchy.push_back(
-          {{"name", joint.name},
-           {"parent", joint.parent < 0 ? Json(nullptr) : Json(sk.name(joint.parent))},
-           {"offset", Vec(joint.offset)},
-           {"channels", channels},
-           {"end_site", joint.end_site ? Vec(*joint.end_site) : Json(nullptr)}});
-    }
-    j["hierarchy"] = hierarchy;
-    j["extent_units"] = {{"rest", BoxJson(rest)},
-                         {"frames", world.empty() ? Json(nullptr) : BoxJson(frames)}};
-    std::cout << j.dump(2) << "\n";
-    return Status::Ok();
+    j["humanoid_map"] = parts;
+  } else {
+    j["humanoid_map"] = nullptr;
   }
+  Json names = Json::array();
+  for (int i = 0; i < sk.num_joints(); ++i) names.push_back(sk.name(i));
+  j["joint_names"] = names;
+  Json hierarchy = Json::array();
+  for (int i = 0; i < sk.num_joints(); ++i) {
+    const JointDesc& joint = sk.joint(i);
+    Json channels = Json::array();
+    for (const ChannelType c : joint.channels) channels.push_back(ChannelTypeName(c));
+    hierarchy.push_back({{"name", joint.name},
+                         {"parent", joint.parent < 0 ? Json(nullptr) : Json(sk.name(joint.parent))},
+                         {"offset", Vec(joint.offset)},
+                         {"channels", channels},
+                         {"end_site", joint.end_site ? Vec(*joint.end_site) : Json(nullptr)}});
+  }
+  j["hierarchy"] = hierarchy;
+  j["extent_units"] = {{"rest", BoxJson(rest)},
+                       {"frames", world.empty() ? Json(nullptr) : BoxJson(frames)}};
+  std::cout << j.dump(2) << "\n";
+}
 
+void PrintText(const InspectArgs& args, const InspectReport& r) {
+  const Clip& clip = r.clip;
+  const Skeleton& sk = clip.skeleton();
+  const HumanoidSection& humanoid = r.humanoid;
+  const BodyMetrics* body = r.body();
+  const std::vector<Eigen::Vector3d>& world = r.world;
+  const Box& rest = r.rest;
+  const Box& frames = r.frames;
   std::printf("file          %s\n", args.file.c_str());
   std::printf("joints        %d (%d channels per frame)\n", sk.num_joints(), sk.num_channels());
   std::printf("frames        %d at %.3f Hz, %.3f s\n", clip.num_frames(), clip.frame_rate_hz(),
               clip.duration_s());
   std::printf("rest extent   %s (joint positions, X x Y x Z, file units)\n",
               SizeText(rest).c_str());
-  std::printf("motion extent %s (the same over every frame)\n",
+  std::printf("motion extent %s (joint positions over all frames)\n",
               world.empty() ? "none (no frames)" : SizeText(frames).c_str());
   if (body) {
     std::printf("units         %s (%.6g m per unit)\n", body->unit_name.c_str(),
@@ -225,7 +249,7 @@ Status RunInspect(const InspectArgs& args) {
   }
   if (!humanoid.map) {
     std::printf("humanoid map  none: %s\n", humanoid.map_error.c_str());
-    return Status::Ok();
+    return;
   }
   if (!body) std::printf("body          not measured: %s\n", humanoid.body_error.c_str());
   std::printf("humanoid map\n");
@@ -233,6 +257,15 @@ Status RunInspect(const InspectArgs& args) {
     const int joint = humanoid.map->joint[p];
     std::printf("  %-15s %s\n", BodyPartName(static_cast<BodyPart>(p)),
                 joint < 0 ? "(none)" : sk.name(joint).c_str());
+  }
+}
+
+Status RunInspect(const InspectArgs& args) {
+  CIRCUMPLEX_ASSIGN_OR_RETURN(const InspectReport report, BuildReport(args));
+  if (args.json) {
+    PrintJson(args, report);
+  } else {
+    PrintText(args, report);
   }
   return Status::Ok();
 }

@@ -1,8 +1,11 @@
 #include "client/offline/model_flags.h"
 
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <system_error>
 
 #include "client/offline/commands.h"
 
@@ -106,6 +109,48 @@ Status FinishTrainingFlags(TrainingFlags* flags) {
   if (flags->no_pca) flags->options.pca.enabled = false;
   if (flags->no_evaluate) flags->options.evaluate = false;
   return flags->options.Validate();
+}
+
+std::vector<BundleCandidate> DefaultBundleCandidates() {
+  std::vector<BundleCandidate> candidates;
+#ifdef CIRCUMPLEX_SOURCE_BUNDLE
+  candidates.push_back({CIRCUMPLEX_SOURCE_BUNDLE, "the source checkout"});
+#endif
+#ifdef CIRCUMPLEX_INSTALLED_BUNDLE
+  candidates.push_back({CIRCUMPLEX_INSTALLED_BUNDLE, "the install"});
+#endif
+  return candidates;
+}
+
+Result<BundleChoice> ChooseBundle(const std::string& given, const std::string& flag,
+                                  const char* env_value,
+                                  const std::vector<BundleCandidate>& candidates) {
+  if (!given.empty()) return BundleChoice{given, flag};
+  if (env_value != nullptr && env_value[0] != '\0') {
+    return BundleChoice{env_value, "CIRCUMPLEX_BUNDLE"};
+  }
+  std::string looked = flag + " not given, CIRCUMPLEX_BUNDLE not set";
+  for (const BundleCandidate& c : candidates) {
+    std::error_code ec;
+    if (std::filesystem::is_regular_file(c.path, ec)) return BundleChoice{c.path, c.origin};
+    looked += ", no " + c.path + " (" + c.origin + ")";
+  }
+  return NotFoundError("no model bundle: " + looked + "; give " + flag +
+                       " BUNDLE or set CIRCUMPLEX_BUNDLE");
+}
+
+Result<BundleChoice> ResolveBundle(const std::string& given, const std::string& flag) {
+  return ChooseBundle(given, flag, std::getenv("CIRCUMPLEX_BUNDLE"), DefaultBundleCandidates());
+}
+
+void AnnounceBundle(const BundleChoice& choice) {
+  std::fprintf(stderr, "using bundle %s (from %s)\n", choice.path.c_str(), choice.origin.c_str());
+}
+
+std::string ModelFlagHelp() {
+  std::string help = "Model bundle (circumplex-offline train); default: $CIRCUMPLEX_BUNDLE";
+  for (const BundleCandidate& c : DefaultBundleCandidates()) help += ", else " + c.path;
+  return help;
 }
 
 Result<HumanoidOverrides> LoadOverridesFile(const std::string& path) {

@@ -1,8 +1,11 @@
-// `circumplex-offline model-info BUNDLE [--json]`: what a bundle holds —
+// `circumplex-offline model-info [BUNDLE] [--json]`: what a bundle holds —
 // versions, training data and options, pose clusters with their models and
 // selected features, emotion centres, and the stored evaluation. --json
 // prints the whole bundle in Protobuf's JSON mapping. The bundle is checked
 // exactly as analysis would load it, so a bad file is refused here too.
+// Without BUNDLE it is the one analyze and stylize default to (model_flags.h's
+// ResolveBundle); the text names it on its first line, --json (the bundle's
+// own mapping, no room for more keys) on stderr, when it was not given.
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -23,18 +26,21 @@ struct ModelInfoArgs {
 };
 
 Status RunModelInfo(const ModelInfoArgs& args) {
-  CIRCUMPLEX_ASSIGN_OR_RETURN(const std::string bytes, ReadBundleBytes(args.bundle));
+  CIRCUMPLEX_ASSIGN_OR_RETURN(const BundleChoice bundle, ResolveBundle(args.bundle, "BUNDLE"));
+  CIRCUMPLEX_ASSIGN_OR_RETURN(const std::string bytes, ReadBundleBytes(bundle.path));
   if (args.json) {
-    CIRCUMPLEX_ASSIGN_OR_RETURN(const std::string json, BundleToJson(bytes, args.bundle));
+    CIRCUMPLEX_ASSIGN_OR_RETURN(const std::string json, BundleToJson(bytes, bundle.path));
+    if (args.bundle.empty()) AnnounceBundle(bundle);
     std::cout << json << "\n";
     return Status::Ok();
   }
   CIRCUMPLEX_ASSIGN_OR_RETURN(const std::shared_ptr<const Model> model,
-                              ParseBundle(bytes, args.bundle));
+                              ParseBundle(bytes, bundle.path));
   const Model& m = *model;
   const TrainingDataInfo& d = m.training_data;
   const TrainingOptions& o = m.options;
-  std::printf("bundle          %s (%zu bytes)\n", args.bundle.c_str(), bytes.size());
+  std::printf("bundle          %s (%zu bytes%s)\n", bundle.path.c_str(), bytes.size(),
+              args.bundle.empty() ? (", from " + bundle.origin).c_str() : "");
   std::printf("format          version %d, feature schema version %d (%zu features)\n",
               kBundleFormatVersion, m.feature_schema_version, m.feature_names.size());
   std::printf("analysis        %d-frame windows at %g Hz\n", m.window_frames, m.analysis_rate_hz);
@@ -88,7 +94,7 @@ Status RunModelInfo(const ModelInfoArgs& args) {
 void AddModelInfoCommand(CLI::App& app) {
   auto args = std::make_shared<ModelInfoArgs>();
   CLI::App* cmd = app.add_subcommand("model-info", "Print what a model bundle holds");
-  cmd->add_option("bundle", args->bundle, "Model bundle")->required();
+  cmd->add_option("bundle", args->bundle, ModelFlagHelp());
   cmd->add_flag("--json", args->json, "The whole bundle in Protobuf's JSON mapping");
   cmd->callback([args]() {
     const Status status = RunModelInfo(*args);

@@ -2,11 +2,14 @@
 // `--bundle B --dev DIR` prints the compact cross-dataset section and, with
 // --json, a "cross_dataset" object whose figures agree with each other;
 // --sweep replaces the sweep files; bad flag combinations end with a
-// one-line reason. The model's figures themselves are not asserted (the
+// one-line reason; `--manifest M --model B` names the bundle whose training
+// options it used. The model's figures themselves are not asserted (the
 // model is retrained and replaced).
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -115,6 +118,44 @@ TEST(OfflineEvaluate, SweepPathsReplaceTheDevFiles) {
   EXPECT_EQ(c["tempo_sweep"]["clips"], 64);
   EXPECT_EQ(c["tempo_sweep"]["per_clip"][0]["file"], one);
   EXPECT_EQ(c["perturbation_files"].size(), 64u);
+}
+
+// --model lends its training options (it is not defaulted: without it the
+// option flags are the options) and is named: stderr for text, "bundle" in
+// JSON. Three Bandai-Namco motions train in well under a second.
+TEST(OfflineEvaluate, ManifestWithModelNamesTheBundle) {
+  CIRCUMPLEX_REQUIRE_DATA();
+  if (!std::filesystem::exists(BundlePath())) GTEST_SKIP() << "no " << BundlePath();
+  const std::string dir = testing::DataDir() + "/bandai-namco-1/";
+  std::istringstream all(testing::ReadFileOrDie(dir + "emotions.csv"));
+  std::string manifest_text, line;
+  std::getline(all, line);
+  manifest_text = line + "\n";
+  while (std::getline(all, line)) {
+    for (const char* motion : {",bow,", ",walk,", ",run,"}) {
+      if (line.find(motion) != std::string::npos) manifest_text += dir + line + "\n";
+    }
+  }
+  const std::string manifest = ::testing::TempDir() + "/evaluate_small.csv";
+  std::ofstream(manifest) << manifest_text;
+  const std::string base =
+      OfflineTool() + " evaluate --threads 2 --manifest " + manifest + " --model " + BundlePath();
+
+  const auto text = RunCommand(base);
+  ASSERT_EQ(text.exit_code, 0) << text.out;
+  EXPECT_EQ(text.out.rfind("using bundle " + BundlePath() +
+                               " (from --model, for its training "
+                               "options)\nmanifest " +
+                               manifest + ": 32 clips, 3 groups",
+                           0),
+            0u)
+      << text.out;
+
+  const auto json = RunCommand(base + " --json");
+  ASSERT_EQ(json.exit_code, 0) << json.out;
+  const auto j = nlohmann::json::parse(json.out);
+  EXPECT_EQ(j["bundle"], BundlePath());
+  EXPECT_EQ(j["manifest"], manifest);
 }
 
 TEST(OfflineEvaluateValidity, BadFlagCombinationsSayWhy) {

@@ -23,7 +23,7 @@ using testing::OfflineTool;
 using testing::RunCommand;
 
 std::string BundlePath() { return testing::SourceDir() + "/models/default.bundle"; }
-std::string SampleClip() { return testing::SourceDir() + "/samples/131_01.bvh"; }
+using testing::SampleClip;
 
 TEST(OfflineStylize, RangesAndPassesReachTheEngine) {
   const std::string out = ::testing::TempDir() + "/offline_calm_ranges.bvh";

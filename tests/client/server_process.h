@@ -28,8 +28,6 @@
 
 namespace circumplex::testing {
 
-inline std::string SampleClip() { return SourceDir() + "/samples/131_01.bvh"; }
-
 inline std::string TestBundlePath() {
   const char* env = std::getenv("CIRCUMPLEX_TEST_BUNDLE");
   if (env != nullptr && *env != '\0') return env;

@@ -20,6 +20,8 @@ bool HaveData() {
 }
 
 std::string SourceDir() { return CIRCUMPLEX_SOURCE_DIR; }
+std::string SampleClip() { return SourceDir() + "/samples/131_01.bvh"; }
+
 std::string BinaryDir() { return CIRCUMPLEX_BINARY_DIR; }
 
 std::vector<std::string> ListBvh(const std::string& sub) {

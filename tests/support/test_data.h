@@ -20,6 +20,8 @@ bool HaveData();
 // The repository root (for samples/, models/) and the build tree.
 std::string SourceDir();
 std::string BinaryDir();
+// The repository's sample clip, samples/131_01.bvh (CMU, 120 Hz).
+std::string SampleClip();
 
 // Sorted paths of every .bvh below DataDir()/sub.
 std::vector<std::string> ListBvh(const std::string& sub);
