@@ -69,6 +69,19 @@ find_package(nlohmann_json 3 REQUIRED)
 # Where tests and tools look for ../shared/data unless CIRCUMPLEX_DATA_DIR says.
 set(CIRCUMPLEX_DEFAULT_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data")
 
+# What --version prints (cmake/build_info.h.in): the version above and the
+# checkout's commit when configured ("unknown" outside a git checkout).
+execute_process(COMMAND git rev-parse --short=12 HEAD
+                WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}"
+                OUTPUT_VARIABLE CIRCUMPLEX_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE
+                ERROR_QUIET RESULT_VARIABLE git_result)
+if(NOT git_result EQUAL 0 OR CIRCUMPLEX_GIT_COMMIT STREQUAL "")
+  set(CIRCUMPLEX_GIT_COMMIT "unknown")
+endif()
+configure_file(cmake/build_info.h.in "${PROJECT_BINARY_DIR}/generated/circumplex/build_info.h" @ONLY)
+add_library(circumplex_build_info INTERFACE)
+target_include_directories(circumplex_build_info INTERFACE "${PROJECT_BINARY_DIR}/generated")
+
 add_subdirectory(proto)
 add_subdirectory(engine)
 add_subdirectory(wire)

@@ -13,7 +13,15 @@ add_executable(circumplex-offline
   offline/stylize_command.cc
 )
 target_link_libraries(circumplex-offline PRIVATE circumplex_motion circumplex_model CLI11::CLI11
-                      nlohmann_json::nlohmann_json circumplex_synthesis)
+                      nlohmann_json::nlohmann_json circumplex_synthesis circumplex_build_info)
+# Where commands that take --model look when it is not given and
+# CIRCUMPLEX_BUNDLE is not set (client/offline/model_flags.h): the checkout
+# this binary is built from, then the share folder of the install prefix.
+# Nothing installs the bundle there yet (the project has no install rules).
+include(GNUInstallDirs)
+target_compile_definitions(circumplex-offline PRIVATE
+  CIRCUMPLEX_SOURCE_BUNDLE="${PROJECT_SOURCE_DIR}/models/default.bundle"
+  CIRCUMPLEX_INSTALLED_BUNDLE="${CMAKE_INSTALL_FULL_DATADIR}/circumplex/default.bundle")
 
 # circumplex_plot: the circumplex drawn as SVG (pure C++, no gRPC), used by
 # `circumplex --plot` and unit-tested on its own.
@@ -41,4 +49,4 @@ add_executable(circumplex
 )
 target_link_libraries(circumplex PRIVATE circumplex_wire circumplex_plot
                       circumplex_grpc_proto CLI11::CLI11 nlohmann_json::nlohmann_json
-                      Threads::Threads)
+                      Threads::Threads circumplex_build_info)

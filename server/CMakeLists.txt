@@ -18,8 +18,10 @@ add_library(circumplex_server_lib
   circumplex_service.cc
   idle_memory_trimmer.cc
   idle_watchdog.cc
+  inflight_budget.cc
   metrics.cc
   metrics_http.cc
+  request_id.cc
   request_log.cc
   request_stream.cc
   server.cc
@@ -45,4 +47,5 @@ target_link_libraries(circumplex_server_lib PUBLIC
   PRIVATE PkgConfig::HTTPLIB)
 
 add_executable(circumplex-server main.cc)
-target_link_libraries(circumplex-server PRIVATE circumplex_server_lib CLI11::CLI11)
+target_link_libraries(circumplex-server PRIVATE circumplex_server_lib CLI11::CLI11
+                      circumplex_build_info)

@@ -1,7 +1,9 @@
 #include "server/analyze_reactor.h"
 
 #include <utility>
+#include <vector>
 
+#include "server/request_id.h"
 #include "server/status.h"
 
 namespace circumplex::server {
@@ -13,8 +15,9 @@ AnalyzeReactor::AnalyzeReactor(grpc::CallbackServerContext* context, pb::Emotion
       env_(std::move(env)),
       start_(std::chrono::steady_clock::now()),
       upload_(env_.options->limits) {
-  record_.id = NextRequestId();
+  record_.id = RequestIdFor(context_->client_metadata());
   record_.peer = context_->peer();
+  client_ = ClientKey(record_.peer);
   record_.method = "AnalyzeEmotion";
   if (env_.model == nullptr) {
     FinishWith(ModelLoadingError());
@@ -36,7 +39,8 @@ void AnalyzeReactor::OnIdle() {
 }
 
 Status AnalyzeReactor::HandleMessage() {
-  return AcceptUploadMessage(request_, *env_.pool, &upload_, &record_, &slot_);
+  return AcceptUploadMessage(request_, env_, CallKind::kAnalyze, client_, &upload_, &record_,
+                             &admission_);
 }
 
 void AnalyzeReactor::OnReadDone(bool ok) {
@@ -71,10 +75,13 @@ void AnalyzeReactor::StartJob() {
     return;
   }
   record_.frames_in = clip->raw.num_frames;
+  // Analysis reads the clip only: the values as sent go before the engine
+  // runs, lowering the call's peak by 8 bytes per value.
+  std::vector<double>().swap(clip->raw.values);
   options_ = upload_.options();
   clip_.emplace(std::move(clip).value());
   posted_ = std::chrono::steady_clock::now();
-  env_.pool->Post(std::move(slot_), [this] { RunJob(); });
+  env_.pool->Post(std::move(admission_.slot), [this] { RunJob(); });
 }
 
 void AnalyzeReactor::RunJob() {
@@ -106,7 +113,7 @@ void AnalyzeReactor::FinishWith(const Status& status) {
   const grpc::Status grpc_status = ToGrpcStatus(status);
   record_.code = grpc_status.error_code();
   record_.message = grpc_status.error_message();
-  context_->AddTrailingMetadata(kRequestIdMetadataKey, record_.id);
+  AddRequestIdTrailers(context_, record_.id);
   Finish(grpc_status);
 }
 

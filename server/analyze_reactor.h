@@ -60,7 +60,8 @@ class AnalyzeReactor final : public grpc::ServerReadReactor<pb::AnalyzeRequest> 
   std::shared_ptr<IdleWatch> watch_;
 
   // Declared before the clip's buffers, so they are freed before the place.
-  WorkPool::Slot slot_;
+  Admission admission_;  // the worker place and the bytes of the budget
+  std::string client_;   // ClientKey of the peer
   pb::AnalyzeRequest request_;
   AnalyzeUpload upload_;  // the stream's checks (request_stream.h)
   AnalyzeOptions options_;

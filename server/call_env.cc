@@ -1,6 +1,7 @@
 #include "server/call_env.h"
 
 #include <algorithm>
+#include <utility>
 
 namespace circumplex::server {
 
@@ -56,13 +57,31 @@ void ReportCall(const CallEnv& env, const RequestRecord& record) {
 }
 
 Status StreamIdleError(int64_t timeout_ms, int frames_received) {
-  return DeadlineExceededError(
-      "no request message for " + std::to_string(timeout_ms) +
-      " ms (the server's stream idle "
-      "limit) after " +
-      std::to_string(frames_received) +
-      " frames; the stream was closed. Send "
-      "the header at once, the frame batches without pauses, then half-close");
+  return DeadlineExceededError("no request message for " + std::to_string(timeout_ms) +
+                               " ms (the server's stream idle limit) after " +
+                               std::to_string(frames_received) +
+                               " frames; the stream was closed. Send the header at once, the "
+                               "frame batches without pauses, then half-close");
+}
+
+Status Admit(const CallEnv& env, CallKind kind, const std::string& client, int64_t values,
+             Admission* admission) {
+  admission->slot = env.pool->TryReserve();
+  if (!admission->slot.valid()) {
+    if (env.metrics != nullptr) env.metrics->CountRefusal("queue_full");
+    return PoolFullError(*env.pool);
+  }
+  if (env.budget == nullptr) return Status::Ok();
+  InflightBudget::Refusal why = InflightBudget::Refusal::kNone;
+  Result<InflightBudget::Lease> lease =
+      env.budget->TryAcquire(client, ChargedBytes(kind, values), &why);
+  if (!lease.ok()) {
+    admission->slot = WorkPool::Slot();  // the place goes back at once
+    if (env.metrics != nullptr) env.metrics->CountRefusal(InflightBudget::RefusalName(why));
+    return lease.status();
+  }
+  admission->bytes = std::move(lease).value();
+  return Status::Ok();
 }
 
 double MillisecondsSince(std::chrono::steady_clock::time_point start) {

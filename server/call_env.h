@@ -18,6 +18,7 @@
 #include "engine/common/status.h"
 #include "engine/model/model.h"
 #include "server/idle_watchdog.h"
+#include "server/inflight_budget.h"
 #include "server/metrics.h"
 #include "server/request_log.h"
 #include "server/work_pool.h"
@@ -48,6 +49,7 @@ struct LoadedModel {
 struct CallEnv {
   const ServiceOptions* options = nullptr;
   WorkPool* pool = nullptr;
+  InflightBudget* budget = nullptr;
   std::shared_ptr<const LoadedModel> model;  // null while loading
   IdleWatchdog* watchdog = nullptr;
   Metrics* metrics = nullptr;  // may be null (tests of a bare service)
@@ -80,22 +82,34 @@ Status ModelLoadingError();
 
 double MillisecondsSince(std::chrono::steady_clock::time_point start);
 
+// What an admitted call holds: its worker place (moved into the pool with
+// the job) and its bytes of the in-flight budget (held until the call ends,
+// replies included).
+struct Admission {
+  InflightBudget::Lease bytes;
+  WorkPool::Slot slot;
+};
+
+// Claims the call's place and its bytes, charged for `values` channel
+// values; counts a refusal in the metrics by reason.
+Status Admit(const CallEnv& env, CallKind kind, const std::string& client, int64_t values,
+             Admission* admission);
+
 // One message of an upload (request_stream.h's AnalyzeUpload or
 // StylizeUpload): checked into `upload`, the log record brought up to date,
-// and at the header the call's worker place claimed, so a busy server
+// and at the header the call admitted (Admit), so a busy or full server
 // refuses at once and never buffers clips it cannot serve.
 template <typename Upload, typename Request>
-Status AcceptUploadMessage(const Request& request, WorkPool& pool, Upload* upload,
-                           RequestRecord* record, WorkPool::Slot* slot) {
+Status AcceptUploadMessage(const Request& request, const CallEnv& env, CallKind kind,
+                           const std::string& client, Upload* upload, RequestRecord* record,
+                           Admission* admission) {
   bool was_header = false;
   const Status accepted = upload->Accept(request, &was_header);
   record->clip_id = upload->receiver().clip_id();
   record->frames_in = upload->receiver().frames_received();
   CIRCUMPLEX_RETURN_IF_ERROR(accepted);
   if (!was_header) return Status::Ok();
-  *slot = pool.TryReserve();
-  if (!slot->valid()) return PoolFullError(pool);
-  return Status::Ok();
+  return Admit(env, kind, client, upload->receiver().declared_values(), admission);
 }
 
 }  // namespace circumplex::server

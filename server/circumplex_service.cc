@@ -6,6 +6,7 @@
 #include "server/analyze_reactor.h"
 #include "server/bearer_auth.h"
 #include "server/refused_call.h"
+#include "server/request_id.h"
 #include "server/request_log.h"
 #include "server/status.h"
 #include "server/stylize_reactor.h"
@@ -18,9 +19,11 @@ namespace circumplex::server {
 
 const char* ServerVersion() { return "circumplex-server " CIRCUMPLEX_VERSION; }
 
-CircumplexService::CircumplexService(ServiceOptions options, WorkPool* pool, Metrics* metrics)
+CircumplexService::CircumplexService(ServiceOptions options, WorkPool* pool, InflightBudget* budget,
+                                     Metrics* metrics)
     : options_(std::move(options)),
       pool_(pool),
+      budget_(budget),
       metrics_(metrics),
       watchdog_(std::chrono::milliseconds(options_.stream_idle_timeout_ms)) {}
 
@@ -33,7 +36,7 @@ std::shared_ptr<const LoadedModel> CircumplexService::model() const {
 }
 
 CallEnv CircumplexService::Env() {
-  return CallEnv{&options_, pool_, model(), &watchdog_, metrics_};
+  return CallEnv{&options_, pool_, budget_, model(), &watchdog_, metrics_};
 }
 
 grpc::ServerReadReactor<pb::AnalyzeRequest>* CircumplexService::AnalyzeEmotion(
@@ -56,7 +59,8 @@ grpc::ServerBidiReactor<pb::StylizeRequest, pb::StylizeResponse>* CircumplexServ
   return new StylizeReactor(context, Env());
 }
 
-void LimitsToProto(const ServiceOptions& options, const WorkPool& pool, pb::ServerLimits* out) {
+void LimitsToProto(const ServiceOptions& options, const WorkPool& pool,
+                   const InflightBudget& budget, pb::ServerLimits* out) {
   out->set_max_frames(options.limits.max_frames);
   out->set_max_joints(options.limits.max_joints);
   out->set_max_message_bytes(static_cast<int64_t>(options.max_message_bytes));
@@ -66,6 +70,8 @@ void LimitsToProto(const ServiceOptions& options, const WorkPool& pool, pb::Serv
   out->set_default_deadline_ms(options.default_deadline_ms);
   out->set_max_values(options.limits.max_values);
   out->set_max_bvh_text_bytes(static_cast<int64_t>(options.limits.max_bvh_text_bytes));
+  out->set_max_inflight_bytes(budget.max_bytes());
+  out->set_max_client_share(budget.max_client_share());
 }
 
 grpc::ServerUnaryReactor* CircumplexService::GetModelInfo(grpc::CallbackServerContext* context,
@@ -74,7 +80,7 @@ grpc::ServerUnaryReactor* CircumplexService::GetModelInfo(grpc::CallbackServerCo
   // Cheap and bounded: answered on the callback thread.
   const auto start = std::chrono::steady_clock::now();
   RequestRecord record;
-  record.id = NextRequestId();
+  record.id = RequestIdFor(context->client_metadata());
   record.peer = context->peer();
   record.method = "GetModelInfo";
   const std::shared_ptr<const LoadedModel> loaded = model();
@@ -85,14 +91,14 @@ grpc::ServerUnaryReactor* CircumplexService::GetModelInfo(grpc::CallbackServerCo
     status = ToGrpcStatus(ModelLoadingError());
   } else {
     ModelInfoToProto(*loaded->model, loaded->bundle, reply);
-    LimitsToProto(options_, *pool_, reply->mutable_limits());
+    LimitsToProto(options_, *pool_, *budget_, reply->mutable_limits());
     reply->set_server_version(ServerVersion());
   }
   record.code = status.error_code();
   record.message = status.error_message();
   record.duration_ms = MillisecondsSince(start);
-  ReportCall(CallEnv{&options_, pool_, nullptr, nullptr, metrics_}, record);
-  context->AddTrailingMetadata(kRequestIdMetadataKey, record.id);
+  ReportCall(CallEnv{&options_, pool_, budget_, nullptr, nullptr, metrics_}, record);
+  AddRequestIdTrailers(context, record.id);
   grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
   reactor->Finish(status);
   return reactor;

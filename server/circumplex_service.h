@@ -31,7 +31,8 @@ class CircumplexService final : public pb::Stylizer::CallbackService {
  public:
   // `pool` (and `metrics`, which may be null) must outlive the service and
   // every call it started.
-  CircumplexService(ServiceOptions options, WorkPool* pool, Metrics* metrics = nullptr);
+  CircumplexService(ServiceOptions options, WorkPool* pool, InflightBudget* budget,
+                    Metrics* metrics = nullptr);
 
   void SetModel(std::shared_ptr<const LoadedModel> model);
   std::shared_ptr<const LoadedModel> model() const;
@@ -50,6 +51,7 @@ class CircumplexService final : public pb::Stylizer::CallbackService {
 
   const ServiceOptions options_;
   WorkPool* const pool_;
+  InflightBudget* const budget_;
   Metrics* const metrics_;
   IdleWatchdog watchdog_;
   // Read and written with std::atomic_load/store (C++17's atomic shared_ptr).
@@ -57,7 +59,8 @@ class CircumplexService final : public pb::Stylizer::CallbackService {
 };
 
 // The limits a client may rely on, as GetModelInfo reports them.
-void LimitsToProto(const ServiceOptions& options, const WorkPool& pool, pb::ServerLimits* out);
+void LimitsToProto(const ServiceOptions& options, const WorkPool& pool,
+                   const InflightBudget& budget, pb::ServerLimits* out);
 
 // "circumplex-server <project version>".
 const char* ServerVersion();

@@ -8,7 +8,11 @@
 // arenas). When no work has been pending or run for `idle_delay`, and some
 // ran since the last trim, this calls `trim` (ReleaseFreeMemory) once: an
 // idle server's resident memory is its live heap again, and a busy one
-// never pays the page faults. Polls every idle_delay / 4 (50 ms at least).
+// never pays the page faults. Memory freed after that trim without new work
+// (connections of refused or finished calls torn down late) is trimmed too:
+// an idle server trims again when its live heap has fallen kHeapDropToTrim
+// below the highest it was since the last trim. Polls every idle_delay / 4
+// (50 ms at least).
 #ifndef CIRCUMPLEX_SERVER_IDLE_MEMORY_TRIMMER_H_
 #define CIRCUMPLEX_SERVER_IDLE_MEMORY_TRIMMER_H_
 
@@ -24,9 +28,11 @@ namespace circumplex::server {
 class IdleMemoryTrimmer final {
  public:
   struct Activity {
-    int pending = 0;        // work reserved, queued or running now
-    int64_t completed = 0;  // work finished so far (monotonic)
+    int pending = 0;          // work reserved, queued or running now
+    int64_t completed = 0;    // work finished so far (monotonic)
+    int64_t heap_bytes = -1;  // live heap bytes now (HeapBytesInUse); -1: unknown
   };
+  static constexpr int64_t kHeapDropToTrim = int64_t{16} << 20;
 
   // idle_delay > 0. `activity` and `trim` are called from the trimmer's
   // own thread and must be thread-safe.

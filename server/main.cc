@@ -7,14 +7,18 @@
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
 #include <memory>
+#include <sstream>
 #include <string>
 
 #include <pthread.h>
 
 #include <CLI/CLI.hpp>
 
+#include "circumplex/build_info.h"
 #include "engine/common/allocator_tuning.h"
+#include "engine/model/manifest.h"
 #include "server/bearer_auth.h"
 #include "server/bundle_watcher.h"
 #include "server/request_log.h"
@@ -58,6 +62,20 @@ void DeclareFlags(CLI::App& app, Settings* s) {
   app.add_option("--queue-length", options.queue_length,
                  "Calls that may wait for a worker; beyond: RESOURCE_EXHAUSTED")
       ->envname("CIRCUMPLEX_QUEUE_LENGTH")
+      ->capture_default_str();
+  app.add_option("--max-inflight-bytes", options.max_inflight_bytes,
+                 "Bytes of clip data all calls may hold together, charged as each call's "
+                 "estimated resident memory; beyond: RESOURCE_EXHAUSTED (0: half the cgroup "
+                 "memory limit, else half the physical memory)")
+      ->envname("CIRCUMPLEX_MAX_INFLIGHT_BYTES")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app.add_option("--max-client-share", options.max_client_share,
+                 "Share of the in-flight budget and of the worker places one client (peer "
+                 "host) may hold, (0, 1]; 1: no per-client limit (behind a proxy every call "
+                 "has the proxy's address)")
+      ->envname("CIRCUMPLEX_MAX_CLIENT_SHARE")
+      ->check(CLI::Range(1e-6, 1.0))
       ->capture_default_str();
   app.add_option("--max-frames", options.limits.max_frames, "Frames per clip")
       ->envname("CIRCUMPLEX_MAX_FRAMES")
@@ -201,6 +219,21 @@ int WaitForShutdown(Server* serving, const Settings& s, const sigset_t& signals)
   return signal_number;
 }
 
+// --version: the build, and the bundle this command line would serve.
+int PrintVersion(const std::string& bundle_path) {
+  std::printf("%s\n", CIRCUMPLEX_VERSION_TEXT("circumplex-server"));
+  std::ifstream in(bundle_path, std::ios::binary);
+  if (!in) {
+    std::printf("bundle %s: cannot read it\n", bundle_path.c_str());
+    return 0;
+  }
+  std::ostringstream bytes;
+  bytes << in.rdbuf();
+  std::printf("bundle %s: %s\n", bundle_path.c_str(),
+              circumplex::FormatHash(circumplex::Fnv1a64(bytes.str())).c_str());
+  return 0;
+}
+
 // Flags, then the steps: logging, the auth token, process set-up, start,
 // serve until a signal, drain. Exit codes: 0 after a signalled shutdown,
 // 1 when the server does not start, 2 for settings it cannot use (CLI11
@@ -209,7 +242,12 @@ int Run(int argc, char** argv) {
   Settings settings;
   CLI::App app{"circumplex-server: the gRPC service (AnalyzeEmotion, Stylize, GetModelInfo)"};
   DeclareFlags(app, &settings);
+  bool version = false;
+  app.add_flag("--version", version,
+               "Print the version, commit and API package, and the hash of the --bundle file; "
+               "then exit");
   CLI11_PARSE(app, argc, argv);
+  if (version) return PrintVersion(settings.options.bundle_path);
 
   if (!SetUpLogging(settings) || !SetAuthToken(&settings)) return 2;
   // Before any thread starts (gRPC's, the pool's, the watcher's).

@@ -4,6 +4,8 @@
 #include <chrono>
 #include <cstdio>
 
+#include "engine/common/allocator_tuning.h"
+
 namespace circumplex::server {
 namespace {
 
@@ -110,13 +112,18 @@ void Metrics::CountReload(bool ok) {
   ++(ok ? reloads_ok_ : reloads_failed_);
 }
 
+void Metrics::CountRefusal(const std::string& reason) {
+  std::lock_guard<std::mutex> lock(mu_);
+  ++refusals_[reason];
+}
+
 uint64_t Metrics::RequestCount(const std::string& method, const std::string& code) const {
   std::lock_guard<std::mutex> lock(mu_);
   const auto it = requests_.find({method, code});
   return it == requests_.end() ? 0 : it->second;
 }
 
-std::string Metrics::Render(const WorkPool* pool) const {
+std::string Metrics::Render(const WorkPool* pool, const InflightBudget* budget) const {
   std::string out;
   std::lock_guard<std::mutex> lock(mu_);
   std::string name = "circumplex_requests_total";
@@ -157,6 +164,33 @@ std::string Metrics::Render(const WorkPool* pool) const {
     Sample("circumplex_workers", "", std::to_string(pool->num_threads()), &out);
     Header("circumplex_queue_length", "gauge", "Places for calls waiting for a worker.", &out);
     Sample("circumplex_queue_length", "", std::to_string(pool->queue_length()), &out);
+  }
+  if (budget != nullptr) {
+    Header("circumplex_inflight_bytes", "gauge",
+           "Bytes of clip data the calls in flight hold (uploading, queued, running), as charged "
+           "against the budget.",
+           &out);
+    Sample("circumplex_inflight_bytes", "", std::to_string(budget->in_flight_bytes()), &out);
+    Header("circumplex_inflight_budget_bytes", "gauge",
+           "The in-flight budget (--max-inflight-bytes).", &out);
+    Sample("circumplex_inflight_budget_bytes", "", std::to_string(budget->max_bytes()), &out);
+  }
+  if (const int64_t heap = HeapBytesInUse(); heap >= 0) {
+    Header("circumplex_heap_in_use_bytes", "gauge",
+           "Bytes in live heap blocks (glibc mallinfo2), without the free memory the allocator "
+           "keeps: a leak shows here apart from fragmentation.",
+           &out);
+    Sample("circumplex_heap_in_use_bytes", "", std::to_string(heap), &out);
+  }
+  name = "circumplex_admission_refusals_total";
+  Header(name, "counter",
+         "Calls refused at their header by reason: queue_full (no worker place), budget_full, "
+         "client_share (one client's share used), never_fits (larger than the budget).",
+         &out);
+  for (const char* reason : {"queue_full", "budget_full", "client_share", "never_fits"}) {
+    const auto it = refusals_.find(reason);
+    Sample(name, Label("reason", reason), std::to_string(it == refusals_.end() ? 0 : it->second),
+           &out);
   }
   if (have_bundle_) {
     Header("circumplex_bundle_info", "gauge", "The model bundle serving (value 1).", &out);

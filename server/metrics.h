@@ -27,6 +27,7 @@
 #include <utility>
 #include <vector>
 
+#include "server/inflight_budget.h"
 #include "server/request_log.h"
 #include "server/work_pool.h"
 
@@ -59,9 +60,13 @@ class Metrics final {
   void SetBundle(const std::string& path, const std::string& hash, int format_version,
                  double load_seconds);
   void CountReload(bool ok);
+  // A call refused at admission: "queue_full", "budget_full",
+  // "client_share" or "never_fits".
+  void CountRefusal(const std::string& reason);
 
-  // The text exposition; `pool` supplies the gauges (may be null).
-  std::string Render(const WorkPool* pool) const;
+  // The text exposition; `pool` and `budget` supply the gauges (either may
+  // be null).
+  std::string Render(const WorkPool* pool, const InflightBudget* budget = nullptr) const;
 
   // For tests: circumplex_requests_total{method,code}.
   uint64_t RequestCount(const std::string& method, const std::string& code) const;
@@ -78,6 +83,7 @@ class Metrics final {
   double bundle_load_s_ = 0, bundle_loaded_at_ = 0;
   bool have_bundle_ = false;
   uint64_t reloads_ok_ = 0, reloads_failed_ = 0;
+  std::map<std::string, uint64_t> refusals_;  // reason
 };
 
 // `s` escaped for a label value (backslash, quote, newline).

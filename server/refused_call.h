@@ -11,6 +11,7 @@
 #include <grpcpp/grpcpp.h>
 
 #include "server/call_env.h"
+#include "server/request_id.h"
 #include "server/request_log.h"
 
 namespace circumplex::server {
@@ -22,12 +23,12 @@ class RefusedCall final : public Reactor {
   RefusedCall(grpc::CallbackServerContext* context, const char* method, grpc::Status status,
               CallEnv env)
       : env_(std::move(env)), start_(std::chrono::steady_clock::now()) {
-    record_.id = NextRequestId();
+    record_.id = RequestIdFor(context->client_metadata());
     record_.peer = context->peer();
     record_.method = method;
     record_.code = status.error_code();
     record_.message = status.error_message();
-    context->AddTrailingMetadata(kRequestIdMetadataKey, record_.id);
+    AddRequestIdTrailers(context, record_.id);
     this->Finish(std::move(status));
   }
 

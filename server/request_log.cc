@@ -11,7 +11,6 @@ namespace circumplex::server {
 namespace {
 
 std::atomic<LogFormat> g_format{LogFormat::kText};
-std::atomic<unsigned long long> g_next_id{1};
 
 // Text values: numbers and simple words bare, anything else JSON-quoted.
 std::string TextValue(const nlohmann::ordered_json& v) {
@@ -115,12 +114,6 @@ void LogRequest(const RequestRecord& record) {
     default: break;
   }
   LogEvent(level, "request", RequestFields(record));
-}
-
-std::string NextRequestId() {
-  char buf[24];
-  std::snprintf(buf, sizeof(buf), "r%llx", g_next_id.fetch_add(1));
-  return buf;
 }
 
 }  // namespace circumplex::server

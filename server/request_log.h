@@ -41,7 +41,7 @@ std::string FormatEvent(LogFormat format, std::string_view event,
                         const nlohmann::ordered_json& fields);
 
 struct RequestRecord {
-  std::string id;      // NextRequestId(), also sent as trailing metadata
+  std::string id;      // request_id.h: also sent back as trailing metadata
   std::string peer;    // "ipv4:127.0.0.1:53412"
   std::string method;  // "AnalyzeEmotion", ...
   std::string clip_id;
@@ -59,12 +59,6 @@ nlohmann::ordered_json RequestFields(const RequestRecord& record);
 // Info for OK, warn for server-side failures (RESOURCE_EXHAUSTED,
 // INTERNAL, ...), info for client-caused ones (INVALID_ARGUMENT, CANCELLED).
 void LogRequest(const RequestRecord& record);
-
-// "r" followed by a process-unique, increasing number in hex ("r1a").
-std::string NextRequestId();
-
-// Metadata key carrying the request id back to the client.
-constexpr char kRequestIdMetadataKey[] = "circumplex-request-id";
 
 }  // namespace circumplex::server
 

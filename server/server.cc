@@ -38,6 +38,12 @@ Status Server::Options::Validate() const {
   if (max_concurrent_streams < 1) {
     return InvalidArgumentError("max concurrent streams per connection must be >= 1");
   }
+  if (max_inflight_bytes < 0) {
+    return InvalidArgumentError("max in-flight bytes must be >= 0 (0: derived from memory)");
+  }
+  if (!(max_client_share > 0.0 && max_client_share <= 1.0)) {
+    return InvalidArgumentError("max client share must be in (0, 1]");
+  }
   if (metrics_port < -1 || metrics_port > 65535) {
     return InvalidArgumentError("metrics port must be -1 (off) or in [0, 65535]");
   }
@@ -52,6 +58,13 @@ Result<std::unique_ptr<Server>> Server::BuildAndStart(const Options& options) {
                           ? options.workers
                           : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   server->pool_ = std::make_unique<WorkPool>(workers, options.queue_length);
+  std::string budget_source = "--max-inflight-bytes";
+  InflightBudget::Options budget;
+  budget.max_bytes = options.max_inflight_bytes > 0 ? options.max_inflight_bytes
+                                                    : DefaultInflightBudget(&budget_source);
+  budget.max_client_share = options.max_client_share;
+  budget.max_calls = workers + options.queue_length;
+  server->budget_ = std::make_unique<InflightBudget>(budget);
   ServiceOptions service_options;
   service_options.limits = options.limits;
   // A BVH text must fit in one message with its header.
@@ -61,8 +74,8 @@ Result<std::unique_ptr<Server>> Server::BuildAndStart(const Options& options) {
   service_options.default_deadline_ms = options.default_deadline_ms;
   service_options.stream_idle_timeout_ms = options.stream_idle_timeout_ms;
   service_options.auth_token = options.auth_token;
-  server->service_ =
-      std::make_unique<CircumplexService>(service_options, server->pool_.get(), &server->metrics_);
+  server->service_ = std::make_unique<CircumplexService>(service_options, server->pool_.get(),
+                                                         server->budget_.get(), &server->metrics_);
   Result<std::shared_ptr<grpc::ServerCredentials>> credentials = MakeServerCredentials(options.tls);
   if (!credentials.ok()) return credentials.status();
 
@@ -105,6 +118,9 @@ Result<std::unique_ptr<Server>> Server::BuildAndStart(const Options& options) {
   if (const auto m = server->service_->model()) fields["bundle_hash"] = m->bundle.hash;
   fields["workers"] = workers;
   fields["queue_length"] = options.queue_length;
+  fields["max_inflight_bytes"] = budget.max_bytes;
+  fields["max_inflight_bytes_from"] = budget_source;
+  fields["max_client_share"] = options.max_client_share;
   fields["max_frames"] = options.limits.max_frames;
   fields["max_joints"] = options.limits.max_joints;
   fields["max_values"] = options.limits.max_values;
@@ -119,9 +135,9 @@ Result<std::unique_ptr<Server>> Server::BuildAndStart(const Options& options) {
                                                        : "mtls";
   fields["auth"] = options.auth_token.empty() ? "off" : "bearer";
   if (options.metrics_port >= 0) {
-    auto http =
-        MetricsHttpServer::Start(options.metrics_host, options.metrics_port,
-                                 [s = server.get()] { return s->metrics_.Render(s->pool_.get()); });
+    auto http = MetricsHttpServer::Start(
+        options.metrics_host, options.metrics_port,
+        [s = server.get()] { return s->metrics_.Render(s->pool_.get(), s->budget_.get()); });
     if (!http.ok()) {
       server->Shutdown();
       return http.status();
@@ -139,7 +155,7 @@ Result<std::unique_ptr<Server>> Server::BuildAndStart(const Options& options) {
     server->trimmer_ = std::make_unique<IdleMemoryTrimmer>(
         std::chrono::milliseconds(options.idle_trim_ms),
         [pool] {
-          return IdleMemoryTrimmer::Activity{pool->pending(), pool->completed()};
+          return IdleMemoryTrimmer::Activity{pool->pending(), pool->completed(), HeapBytesInUse()};
         },
         [] { ReleaseFreeMemory(); });
   }

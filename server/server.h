@@ -41,6 +41,7 @@
 #include "server/call_env.h"
 #include "server/circumplex_service.h"
 #include "server/idle_memory_trimmer.h"
+#include "server/inflight_budget.h"
 #include "server/metrics.h"
 #include "server/metrics_http.h"
 #include "server/tls_credentials.h"
@@ -56,6 +57,12 @@ class Server final {
     std::string bundle_path = "models/default.bundle";
     int workers = 0;        // engine threads; 0: hardware concurrency
     int queue_length = 16;  // calls that may wait for a worker
+    // Bytes of clip data all calls may hold together (inflight_budget.h);
+    // 0: DefaultInflightBudget (half the cgroup limit or physical memory).
+    int64_t max_inflight_bytes = 0;
+    // The share of that budget, and of the worker places, one client (peer
+    // host) may hold, (0, 1]; 1: no per-client limit.
+    double max_client_share = 1.0;
     RequestLimits limits;
     size_t max_message_bytes = size_t{4} << 20;  // per received message
     int64_t default_deadline_ms = 600'000;       // engine time when a call sets none
@@ -107,6 +114,7 @@ class Server final {
 
   CircumplexService& service() { return *service_; }
   WorkPool& pool() { return *pool_; }
+  const InflightBudget& budget() const { return *budget_; }
   const Options& options() const { return options_; }
 
  private:
@@ -122,6 +130,7 @@ class Server final {
   // then the service and the model those tasks read. (TSan caught the
   // opposite order: the service died while a pool thread finished a task.)
   std::unique_ptr<CircumplexService> service_;
+  std::unique_ptr<InflightBudget> budget_;  // outlives every call's lease
   std::unique_ptr<WorkPool> pool_;
   std::unique_ptr<grpc::Server> server_;
   // Started last and stopped last, so scrapes see the drain.

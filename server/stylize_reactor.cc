@@ -4,6 +4,7 @@
 #include <utility>
 
 #include "engine/motion/bvh.h"
+#include "server/request_id.h"
 #include "server/status.h"
 
 namespace circumplex::server {
@@ -13,8 +14,9 @@ StylizeReactor::StylizeReactor(grpc::CallbackServerContext* context, CallEnv env
       env_(std::move(env)),
       start_(std::chrono::steady_clock::now()),
       upload_(env_.options->limits) {
-  record_.id = NextRequestId();
+  record_.id = RequestIdFor(context_->client_metadata());
   record_.peer = context_->peer();
+  client_ = ClientKey(record_.peer);
   record_.method = "Stylize";
   if (env_.model == nullptr) {
     FinishNow(ModelLoadingError());
@@ -38,7 +40,8 @@ void StylizeReactor::OnIdle() {
 }
 
 Status StylizeReactor::HandleMessage() {
-  return AcceptUploadMessage(request_, *env_.pool, &upload_, &record_, &slot_);
+  return AcceptUploadMessage(request_, env_, CallKind::kStylize, client_, &upload_, &record_,
+                             &admission_);
 }
 
 void StylizeReactor::OnReadDone(bool ok) {
@@ -83,7 +86,7 @@ void StylizeReactor::StartJob() {
     std::lock_guard<std::mutex> lock(mu_);
     job_pending_ = true;
   }
-  env_.pool->Post(std::move(slot_), [this] { RunJob(); });
+  env_.pool->Post(std::move(admission_.slot), [this] { RunJob(); });
 }
 
 void StylizeReactor::RunJob() {
@@ -252,7 +255,7 @@ void StylizeReactor::FinishWith(const Status& status) {
   const grpc::Status grpc_status = ToGrpcStatus(status);
   record_.code = grpc_status.error_code();
   record_.message = grpc_status.error_message();
-  context_->AddTrailingMetadata(kRequestIdMetadataKey, record_.id);
+  AddRequestIdTrailers(context_, record_.id);
   Finish(grpc_status);
 }
 

@@ -88,7 +88,8 @@ class StylizeReactor final
 
   // Upload phase (read callbacks only). The slot is claimed by the header
   // and declared before the clip's buffers, so they are freed before it.
-  WorkPool::Slot slot_;
+  Admission admission_;  // the worker place and the bytes of the budget
+  std::string client_;   // ClientKey of the peer
   pb::StylizeRequest request_;
   StylizeUpload upload_;  // the stream's checks (request_stream.h)
   StylizeRequestOptions options_;

@@ -67,6 +67,23 @@ foreach(src IN LISTS client_tests)
     endif()
   endif()
 endforeach()
+# --version runs all three binaries.
+if(TARGET version_flag_test)
+  foreach(tool circumplex circumplex-server)
+    if(TARGET ${tool})
+      add_dependencies(version_flag_test ${tool})
+    endif()
+  endforeach()
+endif()
+# The --model default (ChooseBundle) is also tested directly: that test
+# links the source that has it.
+if(TARGET offline_bundle_default_test)
+  target_sources(offline_bundle_default_test PRIVATE
+                 ${PROJECT_SOURCE_DIR}/client/offline/model_flags.cc
+                 ${PROJECT_SOURCE_DIR}/client/offline/commands.cc)
+  target_link_libraries(offline_bundle_default_test PRIVATE circumplex_model CLI11::CLI11
+                        nlohmann_json::nlohmann_json)
+endif()
 # The wire library both ends share (clip codec, gRPC code names): no server.
 if(TARGET circumplex_wire)
   circumplex_add_tests(wire LIBS circumplex_wire)
@@ -110,7 +127,7 @@ gtest_discover_tests(interop_reflection_test DISCOVERY_MODE PRE_TEST DISCOVERY_T
 # files, Kubernetes manifests and Dockerfile are checked by python3 scripts
 # (exit 77: skipped, saying why).
 if(TARGET circumplex-server AND TARGET circumplex)
-  circumplex_add_tests(deploy LIBS circumplex_model circumplex_grpc_proto)
+  circumplex_add_tests(deploy LIBS circumplex_model circumplex_grpc_proto circumplex_wire)
   file(GLOB deploy_tests CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/deploy/*_test.cc")
   foreach(src IN LISTS deploy_tests)
     get_filename_component(name "${src}" NAME_WE)

@@ -85,6 +85,11 @@ class ClipReceiver final {
   bool has_header() const { return has_header_; }
   int frames_received() const { return raw_ ? raw_->num_frames : 0; }
   int frames_expected() const { return expected_frames_; }
+  // Channel values the whole clip holds, known from the header on (its
+  // declared frames times the skeleton's channels); 0 before it.
+  int64_t declared_values() const {
+    return raw_ ? static_cast<int64_t>(expected_frames_) * raw_->skeleton.num_channels() : 0;
+  }
   const std::string& clip_id() const { return clip_id_; }
 
  private:

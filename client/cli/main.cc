@@ -10,6 +10,8 @@
 // Each subcommand lives in its own *_command.cc and registers itself here.
 #include <CLI/CLI.hpp>
 
+#include "circumplex/build_info.h"
+
 #include "client/cli/commands.h"
 #include "client/cli/connection.h"
 
@@ -26,6 +28,7 @@ int main(int argc, char** argv) {
   CLI::App app{
       "circumplex: analyse and edit the emotion of motion-capture clips on a "
       "circumplex-server"};
+  app.set_version_flag("--version", CIRCUMPLEX_VERSION_TEXT("circumplex"));
   app.require_subcommand(1);
   // Connection flags are accepted before or after the subcommand.
   app.fallthrough();

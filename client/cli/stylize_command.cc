@@ -157,6 +157,9 @@ int RunStylize(const StylizeArgs& args, const ConnectionFlags& connection) {
   if (!status.ok()) return ReportRpcError("Stylize", status, channel.get(), connection, deadline_s);
 
   const int frames = outcome.output->num_frames;
+  // The result first: a plot that fails afterwards must not lose it.
+  const Status wrote = WriteBvhFile(args.output, *outcome.output);
+  if (!wrote.ok()) return ReportLocalError(wrote);
   if (!args.plot.empty()) {
     // Re-analysed from the BVH values written, as a later `analyze` of the
     // file would see them.
@@ -167,6 +170,7 @@ int RunStylize(const StylizeArgs& args, const ConnectionFlags& connection) {
                                         : grpc::Status(grpc::StatusCode::INTERNAL,
                                                        output_upload.status().message());
     if (!s.ok()) {
+      std::fprintf(stderr, "note: %s was written; only the plot failed\n", args.output.c_str());
       return ReportRpcError("AnalyzeEmotion", s, channel.get(), connection,
                             DeadlineSeconds(connection, kAnalyzeDeadlineS));
     }
@@ -174,10 +178,11 @@ int RunStylize(const StylizeArgs& args, const ConnectionFlags& connection) {
     const Status written =
         plot::WriteSvgFile(args.plot, plot::RenderCircumplexSvg(StylizePlot(
                                           outcome.summary, &input_report, &output_report, title)));
-    if (!written.ok()) return ReportLocalError(written);
+    if (!written.ok()) {
+      std::fprintf(stderr, "note: %s was written; only the plot failed\n", args.output.c_str());
+      return ReportLocalError(written);
+    }
   }
-  const Status wrote = WriteBvhFile(args.output, *outcome.output);
-  if (!wrote.ok()) return ReportLocalError(wrote);
 
   if (connection.json) {
     std::printf("%s\n", ToJson(outcome.summary).c_str());

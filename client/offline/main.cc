@@ -6,12 +6,14 @@
 // Each subcommand lives in its own *_command.cc and registers itself here.
 #include <CLI/CLI.hpp>
 
+#include "circumplex/build_info.h"
 #include "client/offline/commands.h"
 #include "engine/common/allocator_tuning.h"
 
 int main(int argc, char** argv) {
   circumplex::TuneAllocatorForEngine();
   CLI::App app{"circumplex-offline: analyse and edit the emotion of motion-capture clips locally"};
+  app.set_version_flag("--version", CIRCUMPLEX_VERSION_TEXT("circumplex-offline"));
   app.require_subcommand(1);
   circumplex::offline::AddInspectCommand(app);
   circumplex::offline::AddTrainCommand(app);

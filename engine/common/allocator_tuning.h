@@ -15,6 +15,8 @@
 #ifndef CIRCUMPLEX_ENGINE_COMMON_ALLOCATOR_TUNING_H_
 #define CIRCUMPLEX_ENGINE_COMMON_ALLOCATOR_TUNING_H_
 
+#include <cstdint>
+
 namespace circumplex {
 
 // Raises glibc's mmap and trim thresholds (64 MiB and 256 MiB) unless the
@@ -42,6 +44,12 @@ bool LimitAllocatorArenas(int arenas);
 // faults them in again. For a server that has gone idle
 // (server/idle_memory_trimmer.h). Elsewhere than glibc it does nothing.
 void ReleaseFreeMemory();
+
+// Bytes the program holds in live heap blocks (glibc's mallinfo2: in-use
+// chunks of every arena plus mmapped blocks); -1 where unknown. Unlike the
+// resident set it does not count free memory the allocator keeps, so it
+// shows a leak apart from fragmentation.
+int64_t HeapBytesInUse();
 
 }  // namespace circumplex
 

@@ -558,9 +558,14 @@ Status InterpolateAndLockFeet(const PassContext& p, StylizeResult* result) {
       CIRCUMPLEX_RETURN_IF_ERROR(LockFeet(p.clip, contacts, *p.rig, &result->clip));
     }
   }
+  // Unedited keyframes leave the input as it is: it is warped, or copied,
+  // straight from p.clip (one clip fewer alive than copying it first).
+  const Clip& spatial = diag.edited_keyframes > 0 ? result->clip : p.clip;
   if (diag.tempo != 1.0) {
     CIRCUMPLEX_ASSIGN_OR_RETURN(const TimeWarp warp, TimeWarp::Uniform(diag.tempo));
-    CIRCUMPLEX_ASSIGN_OR_RETURN(result->clip, ApplyTimeWarp(result->clip, warp));
+    CIRCUMPLEX_ASSIGN_OR_RETURN(result->clip, ApplyTimeWarp(spatial, warp));
+  } else if (diag.edited_keyframes == 0) {
+    result->clip = p.clip.Copy();
   }
   result->output_duration_s = result->clip.duration_s();
   return Status::Ok();
@@ -590,9 +595,13 @@ Result<StylizeResult> StylizePass(const Model& model, const RcmFunctions& rcm, c
   //--- Targets: keyframes and their desired features (timed as analysis).
   CIRCUMPLEX_RETURN_IF_ERROR(PrepareClip30(&p));
   ChooseTargets(&p);
-  StylizeResult result{clip.Copy(),      input.prediction.point, options.target,
-                       AffectPoint{},    clip.duration_s(),      0.0,
-                       StylizeTimings{}, StylizeDiagnostics{}};
+  // The output clip is made by InterpolateAndLockFeet; until then an empty
+  // one (no frames) holds its place, so the input is not copied needlessly.
+  CIRCUMPLEX_ASSIGN_OR_RETURN(Clip no_frames,
+                              Clip::Create(clip.skeleton(), clip.frame_time_s(), 0, {}, {}));
+  StylizeResult result{std::move(no_frames), input.prediction.point, options.target,
+                       AffectPoint{},        clip.duration_s(),      0.0,
+                       StylizeTimings{},     StylizeDiagnostics{}};
   result.diagnostics.keyframes = static_cast<int>(p.keyframes.size());
   const Clock::time_point analysed = Clock::now();
   result.timings.analysis_s = Seconds(start, analysed);
@@ -756,9 +765,16 @@ struct PassLoop {
 Status RunPasses(const Model& model, const RcmFunctions& rcm, const Clip& clip, Analysis analysis,
                  const StylizeOptions& options, const ClipExtractionOptions& extraction,
                  const StylizeControl& control, bool guide_after_stall, PassLoop* loop) {
-  std::optional<Clip> previous;  // the last pass's output: the next pass's input
+  // The last pass's output, the next pass's input: loop->best's clip when
+  // that pass was the best so far, else previous_owned (never a copy).
+  const Clip* previous = nullptr;
+  std::optional<Clip> previous_owned;
   std::vector<double> pass_tempos;
-  Clip reference = clip.Copy();  // the input through the warps of the passes so far
+  // The input through the warps of the passes so far, once one has warped.
+  std::optional<Clip> warped_reference;
+  const auto reference = [&]() -> const Clip& {
+    return warped_reference ? *warped_reference : clip;
+  };
   bool guided = false;
   double input_distance = Distance(analysis.prediction.point, options.target);
   // The cue guard (motion_cues.h): which way the request moves each axis,
@@ -827,26 +843,31 @@ Status RunPasses(const Model& model, const RcmFunctions& rcm, const Clip& clip, 
       // The input through the same warps: what the output is without the
       // spatial edits, frame for frame.
       CIRCUMPLEX_ASSIGN_OR_RETURN(const TimeWarp warp, TimeWarp::Uniform(pass_tempos.back()));
-      CIRCUMPLEX_ASSIGN_OR_RETURN(reference, ApplyTimeWarp(reference, warp));
+      CIRCUMPLEX_ASSIGN_OR_RETURN(warped_reference, ApplyTimeWarp(reference(), warp));
       CIRCUMPLEX_ASSIGN_OR_RETURN(const bool unnatural,
-                                  LaterPassIsUnnatural(reference, r.clip, options, map, body));
+                                  LaterPassIsUnnatural(reference(), r.clip, options, map, body));
       if (unnatural) {
         ++loop->rejected;
         break;
       }
     } else if (warped_input) {
-      reference = std::move(*warped_input);
+      warped_reference = std::move(*warped_input);
     } else if (pass_tempos.back() != 1.0) {
       CIRCUMPLEX_ASSIGN_OR_RETURN(const TimeWarp warp, TimeWarp::Uniform(pass_tempos.back()));
-      CIRCUMPLEX_ASSIGN_OR_RETURN(reference, ApplyTimeWarp(clip, warp));
+      CIRCUMPLEX_ASSIGN_OR_RETURN(warped_reference, ApplyTimeWarp(clip, warp));
     }
     const bool done =
         distance <= options.pass_tolerance || unchanged || pass + 1 == options.max_passes;
-    if (!done) previous = r.clip.Copy();
     if (guide_after_stall && !(distance < input_distance - kMinPassGain)) guided = true;
     input_distance = distance;
+    // The pass input read above is no longer needed, so the best (or the
+    // owned previous output) may be replaced now.
     if (!loop->best || distance < Distance(loop->best->achieved, options.target)) {
       loop->best = std::move(r);
+      previous = &loop->best->clip;
+    } else {
+      previous_owned = std::move(r.clip);
+      previous = &*previous_owned;
     }
     if (done) break;
     analysis = std::move(output);

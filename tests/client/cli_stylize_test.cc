@@ -214,6 +214,20 @@ TEST_F(CliStylize, SampleClipInManyBatchesEqualsTheOfflineEngine) {
   EXPECT_NE(picture.find("class=\"achieved-timeline\""), std::string::npos);
 }
 
+// The edited clip is written before the plot: a plot that cannot be
+// written fails the command but keeps the result.
+TEST_F(CliStylize, AFailingPlotKeepsTheEditedClip) {
+  const std::string out = ::testing::TempDir() + "/cli_plot_fails.bvh";
+  std::remove(out.c_str());
+  const auto r = RunCommand(Client("stylize " + SampleClip() + " --to sad -o " + out +
+                                   " --plot /nonexistent-dir/plot.svg"));
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_NE(r.out.find(out + " was written; only the plot failed"), std::string::npos) << r.out;
+  auto written = ReadBvhFile(out);
+  ASSERT_TRUE(written.ok()) << written.status().ToString();
+  EXPECT_GT(written->num_frames, 1);
+}
+
 TEST_F(CliStylize, TextOutputSaysBeforeTargetAchieved) {
   const AffectPoint target{-0.5, -0.5};
   const Offline offline = OfflineStylize(SampleClip(), target);

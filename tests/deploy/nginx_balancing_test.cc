@@ -23,8 +23,10 @@
 #include <grpcpp/grpcpp.h>
 
 #include "circumplex/v1/stylizer.grpc.pb.h"
+#include "server/inflight_budget.h"
 #include "tests/client/server_process.h"
 #include "tests/support/child_process.h"
+#include "tests/wire/wire_test_util.h"
 
 namespace circumplex {
 namespace {
@@ -182,14 +184,20 @@ int Served(const ChildProcess& server) {
 
 class NginxBalancing : public ::testing::Test {
  protected:
-  void SetUp() override {
+  void SetUp() override { StartTopology({}); }
+  // Two one-worker servers (with `flags` besides) behind nginx.
+  void StartTopology(const std::vector<std::string>& flags) {
     if (NginxBinary().empty()) GTEST_SKIP() << "nginx is not installed (scripts/setup-deps)";
     std::string error;
+    std::vector<std::string> all = {"--workers", "1"};
+    all.insert(all.end(), flags.begin(), flags.end());
     for (int i = 0; i < 2; ++i) {
       const std::string log = ::testing::TempDir() + "/nginx-upstream-" + std::to_string(i) + "-" +
-                              std::to_string(getpid()) + ".log";
-      servers_.push_back(testing::StartServerProcess(
-          {"--workers", "1"}, log, std::chrono::seconds(120), &ports_[i], &error));
+                              std::to_string(getpid()) + "-" +
+                              ::testing::UnitTest::GetInstance()->current_test_info()->name() +
+                              ".log";
+      servers_.push_back(
+          testing::StartServerProcess(all, log, std::chrono::seconds(120), &ports_[i], &error));
       ASSERT_NE(servers_.back(), nullptr) << error;
     }
     nginx_ = Nginx::Start({ports_[0], ports_[1]}, &error);
@@ -287,6 +295,77 @@ TEST_F(NginxBalancing, CallsKeepSucceedingWhenAServerIsKilledMidRun) {
       "after fail_timeout: 20 more calls, %d refused connections retried on the "
       "survivor, all OK\n",
       testing::CountLines(log, {"Connection refused"}));
+}
+
+// Issue 16's flood through the topology: 24 concurrent uploads of a large
+// clip to replicas whose in-flight budgets hold one each. Each call is
+// served or refused for the budget, and no replica dies.
+class NginxFlood : public NginxBalancing {
+ protected:
+  void SetUp() override {}
+};
+
+TEST_F(NginxFlood, NoReplicaDiesUnderAFloodOfLargeUploads) {
+  CIRCUMPLEX_REQUIRE_DATA();
+  RawBvh raw = testing::LoadRaw(testing::BandaiClip("dataset-1_walk_normal_001.bvh"));
+  const size_t row = static_cast<size_t>(raw.skeleton.num_channels());
+  const int source_frames = raw.num_frames;
+  constexpr int kFrames = 10000;
+  for (int f = source_frames; f < kFrames; ++f) {
+    raw.values.insert(raw.values.end(), raw.values.begin() + (f % source_frames) * row,
+                      raw.values.begin() + (f % source_frames + 1) * row);
+  }
+  raw.num_frames = kFrames;
+  // What the server charges an Analyze call (server/inflight_budget.h).
+  const int64_t charge =
+      server::kBytesPerCall + static_cast<int64_t>(kFrames * row) * server::kAnalyzeBytesPerValue;
+  StartTopology(
+      {"--max-inflight-bytes", std::to_string(charge + charge / 2), "--max-clip-seconds", "3600"});
+  if (HasFatalFailure() || IsSkipped()) return;
+  std::vector<pb::AnalyzeRequest> requests(1);
+  *requests[0].mutable_header()->mutable_clip() = testing::ClipHeaderFor(raw, "flood");
+  for (pb::FrameBatch& b : testing::BatchesFor(raw, 2000)) {
+    requests.emplace_back();
+    *requests.back().mutable_frames() = std::move(b);
+  }
+  constexpr int kUploads = 24;
+  std::vector<grpc::Status> statuses(kUploads);
+  std::vector<std::thread> threads;
+  for (int i = 0; i < kUploads; ++i) {
+    threads.emplace_back([&, i] {
+      grpc::ChannelArguments args;
+      args.SetInt("circumplex.test_client", i);  // a connection per upload
+      auto stub = pb::Stylizer::NewStub(
+          grpc::CreateCustomChannel(nginx_->address(), grpc::InsecureChannelCredentials(), args));
+      grpc::ClientContext context;
+      context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(120));
+      pb::EmotionReport report;
+      auto writer = stub->AnalyzeEmotion(&context, &report);
+      for (const pb::AnalyzeRequest& r : requests) {
+        if (!writer->Write(r)) break;
+      }
+      writer->WritesDone();
+      statuses[i] = writer->Finish();
+    });
+  }
+  for (std::thread& t : threads) t.join();
+  int served = 0, refused = 0;
+  for (const grpc::Status& s : statuses) {
+    if (s.ok()) {
+      ++served;
+      continue;
+    }
+    ++refused;
+    EXPECT_EQ(s.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << s.error_message();
+    EXPECT_NE(s.error_message().find("in-flight budget"), std::string::npos) << s.error_message();
+  }
+  std::printf("flood through nginx: %d uploads of %d frames, %d served, %d refused\n", kUploads,
+              kFrames, served, refused);
+  EXPECT_GE(served, 2);
+  EXPECT_GE(refused, 1);
+  for (const auto& server : servers_) EXPECT_TRUE(server->Running());
+  const auto after = RunCalls(nginx_->address(), 8, nullptr);
+  for (const Outcome& o : after) EXPECT_EQ(o.code, grpc::StatusCode::OK) << o.message;
 }
 
 }  // namespace

@@ -70,6 +70,36 @@ TEST_F(AnalyzeTest, RealClipOverManyBatchesEqualsOfflineEngine) {
   EXPECT_FALSE(got.request_id.empty());
 }
 
+// A request id the client (or its proxy) sends is the call's id, returned
+// under both trailer keys; a W3C traceparent gives its trace id.
+TEST_F(AnalyzeTest, TheClientsRequestIdComesBackInTheTrailers) {
+  CIRCUMPLEX_REQUIRE_DATA();
+  const RawBvh raw = LoadRaw(BandaiClip("dataset-1_bow_active_001.bvh"));
+  const std::vector<pb::AnalyzeRequest> requests = AnalyzeRequestsFor(raw, 64);
+  struct Case {
+    std::string key, value, want;
+  };
+  for (const Case& c :
+       {Case{"x-request-id", "pipeline-7:shot-12", "pipeline-7:shot-12"},
+        Case{"traceparent", "00-4bf92f3577b34da6a3ce929d0e0e4736-00f067aa0ba902b7-01",
+             "4bf92f3577b34da6a3ce929d0e0e4736"}}) {
+    grpc::ClientContext context;
+    context.AddMetadata(c.key, c.value);
+    pb::EmotionReport report;
+    auto writer = stub_->AnalyzeEmotion(&context, &report);
+    for (const pb::AnalyzeRequest& r : requests) ASSERT_TRUE(writer->Write(r));
+    writer->WritesDone();
+    const grpc::Status status = writer->Finish();
+    ASSERT_TRUE(status.ok()) << status.error_message();
+    const auto& trailers = context.GetServerTrailingMetadata();
+    for (const char* key : {server::kXRequestIdMetadataKey, server::kRequestIdMetadataKey}) {
+      const auto it = trailers.find(key);
+      ASSERT_NE(it, trailers.end()) << key;
+      EXPECT_EQ(std::string(it->second.data(), it->second.size()), c.want) << key;
+    }
+  }
+}
+
 TEST_F(AnalyzeTest, BatchSizeDoesNotMatter) {
   CIRCUMPLEX_REQUIRE_DATA();
   const RawBvh raw = LoadRaw(BandaiClip("dataset-1_bow_active_001.bvh"));

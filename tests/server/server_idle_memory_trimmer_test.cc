@@ -1,7 +1,7 @@
 // IdleMemoryTrimmer against a scripted activity: it trims once after work
 // completes and the server stays idle for the delay, never while work is
-// pending, not again without new work, and not when work keeps arriving
-// between its looks.
+// pending, not again without new work (unless the live heap falls), and
+// not when work keeps arriving between its looks.
 #include "server/idle_memory_trimmer.h"
 
 #include <gtest/gtest.h>
@@ -19,7 +19,10 @@ struct Script {
   std::atomic<int> pending{0};
   std::atomic<int64_t> completed{0};
   std::atomic<int> trims{0};
-  IdleMemoryTrimmer::Activity Now() const { return {pending.load(), completed.load()}; }
+  std::atomic<int64_t> heap{-1};
+  IdleMemoryTrimmer::Activity Now() const {
+    return {pending.load(), completed.load(), heap.load()};
+  }
 };
 
 // Waits up to `limit` for `trims` to reach `want`.
@@ -66,6 +69,26 @@ TEST(IdleMemoryTrimmer, WorkArrivingBetweenLooksKeepsItFromTrimming) {
   }
   EXPECT_EQ(s.trims.load(), 0);
   ASSERT_TRUE(WaitForTrims(s, 1, milliseconds(5000)));
+}
+
+// Memory freed while idle, with no new work (connections torn down after
+// the trim): a fall of the live heap by kHeapDropToTrim trims again, once.
+TEST(IdleMemoryTrimmer, AFallingHeapWhileIdleTrimsAgain) {
+  Script s;
+  s.heap = 100 << 20;
+  IdleMemoryTrimmer trimmer(
+      milliseconds(100), [&] { return s.Now(); }, [&] { ++s.trims; });
+  std::this_thread::sleep_for(milliseconds(200));  // the trimmer has taken its start
+  s.completed = 1;
+  ASSERT_TRUE(WaitForTrims(s, 1, milliseconds(5000)));
+  // A small fall is not worth a trim.
+  s.heap = (100 << 20) - IdleMemoryTrimmer::kHeapDropToTrim / 2;
+  std::this_thread::sleep_for(milliseconds(400));
+  EXPECT_EQ(s.trims.load(), 1);
+  s.heap = 60 << 20;
+  ASSERT_TRUE(WaitForTrims(s, 2, milliseconds(5000)));
+  std::this_thread::sleep_for(milliseconds(400));
+  EXPECT_EQ(s.trims.load(), 2) << "trimmed again without a new fall";
 }
 
 }  // namespace

@@ -23,6 +23,7 @@
 #include "circumplex/v1/stylizer.grpc.pb.h"
 #include "engine/model/bundle.h"
 #include "engine/motion/bvh.h"
+#include "server/request_id.h"
 #include "server/request_log.h"
 #include "server/server.h"
 #include "tests/engine/model/tiny_model.h"
