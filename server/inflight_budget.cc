@@ -84,7 +84,8 @@ Result<InflightBudget::Lease> InflightBudget::TryAcquire(const std::string& clie
       message = "the server's in-flight budget is full: this clip needs " + Mebibytes(bytes) +
                 ", " + Mebibytes(bytes_) + " of " + Mebibytes(options_.max_bytes) +
                 " are in use; retry later";
-    } else if (use.calls + 1 > client_max_calls_ || use.bytes + bytes > client_max_bytes_) {
+    } else if (options_.max_client_share < 1.0 &&
+               (use.calls + 1 > client_max_calls_ || use.bytes + bytes > client_max_bytes_)) {
       refusal = Refusal::kClientShare;
       message = "this client already holds " + std::to_string(use.calls) + " call(s) and " +
                 Mebibytes(use.bytes) + " in flight, its share of this server (" +

@@ -47,7 +47,10 @@ class InflightBudget final {
   struct Options {
     int64_t max_bytes = int64_t{1} << 30;  // > 0
     // The fraction of max_bytes, and of max_calls, one client may hold:
-    // (0, 1]; 1 lets one client take everything.
+    // (0, 1]; 1 lets one client take everything, and then no per-client
+    // count applies at all (a lease outlives its call's pool place while
+    // the reply streams out, so counting calls against the pool's places
+    // would refuse the next call of a client whose last one is finishing).
     double max_client_share = 1.0;
     int max_calls = 1;  // the pool's places (threads + queue length), >= 1
   };

@@ -87,6 +87,17 @@ TEST(InflightBudget, OneClientCannotHoldMoreThanItsShare) {
   EXPECT_TRUE(again.ok());
 }
 
+// With the whole share, only the budget counts: a client whose previous
+// call still holds its lease while the reply streams out is not refused
+// for its number of calls (the pool limits the places).
+TEST(InflightBudget, TheWholeShareCountsNoCallsPerClient) {
+  InflightBudget budget(Budget(100 * kMiB, 1.0, 1));
+  auto finishing = budget.TryAcquire("one", kMiB);
+  ASSERT_TRUE(finishing.ok());
+  auto next = budget.TryAcquire("one", kMiB);
+  EXPECT_TRUE(next.ok()) << next.status().ToString();
+}
+
 TEST(InflightBudget, ChargesEstimateResidentMemory) {
   EXPECT_EQ(ChargedBytes(CallKind::kAnalyze, 0), kBytesPerCall);
   EXPECT_EQ(ChargedBytes(CallKind::kAnalyze, 1000), kBytesPerCall + 1000 * kAnalyzeBytesPerValue);
