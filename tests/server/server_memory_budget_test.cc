@@ -26,9 +26,20 @@ namespace pb = ::circumplex::v1;
 using testing::BandaiClip;
 using testing::LoadRaw;
 
+// GCC says __SANITIZE_*__; clang (scripts/sanitize's ASan tree) says
+// __has_feature.
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+#define CIRCUMPLEX_TEST_SANITIZED 1
+#endif
+#endif
 #if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-// Sanitizers shadow every byte and slow the engine many times over: a
-// shorter clip, and no bounds on resident memory.
+#define CIRCUMPLEX_TEST_SANITIZED 1
+#endif
+
+#if defined(CIRCUMPLEX_TEST_SANITIZED)
+// Sanitizers replace the allocator, shadow every byte and slow the engine
+// many times over: a shorter clip, and no bounds on memory.
 constexpr bool kSanitized = true;
 constexpr int kFrames = 3000;
 #else
