@@ -14,16 +14,21 @@ protobuf_generate(TARGET circumplex_proto LANGUAGE cpp
 target_compile_options(circumplex_proto PRIVATE -Wno-unused-parameter)
 
 # circumplex_grpc_proto: the gRPC service (stylizer.proto), messages plus the
-# grpc_cpp_plugin stubs. It imports nothing of bundle.proto, so the service
-# and the model file can evolve separately; only server/ and clients link it.
+# grpc_cpp_plugin stubs, and the google.rpc error details every failure
+# carries (google/rpc/*.proto, our wire-compatible subset). It imports
+# nothing of bundle.proto, so the service and the model file can evolve
+# separately; only server/ and clients link it.
 find_package(gRPC CONFIG REQUIRED)
-add_library(circumplex_grpc_proto circumplex/v1/stylizer.proto)
+add_library(circumplex_grpc_proto circumplex/v1/stylizer.proto google/rpc/status.proto
+                                  google/rpc/error_details.proto)
 target_link_libraries(circumplex_grpc_proto PUBLIC protobuf::libprotobuf gRPC::grpc++)
 target_include_directories(circumplex_grpc_proto PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
 protobuf_generate(TARGET circumplex_grpc_proto LANGUAGE cpp
                   IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR}
                   PROTOC_OUT_DIR ${CMAKE_CURRENT_BINARY_DIR})
+# Only the service file has stubs; the google.rpc files hold messages alone.
 protobuf_generate(TARGET circumplex_grpc_proto LANGUAGE grpc
+                  PROTOS circumplex/v1/stylizer.proto
                   GENERATE_EXTENSIONS .grpc.pb.h .grpc.pb.cc
                   PLUGIN "protoc-gen-grpc=$<TARGET_FILE:gRPC::grpc_cpp_plugin>"
                   IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR}

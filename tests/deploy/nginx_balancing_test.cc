@@ -284,17 +284,26 @@ TEST_F(NginxBalancing, CallsKeepSucceedingWhenAServerIsKilledMidRun) {
 
   // Once fail_timeout (1 s here) has passed nginx tries the dead replica
   // again: the connection is refused and grpc_next_upstream sends the call
-  // to the survivor, so the caller never sees it.
-  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
-  const auto retried = RunCalls(nginx_->address(), 20, nullptr);
-  for (const Outcome& o : retried) EXPECT_EQ(o.code, grpc::StatusCode::OK) << o.message;
-  const std::string log = nginx_->ErrorLog();
-  EXPECT_NE(log.find("(111: Connection refused) while connecting to upstream"), std::string::npos)
-      << log;
+  // to the survivor, so the caller never sees it. nginx keeps time in whole
+  // seconds and skips a failed peer while `now - checked <= fail_timeout`,
+  // so the retry comes 1 to 2 s after the last failure: keep calling in
+  // small batches until the log shows it (or 6 s have passed).
+  constexpr char kRefused[] = "(111: Connection refused) while connecting to upstream";
+  int more_calls = 0;
+  std::string log;
+  const Clock::time_point give_up = Clock::now() + std::chrono::seconds(6);
+  do {
+    std::this_thread::sleep_for(std::chrono::milliseconds(250));
+    const auto retried = RunCalls(nginx_->address(), 5, nullptr);
+    more_calls += static_cast<int>(retried.size());
+    for (const Outcome& o : retried) EXPECT_EQ(o.code, grpc::StatusCode::OK) << o.message;
+    log = nginx_->ErrorLog();
+  } while (log.find(kRefused) == std::string::npos && Clock::now() < give_up);
+  EXPECT_NE(log.find(kRefused), std::string::npos) << log;
   std::printf(
-      "after fail_timeout: 20 more calls, %d refused connections retried on the "
+      "after fail_timeout: %d more calls, %d refused connections retried on the "
       "survivor, all OK\n",
-      testing::CountLines(log, {"Connection refused"}));
+      more_calls, testing::CountLines(log, {"Connection refused"}));
 }
 
 // Issue 16's flood through the topology: 24 concurrent uploads of a large
