@@ -13,22 +13,30 @@ protobuf_generate(TARGET circumplex_proto LANGUAGE cpp
 # Generated code is not ours to keep warning-free.
 target_compile_options(circumplex_proto PRIVATE -Wno-unused-parameter)
 
+# circumplex_rpc_status_proto: the google.rpc error details every failed
+# call carries (google/rpc/*.proto, our wire-compatible subset): messages
+# only, no service.
+add_library(circumplex_rpc_status_proto google/rpc/status.proto google/rpc/error_details.proto)
+target_link_libraries(circumplex_rpc_status_proto PUBLIC protobuf::libprotobuf)
+target_include_directories(circumplex_rpc_status_proto PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
+protobuf_generate(TARGET circumplex_rpc_status_proto LANGUAGE cpp
+                  IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR}
+                  PROTOC_OUT_DIR ${CMAKE_CURRENT_BINARY_DIR})
+target_compile_options(circumplex_rpc_status_proto PRIVATE -Wno-unused-parameter)
+
 # circumplex_grpc_proto: the gRPC service (stylizer.proto), messages plus the
-# grpc_cpp_plugin stubs, and the google.rpc error details every failure
-# carries (google/rpc/*.proto, our wire-compatible subset). It imports
-# nothing of bundle.proto, so the service and the model file can evolve
-# separately; only server/ and clients link it.
+# grpc_cpp_plugin stubs, with the error details above. It imports nothing of
+# bundle.proto, so the service and the model file can evolve separately;
+# only server/ and clients link it.
 find_package(gRPC CONFIG REQUIRED)
-add_library(circumplex_grpc_proto circumplex/v1/stylizer.proto google/rpc/status.proto
-                                  google/rpc/error_details.proto)
-target_link_libraries(circumplex_grpc_proto PUBLIC protobuf::libprotobuf gRPC::grpc++)
+add_library(circumplex_grpc_proto circumplex/v1/stylizer.proto)
+target_link_libraries(circumplex_grpc_proto PUBLIC protobuf::libprotobuf gRPC::grpc++
+                                                   circumplex_rpc_status_proto)
 target_include_directories(circumplex_grpc_proto PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
 protobuf_generate(TARGET circumplex_grpc_proto LANGUAGE cpp
                   IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR}
                   PROTOC_OUT_DIR ${CMAKE_CURRENT_BINARY_DIR})
-# Only the service file has stubs; the google.rpc files hold messages alone.
 protobuf_generate(TARGET circumplex_grpc_proto LANGUAGE grpc
-                  PROTOS circumplex/v1/stylizer.proto
                   GENERATE_EXTENSIONS .grpc.pb.h .grpc.pb.cc
                   PLUGIN "protoc-gen-grpc=$<TARGET_FILE:gRPC::grpc_cpp_plugin>"
                   IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR}

@@ -1,5 +1,7 @@
 #include "server/bearer_auth.h"
 
+#include "server/status.h"
+
 #include <fstream>
 #include <sstream>
 
@@ -46,25 +48,32 @@ bool ConstantTimeEquals(std::string_view a, std::string_view b) {
   return diff == 0;
 }
 
+namespace {
+
+grpc::Status Unauthenticated(const std::string& message) {
+  return WithErrorInfo(grpc::Status(grpc::StatusCode::UNAUTHENTICATED, message),
+                       ErrorReason::kUnauthenticated);
+}
+
+}  // namespace
+
 grpc::Status CheckBearerToken(const std::multimap<grpc::string_ref, grpc::string_ref>& metadata,
                               const std::string& expected) {
   if (expected.empty()) return grpc::Status::OK;
   const auto it = metadata.find(kAuthorizationMetadataKey);
   if (it == metadata.end()) {
-    return grpc::Status(
-        grpc::StatusCode::UNAUTHENTICATED,
+    return Unauthenticated(
         "missing 'authorization: Bearer <token>' metadata; this server requires a token");
   }
   const std::string_view value(it->second.data(), it->second.size());
   const std::string_view prefix(kBearerPrefix);
   if (value.size() < prefix.size() || value.substr(0, prefix.size()) != prefix) {
-    return grpc::Status(grpc::StatusCode::UNAUTHENTICATED,
-                        "the authorization metadata is not a bearer token "
-                        "(expected 'Bearer <token>')");
+    return Unauthenticated(
+        "the authorization metadata is not a bearer token "
+        "(expected 'Bearer <token>')");
   }
   if (!ConstantTimeEquals(value.substr(prefix.size()), expected)) {
-    return grpc::Status(grpc::StatusCode::UNAUTHENTICATED,
-                        "the bearer token is not valid for this server");
+    return Unauthenticated("the bearer token is not valid for this server");
   }
   return grpc::Status::OK;
 }

@@ -26,7 +26,8 @@ Status ClientStatusForEngineError(const Status& engine, bool client_cancelled,
       engine.code() == StatusCode::kCancelled || engine.code() == StatusCode::kDeadlineExceeded;
   if (stopped && (deadline_passed || engine.code() == StatusCode::kDeadlineExceeded)) {
     return DeadlineExceededError("the deadline passed while the engine worked (" +
-                                 engine.message() + "); the work was stopped");
+                                 engine.message() + "); the work was stopped")
+        .WithReason(ErrorReason::kDeadlineExceeded);
   }
   if (stopped || client_cancelled) {
     return CancelledError("cancelled by the client; the work was stopped");
@@ -34,8 +35,15 @@ Status ClientStatusForEngineError(const Status& engine, bool client_cancelled,
   switch (engine.code()) {
     case StatusCode::kInvalidArgument:
     case StatusCode::kNotFound:
-    case StatusCode::kFailedPrecondition:
-      return FailedPreconditionError("the clip cannot be processed: " + engine.message());
+    case StatusCode::kFailedPrecondition: {
+      // The request passed the wire checks, so what the engine refuses is
+      // the clip itself; a reason it gave (MISSING_BODY_PART) stays.
+      const Status rephrased = engine.Rephrased(
+          StatusCode::kFailedPrecondition, "the clip cannot be processed: " + engine.message());
+      return engine.reason() == ErrorReason::kUnspecified
+                 ? rephrased.WithReason(ErrorReason::kClipNotProcessable)
+                 : rephrased;
+    }
     default: return engine;
   }
 }
@@ -43,12 +51,14 @@ Status ClientStatusForEngineError(const Status& engine, bool client_cancelled,
 Status PoolFullError(const WorkPool& pool) {
   return ResourceExhaustedError("all " + std::to_string(pool.num_threads()) + " workers and " +
                                 std::to_string(pool.queue_length()) +
-                                " queue slots are busy; retry later with backoff");
+                                " queue slots are busy; retry later with backoff")
+      .WithReason(ErrorReason::kQueueFull);
 }
 
 Status ModelLoadingError() {
   return Status(StatusCode::kUnavailable,
-                "the server is still loading its model bundle; retry shortly");
+                "the server is still loading its model bundle; retry shortly")
+      .WithReason(ErrorReason::kModelLoading);
 }
 
 void ReportCall(const CallEnv& env, const RequestRecord& record) {
@@ -61,7 +71,8 @@ Status StreamIdleError(int64_t timeout_ms, int frames_received) {
                                " ms (the server's stream idle limit) after " +
                                std::to_string(frames_received) +
                                " frames; the stream was closed. Send the header at once, the "
-                               "frame batches without pauses, then half-close");
+                               "frame batches without pauses, then half-close")
+      .WithReason(ErrorReason::kStreamIdle);
 }
 
 Status Admit(const CallEnv& env, CallKind kind, const std::string& client, int64_t values,

@@ -104,7 +104,16 @@ Result<InflightBudget::Lease> InflightBudget::TryAcquire(const std::string& clie
     }
   }
   if (why != nullptr) *why = refusal;
-  if (refusal != Refusal::kNone) return ResourceExhaustedError(std::move(message));
+  switch (refusal) {
+    case Refusal::kNone: break;
+    // A clip that can never fit is permanent: the same call fails again.
+    case Refusal::kNeverFits:
+      return OutOfRangeError(std::move(message)).WithReason(ErrorReason::kClipTooLarge);
+    case Refusal::kBudgetFull:
+      return ResourceExhaustedError(std::move(message)).WithReason(ErrorReason::kMemoryBudgetFull);
+    case Refusal::kClientShare:
+      return ResourceExhaustedError(std::move(message)).WithReason(ErrorReason::kClientShareFull);
+  }
   Lease lease;
   lease.budget_ = this;
   lease.client_ = client;

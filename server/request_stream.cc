@@ -15,16 +15,21 @@ Status CheckOrder(const Request& request, const ClipReceiver& receiver, const ch
   if (!receiver.has_header()) {
     if (is_header) return Status::Ok();
     return InvalidArgumentError(std::string("the first message must be the header (") + kind +
-                                ".header), got " + (is_frames ? "frames" : "an empty message"));
+                                ".header), got " + (is_frames ? "frames" : "an empty message"))
+        .WithReason(ErrorReason::kBadStream)
+        .WithField("header");
   }
   if (is_frames) return Status::Ok();
   if (is_header) {
     return InvalidArgumentError("a second header after " +
                                 std::to_string(receiver.frames_received()) +
-                                " frames; send the header only first");
+                                " frames; send the header only first")
+        .WithReason(ErrorReason::kBadStream)
+        .WithField("header");
   }
   return InvalidArgumentError("a message with neither header nor frames after " +
-                              std::to_string(receiver.frames_received()) + " frames");
+                              std::to_string(receiver.frames_received()) + " frames")
+      .WithReason(ErrorReason::kBadStream);
 }
 
 }  // namespace

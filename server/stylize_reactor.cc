@@ -126,10 +126,12 @@ Status StylizeReactor::RunEngine() {
     output_text_ = FormatBvh(*output_raw_);
     const size_t limit = env_.options->max_message_bytes;
     if (output_text_.size() + 4096 > limit) {
-      return ResourceExhaustedError(
-          "the edited clip's BVH text is " + std::to_string(output_text_.size()) +
-          " bytes, too large for one message (limit " + std::to_string(limit) +
-          " bytes); ask for frame batches (return_bvh_text false)");
+      return OutOfRangeError("the edited clip's BVH text is " +
+                             std::to_string(output_text_.size()) +
+                             " bytes, too large for one message (limit " + std::to_string(limit) +
+                             " bytes); ask for frame batches (return_bvh_text false)")
+          .WithReason(ErrorReason::kBvhTextTooLarge)
+          .WithField("header.return_bvh_text");
     }
   }
   frames_per_batch_ =

@@ -52,9 +52,9 @@ Result<Skeleton> SkeletonFromProto(const pb::Skeleton& skeleton, int max_joints,
     return InvalidArgumentError(joints_field + " is empty; a skeleton needs at least its root");
   }
   if (skeleton.joints_size() > max_joints) {
-    return ResourceExhaustedError(joints_field + " has " + std::to_string(skeleton.joints_size()) +
-                                  " joints, over this server's limit of " +
-                                  std::to_string(max_joints));
+    return OutOfRangeError(joints_field + " has " + std::to_string(skeleton.joints_size()) +
+                           " joints, over this server's limit of " + std::to_string(max_joints))
+        .WithReason(ErrorReason::kSkeletonTooLarge);
   }
   std::vector<JointDesc> joints(skeleton.joints_size());
   for (int j = 0; j < skeleton.joints_size(); ++j) {
@@ -144,15 +144,19 @@ Status ClipReceiver::CheckDuration(int num_frames, double frame_time_s,
                                    const std::string& field) const {
   const double duration_s = (num_frames > 1 ? num_frames - 1 : 0) * frame_time_s;
   if (duration_s > limits_.max_clip_seconds) {
-    return ResourceExhaustedError(field + ": the clip lasts " + Num(duration_s) +
-                                  " s, over this server's limit of " +
-                                  Num(limits_.max_clip_seconds) + " s");
+    return OutOfRangeError(field + ": the clip lasts " + Num(duration_s) +
+                           " s, over this server's limit of " + Num(limits_.max_clip_seconds) +
+                           " s")
+        .WithReason(ErrorReason::kClipTooLong);
   }
   return Status::Ok();
 }
 
 Status ClipReceiver::AcceptHeader(const pb::ClipHeader& header, const std::string& field) {
-  if (has_header_) return InvalidArgumentError(field + ": a second header; send it only first");
+  if (has_header_) {
+    return InvalidArgumentError(field + ": a second header; send it only first")
+        .WithReason(ErrorReason::kBadStream);
+  }
   if (header.clip_id().size() > kMaxClipIdBytes) {
     return InvalidArgumentError(field + ".clip_id is " + std::to_string(header.clip_id().size()) +
                                 " bytes, over " + std::to_string(kMaxClipIdBytes));
@@ -169,10 +173,11 @@ Status ClipReceiver::AcceptHeader(const pb::ClipHeader& header, const std::strin
                                     "bvh_text (the file gives them)");
       }
       if (header.bvh_text().size() > limits_.max_bvh_text_bytes) {
-        return ResourceExhaustedError(
-            field + ".bvh_text is " + std::to_string(header.bvh_text().size()) +
-            " bytes, over this server's limit of " + std::to_string(limits_.max_bvh_text_bytes) +
-            "; send the skeleton and frame batches instead");
+        return OutOfRangeError(field + ".bvh_text is " + std::to_string(header.bvh_text().size()) +
+                               " bytes, over this server's limit of " +
+                               std::to_string(limits_.max_bvh_text_bytes) +
+                               "; send the skeleton and frame batches instead")
+            .WithReason(ErrorReason::kBvhTextTooLarge);
       }
       BvhLimits bvh_limits;
       bvh_limits.max_bytes = limits_.max_bvh_text_bytes;
@@ -180,7 +185,7 @@ Status ClipReceiver::AcceptHeader(const pb::ClipHeader& header, const std::strin
       bvh_limits.max_frames = limits_.max_frames;
       bvh_limits.max_values = limits_.max_values;
       Result<RawBvh> raw = ParseBvh(header.bvh_text(), field + ".bvh_text", bvh_limits);
-      if (!raw.ok()) return raw.status();
+      if (!raw.ok()) return raw.status().WithField(field + ".bvh_text");
       CIRCUMPLEX_RETURN_IF_ERROR(CheckDuration(raw->num_frames, raw->frame_time_s, field));
       raw_.emplace(std::move(raw).value());
       expected_frames_ = raw_->num_frames;
@@ -197,9 +202,10 @@ Status ClipReceiver::AcceptHeader(const pb::ClipHeader& header, const std::strin
                                     std::to_string(header.num_frames()));
       }
       if (header.num_frames() > limits_.max_frames) {
-        return ResourceExhaustedError(
-            field + ".num_frames is " + std::to_string(header.num_frames()) +
-            ", over this server's limit of " + std::to_string(limits_.max_frames));
+        return OutOfRangeError(field + ".num_frames is " + std::to_string(header.num_frames()) +
+                               ", over this server's limit of " +
+                               std::to_string(limits_.max_frames))
+            .WithReason(ErrorReason::kClipTooLong);
       }
       CIRCUMPLEX_ASSIGN_OR_RETURN(
           Skeleton skeleton,
@@ -211,10 +217,12 @@ Status ClipReceiver::AcceptHeader(const pb::ClipHeader& header, const std::strin
       }
       const int64_t values = int64_t{header.num_frames()} * skeleton.num_channels();
       if (values > limits_.max_values) {
-        return ResourceExhaustedError(
-            field + ": " + std::to_string(header.num_frames()) + " frames x " +
-            std::to_string(skeleton.num_channels()) + " channels is " + std::to_string(values) +
-            " values, over this server's limit of " + std::to_string(limits_.max_values));
+        return OutOfRangeError(field + ": " + std::to_string(header.num_frames()) + " frames x " +
+                               std::to_string(skeleton.num_channels()) + " channels is " +
+                               std::to_string(values) + " values, over this server's limit of " +
+                               std::to_string(limits_.max_values))
+            .WithReason(ErrorReason::kClipTooLong)
+            .WithField(field + ".num_frames");
       }
       CIRCUMPLEX_RETURN_IF_ERROR(CheckDuration(header.num_frames(), header.frame_time_s(), field));
       raw_.emplace(RawBvh{std::move(skeleton), header.frame_time_s(), 0, {}});
@@ -238,40 +246,50 @@ Status ClipReceiver::AcceptBatch(const pb::FrameBatch& batch) {
   if (!has_header_) {
     return InvalidArgumentError(where +
                                 " arrived before the header; the first message must "
-                                "be the header");
+                                "be the header")
+        .WithReason(ErrorReason::kBadStream)
+        .WithField("header");
   }
   if (from_text_) {
     return InvalidArgumentError(where +
                                 ": the header carried bvh_text, so no frame batches "
-                                "may follow");
+                                "may follow")
+        .WithReason(ErrorReason::kBadStream)
+        .WithField("frames");
   }
   if (batch.first_frame() != raw_->num_frames) {
     return InvalidArgumentError(where + ": first_frame is " + std::to_string(batch.first_frame()) +
                                 ", expected " + std::to_string(raw_->num_frames) +
-                                " (batches must be consecutive and in order)");
+                                " (batches must be consecutive and in order)")
+        .WithReason(ErrorReason::kBadStream)
+        .WithField("frames.first_frame");
   }
   const int channels = raw_->skeleton.num_channels();
   const int n = batch.values_size();
-  if (n == 0) return InvalidArgumentError(where + ".values is empty");
+  if (n == 0) return InvalidArgumentError(where + ".values is empty").WithField("frames.values");
   if (n % channels != 0) {
     return InvalidArgumentError(where + ".values has " + std::to_string(n) +
                                 " values, not a whole number of frames of " +
-                                std::to_string(channels) + " channels");
+                                std::to_string(channels) + " channels")
+        .WithField("frames.values");
   }
   const int frames = n / channels;
   if (frames > expected_frames_ - raw_->num_frames) {
     return InvalidArgumentError(where + " carries frames " + std::to_string(raw_->num_frames) +
                                 ".." + std::to_string(raw_->num_frames + frames - 1) +
                                 ", but the header declared num_frames " +
-                                std::to_string(expected_frames_));
+                                std::to_string(expected_frames_))
+        .WithReason(ErrorReason::kBadStream)
+        .WithField("frames.values");
   }
   for (int i = 0; i < n; ++i) {
     const double v = batch.values(i);
     if (!std::isfinite(v) || std::abs(v) > kMaxAbsChannelValue) {
-      return InvalidArgumentError(
-          where + ".values: frame " + std::to_string(raw_->num_frames + i / channels) + " (" +
-          DescribeChannel(raw_->skeleton, i % channels) + ") is " + Num(v) +
-          (std::isfinite(v) ? ", beyond +-1e7" : "; values must be finite"));
+      return InvalidArgumentError(where + ".values: frame " +
+                                  std::to_string(raw_->num_frames + i / channels) + " (" +
+                                  DescribeChannel(raw_->skeleton, i % channels) + ") is " + Num(v) +
+                                  (std::isfinite(v) ? ", beyond +-1e7" : "; values must be finite"))
+          .WithField("frames.values");
     }
   }
   raw_->values.insert(raw_->values.end(), batch.values().begin(), batch.values().end());
@@ -283,13 +301,17 @@ Status ClipReceiver::AcceptBatch(const pb::FrameBatch& batch) {
 Result<ReceivedClip> ClipReceiver::Finish() {
   if (!has_header_) {
     return InvalidArgumentError(
-        "the stream ended without a header; the first message must be "
-        "the header");
+               "the stream ended without a header; the first message must be "
+               "the header")
+        .WithReason(ErrorReason::kBadStream)
+        .WithField("header");
   }
   if (raw_->num_frames != expected_frames_) {
     return InvalidArgumentError("the stream ended after " + std::to_string(raw_->num_frames) +
                                 " of the " + std::to_string(expected_frames_) +
-                                " frames the header declared (num_frames)");
+                                " frames the header declared (num_frames)")
+        .WithReason(ErrorReason::kBadStream)
+        .WithField("frames");
   }
   Result<Clip> clip = BuildClip(*raw_);
   if (!clip.ok()) return clip.status().WithContext("clip");

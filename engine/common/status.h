@@ -12,6 +12,9 @@
 #include <optional>
 #include <string>
 #include <utility>
+#include <vector>
+
+#include "engine/common/error_reason.h"
 
 namespace circumplex {
 
@@ -26,6 +29,7 @@ enum class StatusCode {
   kUnavailable,
   kDataLoss,
   kInternal,
+  kOutOfRange,  // over a limit: permanent, unlike kResourceExhausted
 };
 
 // Lower-case name of a code ("invalid argument"), for messages and logs.
@@ -45,13 +49,38 @@ class [[nodiscard]] Status final {
   // "invalid argument: <message>", or "ok".
   std::string ToString() const;
 
-  // Returns a copy whose message is "<context>: <message>" (same code), so a
-  // caller can say which file or field an inner error belongs to.
+  // Returns a copy whose message is "<context>: <message>" (same code and
+  // details), so a caller can say which file or field an inner error
+  // belongs to.
   Status WithContext(const std::string& context) const;
+
+  // Details a program can act on (the server sends them as google.rpc
+  // details). Each With* returns a copy with one detail set.
+  //   reason:   why, from a closed set (error_reason.h)
+  //   field:    the request field at fault, as a path ("header.target_word");
+  //             empty: the server takes the message's leading path
+  //   subjects: what a precondition is about (body parts), each with what
+  //             is wrong with it
+  struct Subject {
+    std::string name;
+    std::string description;
+  };
+  Status WithReason(ErrorReason reason) const;
+  Status WithField(std::string field) const;
+  Status WithSubjects(std::vector<Subject> subjects) const;
+  // Same details, another code and message (a wrapper that rephrases).
+  Status Rephrased(StatusCode code, std::string message) const;
+
+  ErrorReason reason() const { return reason_; }
+  const std::string& field() const { return field_; }
+  const std::vector<Subject>& subjects() const { return subjects_; }
 
  private:
   StatusCode code_ = StatusCode::kOk;
   std::string message_;
+  ErrorReason reason_ = ErrorReason::kUnspecified;
+  std::string field_;
+  std::vector<Subject> subjects_;
 };
 
 inline Status InvalidArgumentError(std::string m) {
@@ -63,6 +92,9 @@ inline Status FailedPreconditionError(std::string m) {
 }
 inline Status ResourceExhaustedError(std::string m) {
   return Status(StatusCode::kResourceExhausted, std::move(m));
+}
+inline Status OutOfRangeError(std::string m) {
+  return Status(StatusCode::kOutOfRange, std::move(m));
 }
 inline Status CancelledError(std::string m) { return Status(StatusCode::kCancelled, std::move(m)); }
 inline Status DeadlineExceededError(std::string m) {

@@ -508,8 +508,8 @@ Status ToModel(const pb::ModelBundle& b, Model* model) {
 // Parses and checks the envelope (size, wire format, magic, version).
 Status ParseEnvelope(std::string_view bytes, pb::ModelBundle* bundle) {
   if (bytes.size() > kMaxBundleBytes) {
-    return ResourceExhaustedError("bundle of " + std::to_string(bytes.size()) +
-                                  " bytes exceeds the limit of " + std::to_string(kMaxBundleBytes));
+    return OutOfRangeError("bundle of " + std::to_string(bytes.size()) +
+                           " bytes exceeds the limit of " + std::to_string(kMaxBundleBytes));
   }
   if (bytes.empty()) return InvalidArgumentError("empty file, not a model bundle");
   // Protobuf logs invalid UTF-8 in string fields to stderr; the engine does
@@ -587,8 +587,8 @@ Result<std::string> ReadBundleBytes(const std::string& path) {
   const auto size = std::filesystem::file_size(path, ec);
   if (ec) return NotFoundError(path + ": cannot read bundle: " + ec.message());
   if (size > kMaxBundleBytes) {
-    return ResourceExhaustedError(path + ": bundle of " + std::to_string(size) +
-                                  " bytes exceeds the limit of " + std::to_string(kMaxBundleBytes));
+    return OutOfRangeError(path + ": bundle of " + std::to_string(size) +
+                           " bytes exceeds the limit of " + std::to_string(kMaxBundleBytes));
   }
   std::ifstream in(path, std::ios::binary);
   if (!in) return NotFoundError(path + ": cannot open bundle");

@@ -9,9 +9,10 @@
 // anything is reserved.
 //
 // Errors read "<source>:<line>: <what was expected>, got <what was found>"
-// (lines from 1, frames from 0). Malformed text is kInvalidArgument; text
-// that exceeds a BvhLimits bound is kResourceExhausted (the frame-time range
-// excepted: a frame time outside it is kInvalidArgument).
+// (lines from 1, frames from 0). Malformed text is kInvalidArgument with
+// reason kBadBvh; text that exceeds a BvhLimits bound is kOutOfRange with a
+// reason naming the kind of limit (the frame-time range excepted: a frame
+// time outside it is kInvalidArgument).
 #ifndef CIRCUMPLEX_ENGINE_MOTION_BVH_H_
 #define CIRCUMPLEX_ENGINE_MOTION_BVH_H_
 

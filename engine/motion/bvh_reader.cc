@@ -10,8 +10,9 @@
 //
 // Conventions of the messages: "<source>:<line>: ..." with lines counted from
 // 1 and frames counted from 0 ("frame 0" is the first line after
-// "Frame Time:"). Malformed text is kInvalidArgument; input that is well
-// formed but exceeds a BvhLimits bound is kResourceExhausted.
+// "Frame Time:"). Malformed text is kInvalidArgument (reason kBadBvh); input
+// that is well formed but exceeds a BvhLimits bound is kOutOfRange, with the
+// reason naming which kind of limit (bytes, joints, frames).
 //
 // Leniency (what real exporters write): any mix of spaces, tabs, CR and LF,
 // blank lines anywhere, a UTF-8 byte-order mark, "End Site" or "End site",
@@ -187,8 +188,8 @@ class Parser {
   Status Expected(int line, const std::string& what, std::string_view got) const {
     return Invalid(line, "expected " + what + ", got " + Quote(got));
   }
-  Status Exhausted(int line, const std::string& what) const {
-    return Error(StatusCode::kResourceExhausted, line, what);
+  Status OverLimit(ErrorReason reason, int line, const std::string& what) const {
+    return Error(StatusCode::kOutOfRange, line, what).WithReason(reason);
   }
 
   Status ParseHierarchy();
@@ -223,19 +224,20 @@ Status Parser::OpenJoint(std::string_view keyword, int line) {
                    "expected a joint name after " + std::string(keyword) + ", got end of line");
   }
   if (name.size() > static_cast<size_t>(std::max(0, limits_.max_name_length))) {
-    return Exhausted(line, "joint name of " + std::to_string(name.size()) +
-                               " bytes exceeds the limit of " +
-                               std::to_string(limits_.max_name_length));
+    return OverLimit(ErrorReason::kSkeletonTooLarge, line,
+                     "joint name of " + std::to_string(name.size()) +
+                         " bytes exceeds the limit of " + std::to_string(limits_.max_name_length));
   }
   if (name.find_first_of("{}") != std::string_view::npos) {
     return Expected(line, "a joint name without braces", name);
   }
   const int max_joints = std::min(limits_.max_joints, Skeleton::kMaxJoints);
   if (static_cast<int>(joints_.size()) >= max_joints) {
-    return Exhausted(line, "more than " + std::to_string(max_joints) + " joints");
+    return OverLimit(ErrorReason::kSkeletonTooLarge, line,
+                     "more than " + std::to_string(max_joints) + " joints");
   }
   if (static_cast<int>(stack_.size()) >= limits_.max_depth) {
-    return Exhausted(line,
+    return OverLimit(ErrorReason::kSkeletonTooLarge, line,
                      "joints nested deeper than the limit of " + std::to_string(limits_.max_depth));
   }
   auto [it, inserted] = name_lines_.emplace(std::string(name), line);
@@ -412,8 +414,9 @@ Status Parser::ParseMotionHeader(RawBvh* raw, int* frames_line) {
   }
   if (frames > limits_.max_frames) {
     // The token, not `frames`, which is clamped; Quote bounds its length.
-    return Exhausted(*frames_line, "Frames: " + Quote(tok) + " exceeds the limit of " +
-                                       std::to_string(limits_.max_frames) + " frames");
+    return OverLimit(ErrorReason::kClipTooLong, *frames_line,
+                     "Frames: " + Quote(tok) + " exceeds the limit of " +
+                         std::to_string(limits_.max_frames) + " frames");
   }
   raw->num_frames = static_cast<int>(frames);
 
@@ -447,9 +450,10 @@ Status Parser::ParseFrames(RawBvh* raw, int frames_line) {
   const int frames = raw->num_frames;
   const int64_t num_values = static_cast<int64_t>(frames) * channels;
   if (num_values > limits_.max_values) {
-    return Exhausted(frames_line, std::to_string(frames) + " frames of " +
-                                      std::to_string(channels) + " channels exceed the limit of " +
-                                      std::to_string(limits_.max_values) + " values");
+    return OverLimit(ErrorReason::kClipTooLong, frames_line,
+                     std::to_string(frames) + " frames of " + std::to_string(channels) +
+                         " channels exceed the limit of " + std::to_string(limits_.max_values) +
+                         " values");
   }
   // Every value takes at least one digit and one separator (the last needs
   // no separator), so a count the remaining bytes cannot hold is refused
@@ -537,8 +541,9 @@ Status Parser::ParseFrames(RawBvh* raw, int frames_line) {
 
 Result<RawBvh> Parser::Run() {
   if (text_.size() > limits_.max_bytes) {
-    return Exhausted(1, "input of " + std::to_string(text_.size()) +
-                            " bytes exceeds the limit of " + std::to_string(limits_.max_bytes));
+    return OverLimit(ErrorReason::kBvhTextTooLarge, 1,
+                     "input of " + std::to_string(text_.size()) + " bytes exceeds the limit of " +
+                         std::to_string(limits_.max_bytes));
   }
   if (text_.size() >= 3 && text_.substr(0, 3) == "\xEF\xBB\xBF") scan_.Skip(3);  // UTF-8 BOM
   CIRCUMPLEX_RETURN_IF_ERROR(ParseHierarchy());
@@ -555,7 +560,12 @@ Result<RawBvh> Parser::Run() {
 }  // namespace
 
 Result<RawBvh> ParseBvh(std::string_view text, std::string_view source, const BvhLimits& limits) {
-  return Parser(text, source, limits).Run();
+  Result<RawBvh> raw = Parser(text, source, limits).Run();
+  // Every malformation is a BAD_BVH, including those the skeleton finds.
+  if (!raw.ok() && raw.status().reason() == ErrorReason::kUnspecified) {
+    return raw.status().WithReason(ErrorReason::kBadBvh);
+  }
+  return raw;
 }
 
 Result<Clip> BuildClip(const RawBvh& raw) {
@@ -612,9 +622,9 @@ Result<RawBvh> ReadBvhFile(const std::string& path, const BvhLimits& limits) {
   const uint64_t size = static_cast<uint64_t>(st.st_size);
   if (size > limits.max_bytes) {
     ::close(fd);
-    return ResourceExhaustedError(path + ": file of " + std::to_string(size) +
-                                  " bytes exceeds the limit of " +
-                                  std::to_string(limits.max_bytes));
+    return OutOfRangeError(path + ": file of " + std::to_string(size) +
+                           " bytes exceeds the limit of " + std::to_string(limits.max_bytes))
+        .WithReason(ErrorReason::kBvhTextTooLarge);
   }
   // One spare byte detects a file that grew since fstat.
   std::string text(static_cast<size_t>(size) + 1, '\0');

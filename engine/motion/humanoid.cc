@@ -315,6 +315,21 @@ class MissingParts {
     m += "; add an override '" + std::string(BodyPartName(groups_[0].second[0])) + " = <joint>'";
     return m;
   }
+  // NOT_FOUND naming each missing part as a subject (the server's
+  // PreconditionFailure), with why it is missing and how to fix it.
+  Status ToStatus() const {
+    std::vector<Status::Subject> subjects;
+    for (const auto& [why, parts] : groups_) {
+      for (const BodyPart part : parts) {
+        subjects.push_back({BodyPartName(part), why + "; add a humanoid override '" +
+                                                    std::string(BodyPartName(part)) +
+                                                    " = <joint>'"});
+      }
+    }
+    return NotFoundError(Message())
+        .WithReason(ErrorReason::kMissingBodyPart)
+        .WithSubjects(std::move(subjects));
+  }
 
  private:
   std::vector<std::pair<std::string, std::vector<BodyPart>>> groups_;
@@ -583,7 +598,7 @@ Result<HumanoidMap> MapHumanoid(const Skeleton& skeleton) {
   MapLimbs(skeleton, m, &draft, &missing);
   MapTrunk(skeleton, m, &draft, &missing);
   MapHeadAndNeck(skeleton, m, &draft, &missing);
-  if (!missing.empty()) return NotFoundError(missing.Message());
+  if (!missing.empty()) return missing.ToStatus();
 
   CIRCUMPLEX_RETURN_IF_ERROR(CheckDistinctJoints(skeleton, draft.map));
   CIRCUMPLEX_RETURN_IF_ERROR(CheckChains(skeleton, m, draft.map));

@@ -45,9 +45,10 @@ Result<Clip> ResampleClip(const Clip& clip, double rate_hz, int max_frames) {
   // multiple of the new frame time up to rounding (e.g. 120 Hz -> 30 Hz).
   const double frames_d = std::floor(clip.duration_s() / frame_time_s + 1e-6) + 1.0;
   if (frames_d > max_frames) {
-    return ResourceExhaustedError("resampling to " + std::to_string(rate_hz) + " Hz gives " +
-                                  std::to_string(static_cast<long long>(frames_d)) +
-                                  " frames, more than the limit of " + std::to_string(max_frames));
+    return OutOfRangeError("resampling to " + std::to_string(rate_hz) + " Hz gives " +
+                           std::to_string(static_cast<long long>(frames_d)) +
+                           " frames, more than the limit of " + std::to_string(max_frames))
+        .WithReason(ErrorReason::kClipTooLong);
   }
   const int frames = static_cast<int>(frames_d);
   const size_t joints = static_cast<size_t>(clip.num_joints());

@@ -20,8 +20,9 @@ const char* ChannelTypeName(ChannelType type) {
 Result<Skeleton> Skeleton::Create(std::vector<JointDesc> joints) {
   if (joints.empty()) return InvalidArgumentError("skeleton has no joints");
   if (static_cast<int>(joints.size()) > kMaxJoints) {
-    return ResourceExhaustedError("skeleton has " + std::to_string(joints.size()) +
-                                  " joints, more than the limit of " + std::to_string(kMaxJoints));
+    return OutOfRangeError("skeleton has " + std::to_string(joints.size()) +
+                           " joints, more than the limit of " + std::to_string(kMaxJoints))
+        .WithReason(ErrorReason::kSkeletonTooLarge);
   }
   Skeleton s;
   std::unordered_set<std::string> names;

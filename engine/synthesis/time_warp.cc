@@ -103,8 +103,9 @@ Result<Clip> ApplyTimeWarp(const Clip& clip, const TimeWarp& warp, int max_frame
   // (the tolerance keeps a last frame that lands on the end by rounding).
   const double frames_d = std::floor(output_duration / dt + 1e-9) + 1.0;
   if (!(frames_d >= 1.0) || frames_d > max_frames) {
-    return ResourceExhaustedError("time warp would give " + std::to_string(frames_d) +
-                                  " frames, more than " + std::to_string(max_frames));
+    return OutOfRangeError("time warp would give " + std::to_string(frames_d) +
+                           " frames, more than " + std::to_string(max_frames))
+        .WithReason(ErrorReason::kClipTooLong);
   }
   const int frames = static_cast<int>(frames_d);
   const int joints = clip.num_joints();

@@ -71,6 +71,12 @@ TEST(InteropReflection, NodeClientDiscoversTheServiceAndGetsTheEngineAnswer) {
   EXPECT_EQ(j["refusal"]["code"], 3);
   EXPECT_NE(j["refusal"]["details"].get<std::string>().find("bvh_text:4:"), std::string::npos)
       << j["refusal"];
+  // The google.rpc details, decoded by a client that has only reflection.
+  EXPECT_EQ(j["refusal"]["status_code"], 3) << j["refusal"];
+  EXPECT_EQ(j["refusal"]["reason"], "BAD_BVH") << j["refusal"];
+  EXPECT_EQ(j["refusal"]["domain"], "circumplex.v1") << j["refusal"];
+  EXPECT_EQ(j["refusal"]["fields"], nlohmann::json::array({"header.clip.bvh_text"}))
+      << j["refusal"];
 }
 
 }  // namespace

@@ -8,7 +8,9 @@
 // It lists the services, fetches the descriptor of circumplex.v1.Stylizer,
 // builds a client from it (@grpc/proto-loader fromJSON), calls
 // GetModelInfo, AnalyzeEmotion with the whole file in the header's
-// bvh_text (no frame batches), and AnalyzeEmotion with a malformed file. It
+// bvh_text (no frame batches), and AnalyzeEmotion with a malformed file,
+// whose google.rpc error details it decodes with the google.rpc types the
+// server's reflection also serves. It
 // checks what it can on its own, prints one JSON object with what it got
 // (the C++ test compares that with the offline engine) and exits 0, or
 // prints "interop: <reason>" and exits 1.
@@ -40,6 +42,23 @@ function parseArgs(argv) {
 
 function deadline() {
   return new Date(Date.now() + DEADLINE_MS);
+}
+
+// The google.rpc.Status in a failed call's grpc-status-details-bin trailer,
+// with each detail unpacked: { code, message, details: [{ type, ... }] }.
+async function decodeErrorDetails(reflection, err) {
+  const raw = err.metadata ? err.metadata.get('grpc-status-details-bin') : [];
+  if (raw.length !== 1) fail(`expected one grpc-status-details-bin trailer, got ${raw.length}`);
+  const statusRoot = await reflection.fileContainingSymbol('google.rpc.Status');
+  const detailsRoot = await reflection.fileContainingSymbol('google.rpc.ErrorInfo');
+  const status = statusRoot.lookupType('google.rpc.Status').decode(raw[0]);
+  const details = status.details.map((any) => {
+    // protobufjs names fields as the descriptor does or in camelCase.
+    const type = (any.type_url || any.typeUrl).replace(/^type.googleapis.com\//, '');
+    return { type, ...detailsRoot.lookupType(type).toObject(
+      detailsRoot.lookupType(type).decode(any.value)) };
+  });
+  return { code: status.code, message: status.message, details };
 }
 
 function unary(client, method, request) {
@@ -109,6 +128,10 @@ async function main() {
   if (refusal.code !== grpc.status.INVALID_ARGUMENT) {
     fail(`malformed BVH: code ${refusal.code} (${refusal.details}), expected INVALID_ARGUMENT`);
   }
+  const errorDetails = await decodeErrorDetails(reflection, refusal);
+  const errorInfo = errorDetails.details.find((d) => d.type === 'google.rpc.ErrorInfo');
+  if (!errorInfo) fail(`no ErrorInfo in ${JSON.stringify(errorDetails)}`);
+  const badRequest = errorDetails.details.find((d) => d.type === 'google.rpc.BadRequest');
 
   client.close();
   process.stdout.write(JSON.stringify({
@@ -128,7 +151,15 @@ async function main() {
       source_frames: report.source_frames,
       timeline_windows: report.timeline.length,
     },
-    refusal: { code: refusal.code, details: refusal.details },
+    refusal: {
+      code: refusal.code,
+      details: refusal.details,
+      status_code: errorDetails.code,
+      reason: errorInfo.reason,
+      domain: errorInfo.domain,
+      fields: badRequest
+        ? (badRequest.field_violations || badRequest.fieldViolations).map((v) => v.field) : [],
+    },
   }) + '\n');
   process.exit(0);
 }

@@ -30,6 +30,7 @@ TEST(InflightBudget, LeasesAddUpAndGiveBackWhenDestroyed) {
     ASSERT_FALSE(b.ok());
     EXPECT_EQ(why, InflightBudget::Refusal::kBudgetFull);
     EXPECT_EQ(b.status().code(), StatusCode::kResourceExhausted);
+    EXPECT_EQ(b.status().reason(), ErrorReason::kMemoryBudgetFull);
     EXPECT_NE(b.status().message().find("in-flight budget is full: this clip needs 50.0 MiB, "
                                         "60.0 MiB of 100.0 MiB are in use"),
               std::string::npos)
@@ -53,6 +54,9 @@ TEST(InflightBudget, AClipLargerThanTheBudgetIsRefusedAsNeverFitting) {
   auto r = budget.TryAcquire("c", 11 * kMiB, &why);
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(why, InflightBudget::Refusal::kNeverFits);
+  // Permanent, unlike a full budget: the same clip never fits.
+  EXPECT_EQ(r.status().code(), StatusCode::kOutOfRange);
+  EXPECT_EQ(r.status().reason(), ErrorReason::kClipTooLarge);
   EXPECT_NE(r.status().message().find("send a shorter clip"), std::string::npos);
   EXPECT_EQ(budget.in_flight_bytes(), 0);
 }
@@ -72,6 +76,7 @@ TEST(InflightBudget, OneClientCannotHoldMoreThanItsShare) {
   auto fifth = budget.TryAcquire("greedy", kMiB, &why);
   ASSERT_FALSE(fifth.ok());
   EXPECT_EQ(why, InflightBudget::Refusal::kClientShare);
+  EXPECT_EQ(fifth.status().reason(), ErrorReason::kClientShareFull);
   EXPECT_NE(fifth.status().message().find("already holds 4 call(s)"), std::string::npos)
       << fifth.status().message();
   // Bytes too: 47 MiB more would pass the client's 50.

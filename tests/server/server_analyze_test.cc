@@ -10,6 +10,7 @@
 
 #include "engine/model/analyzer.h"
 #include "tests/server/server_test_util.h"
+#include "tests/support/error_details.h"
 
 namespace circumplex::testing {
 namespace {
@@ -188,6 +189,12 @@ TEST_F(AnalyzeTest, BusyPoolFailsFastWithResourceExhausted) {
             std::string::npos)
       << got.status.error_message();
   EXPECT_LT(ms, 2000.0);
+  // A program can tell a full queue from a limit, and when to come back.
+  const ErrorDetails details = DecodeErrorDetails(got.status);
+  EXPECT_EQ(details.reason, "QUEUE_FULL");
+  EXPECT_EQ(details.domain, "circumplex.v1");
+  EXPECT_DOUBLE_EQ(details.retry_delay_s, 0.2);
+  EXPECT_TRUE(details.fields.empty());
 }
 
 TEST_F(AnalyzeTest, AnUploadingCallHoldsItsSlot) {
@@ -229,10 +236,13 @@ TEST(AnalyzeUnavailable, BeforeTheModelIsLoaded) {
   const AnalyzeOutcome got = Analyze(*stub, none);
   EXPECT_EQ(got.status.error_code(), grpc::StatusCode::UNAVAILABLE);
   EXPECT_NE(got.status.error_message().find("loading its model bundle"), std::string::npos);
+  EXPECT_EQ(DecodeErrorDetails(got.status).reason, "MODEL_LOADING");
+  EXPECT_DOUBLE_EQ(DecodeErrorDetails(got.status).retry_delay_s, 1.0);
   grpc::ClientContext context;
   pb::ModelInfo info;
-  EXPECT_EQ(stub->GetModelInfo(&context, pb::ModelInfoRequest(), &info).error_code(),
-            grpc::StatusCode::UNAVAILABLE);
+  const grpc::Status model_info = stub->GetModelInfo(&context, pb::ModelInfoRequest(), &info);
+  EXPECT_EQ(model_info.error_code(), grpc::StatusCode::UNAVAILABLE);
+  EXPECT_EQ(DecodeErrorDetails(model_info).reason, "MODEL_LOADING");
 }
 
 TEST_F(AnalyzeTest, ModelInfoReportsBundleWordsAndLimits) {

@@ -1,8 +1,10 @@
 // Every kind of bad input ends its own call with the right status code and
 // an actionable message, and never the process: after all of them the same
 // server still answers a good request.
+#include <algorithm>
 #include <functional>
 #include <limits>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -10,6 +12,7 @@
 
 #include "server/status.h"
 #include "tests/server/server_test_util.h"
+#include "tests/support/error_details.h"
 
 namespace circumplex::testing {
 namespace {
@@ -47,6 +50,7 @@ StylizeRequests StylizeEdit(const RawBvh& raw,
 using grpc::StatusCode;
 constexpr StatusCode kInvalid = StatusCode::INVALID_ARGUMENT;
 constexpr StatusCode kExhausted = StatusCode::RESOURCE_EXHAUSTED;
+constexpr StatusCode kOutOfRange = StatusCode::OUT_OF_RANGE;
 constexpr StatusCode kPrecondition = StatusCode::FAILED_PRECONDITION;
 
 struct CaseList {
@@ -109,11 +113,11 @@ void AddHeaderCases(CaseList& c) {
   c.add("zero frames declared", kInvalid, "num_frames must be >= 1", [](const RawBvh& raw) {
     return Edit(raw, [](Requests& r) { Clip(r).set_num_frames(0); });
   });
-  c.add("frames over the limit", kExhausted, "num_frames is 900000, over this server's limit",
+  c.add("frames over the limit", kOutOfRange, "num_frames is 900000, over this server's limit",
         [](const RawBvh& raw) {
           return Edit(raw, [](Requests& r) { Clip(r).set_num_frames(900000); });
         });
-  c.add("joints over the limit", kExhausted, "over this server's limit of 64",
+  c.add("joints over the limit", kOutOfRange, "over this server's limit of 64",
         [](const RawBvh& raw) {
           return Edit(raw, [](Requests& r) {
             for (int i = 0; i < 50; ++i) {
@@ -123,11 +127,11 @@ void AddHeaderCases(CaseList& c) {
             }
           });
         });
-  c.add("clip seconds over the limit", kExhausted, "over this server's limit of 600 s",
+  c.add("clip seconds over the limit", kOutOfRange, "over this server's limit of 600 s",
         [](const RawBvh& raw) {
           return Edit(raw, [](Requests& r) { Clip(r).set_frame_time_s(10.0); });
         });
-  c.add("values over the limit", kExhausted, "values, over this server's limit",
+  c.add("values over the limit", kOutOfRange, "values, over this server's limit",
         [](const RawBvh& raw) {
           return Edit(raw, [](Requests& r) {
             Clip(r).set_frame_time_s(1e-4);
@@ -301,6 +305,104 @@ void AddStylizeCases(CaseList& c) {
                 [](pb::StylizeHeader& h) { h.set_output_frames_per_batch(-1); });
 }
 
+// The google.rpc details each case must carry: the ErrorInfo reason and the
+// BadRequest field ("" where none applies). Every case has a row.
+struct Expected {
+  std::string reason, field;
+};
+const std::map<std::string, Expected>& ExpectedDetails() {
+  static const auto* table = new std::map<std::string, Expected>{
+      {"empty stream", {"BAD_STREAM", "header"}},
+      {"frames before header", {"BAD_STREAM", "header"}},
+      {"empty first message", {"BAD_STREAM", "header"}},
+      {"header with no motion", {"INVALID_FIELD", "header.clip"}},
+      {"bvh_text with frame_time_s", {"INVALID_FIELD", "header.clip"}},
+      {"malformed bvh_text", {"BAD_BVH", "header.clip.bvh_text"}},
+      {"frames after bvh_text", {"BAD_STREAM", "frames"}},
+      {"no joints", {"INVALID_FIELD", "header.clip.skeleton.joints"}},
+      {"zero frame time", {"INVALID_FIELD", "header.clip.frame_time_s"}},
+      {"NaN frame time", {"INVALID_FIELD", "header.clip.frame_time_s"}},
+      {"zero frames declared", {"INVALID_FIELD", "header.clip.num_frames"}},
+      {"frames over the limit", {"CLIP_TOO_LONG", "header.clip.num_frames"}},
+      {"joints over the limit", {"SKELETON_TOO_LARGE", "header.clip.skeleton.joints"}},
+      {"clip seconds over the limit", {"CLIP_TOO_LONG", "header.clip"}},
+      {"values over the limit", {"CLIP_TOO_LONG", "header.clip.num_frames"}},
+      {"duplicate joint names", {"INVALID_FIELD", "header.clip.skeleton"}},
+      {"root with a parent", {"INVALID_FIELD", "header.clip.skeleton"}},
+      {"parent after child", {"INVALID_FIELD", "header.clip.skeleton"}},
+      {"unspecified channel", {"INVALID_FIELD", "header.clip.skeleton.joints[1].channels[0]"}},
+      {"unknown channel number", {"INVALID_FIELD", "header.clip.skeleton.joints[1].channels[0]"}},
+      {"repeated channel", {"INVALID_FIELD", "header.clip.skeleton"}},
+      {"seven channels", {"INVALID_FIELD", "header.clip.skeleton.joints[1].channels"}},
+      {"NaN offset", {"INVALID_FIELD", "header.clip.skeleton.joints[2].offset"}},
+      {"skeleton without channels", {"INVALID_FIELD", "header.clip.skeleton"}},
+      {"clip id too long", {"INVALID_FIELD", "header.clip.clip_id"}},
+      {"window stride out of range", {"INVALID_FIELD", "header.window_stride"}},
+      {"unknown override body part",
+       {"INVALID_FIELD", "header.clip.humanoid_overrides[0].body_part"}},
+      {"override naming a missing joint",
+       {"INVALID_FIELD", "header.clip.humanoid_overrides[0].joint"}},
+      {"override given twice", {"INVALID_FIELD", "header.clip.humanoid_overrides[1].body_part"}},
+      {"batch out of order", {"BAD_STREAM", "frames.first_frame"}},
+      {"batch repeated", {"BAD_STREAM", "frames.first_frame"}},
+      {"ragged batch", {"INVALID_FIELD", "frames.values"}},
+      {"empty batch", {"INVALID_FIELD", "frames.values"}},
+      {"NaN in frame 19", {"INVALID_FIELD", "frames.values"}},
+      {"infinite value", {"INVALID_FIELD", "frames.values"}},
+      {"absurd value", {"INVALID_FIELD", "frames.values"}},
+      {"more frames than declared", {"BAD_STREAM", "frames.values"}},
+      {"stream closed mid-way", {"BAD_STREAM", "frames"}},
+      {"second header", {"BAD_STREAM", "header"}},
+      {"message with nothing after header", {"BAD_STREAM", ""}},
+      // gRPC itself refuses a message over the receive limit: no details.
+      {"oversize message", {"", ""}},
+      {"clip too short to analyse", {"CLIP_NOT_PROCESSABLE", ""}},
+      {"skeleton that is not a humanoid", {"MISSING_BODY_PART", ""}},
+      {"stylize without target", {"INVALID_FIELD", "header"}},
+      {"stylize unknown word", {"INVALID_FIELD", "header.target_word"}},
+      {"stylize target outside the disk", {"INVALID_FIELD", "header.target_point"}},
+      {"stylize NaN target", {"INVALID_FIELD", "header.target_point.valence"}},
+      {"stylize strength", {"INVALID_FIELD", "header.strength"}},
+      {"stylize keyframe stride", {"INVALID_FIELD", "header.keyframe_stride"}},
+      {"stylize iterations", {"INVALID_FIELD", "header.max_solver_iterations"}},
+      {"stylize passes", {"INVALID_FIELD", "header.max_passes"}},
+      {"stylize pass tolerance", {"INVALID_FIELD", "header.pass_tolerance"}},
+      {"stylize output batch", {"INVALID_FIELD", "header.output_frames_per_batch"}},
+  };
+  return *table;
+}
+
+// The details of one refused call against its row.
+void ExpectDetails(const BadCase& c, const grpc::Status& status) {
+  const auto row = ExpectedDetails().find(c.name);
+  ASSERT_NE(row, ExpectedDetails().end()) << c.name << ": no row in ExpectedDetails";
+  const ErrorDetails got = DecodeErrorDetails(status);
+  if (row->second.reason.empty()) {
+    EXPECT_FALSE(got.present) << c.name;
+    return;
+  }
+  ASSERT_TRUE(got.present) << c.name << ": no google.rpc details";
+  EXPECT_EQ(got.code, static_cast<int>(status.error_code())) << c.name;
+  EXPECT_EQ(got.error_infos, 1) << c.name;
+  EXPECT_EQ(got.domain, "circumplex.v1") << c.name;
+  EXPECT_EQ(got.reason, row->second.reason) << c.name << ": " << status.error_message();
+  if (row->second.field.empty()) {
+    EXPECT_TRUE(got.fields.empty()) << c.name << ": " << ::testing::PrintToString(got.fields);
+  } else {
+    EXPECT_EQ(got.fields, std::vector<std::string>{row->second.field})
+        << c.name << ": " << status.error_message();
+  }
+  EXPECT_LT(got.retry_delay_s, 0) << c.name << ": a permanent error suggests no retry";
+  if (row->second.reason == "MISSING_BODY_PART") {
+    EXPECT_FALSE(got.subjects.empty()) << c.name;
+    for (const std::string& type : got.subject_types) EXPECT_EQ(type, "BODY_PART");
+    EXPECT_NE(std::find(got.subjects.begin(), got.subjects.end(), "left_hand"), got.subjects.end())
+        << c.name << ": " << ::testing::PrintToString(got.subjects);
+  } else {
+    EXPECT_TRUE(got.subjects.empty()) << c.name;
+  }
+}
+
 std::vector<BadCase> Cases() {
   CaseList c;
   AddHeaderCases(c);
@@ -343,6 +445,7 @@ TEST(BadInput, EachEndsItsCallWithCodeAndMessage) {
         << c.name << ": message was: " << status.error_message();
     EXPECT_LE(status.error_message().size(), server::kMaxStatusMessageBytes) << c.name;
     EXPECT_EQ(status.error_message().find("/work/"), std::string::npos) << c.name;
+    ExpectDetails(c, status);
   }
   // The process survived all of them and still serves.
   const AnalyzeOutcome good = Analyze(*stub, AnalyzeRequestsFor(raw, 16));

@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include "tests/server/server_test_util.h"
+#include "tests/support/error_details.h"
 
 namespace circumplex::testing {
 namespace {
@@ -33,6 +34,7 @@ TEST(ServerLimits, AnalyzeStreamThatSendsNothingIsClosed) {
   EXPECT_EQ(status.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED) << status.error_message();
   EXPECT_NE(status.error_message().find("300 ms"), std::string::npos) << status.error_message();
   EXPECT_NE(status.error_message().find("idle"), std::string::npos) << status.error_message();
+  EXPECT_EQ(DecodeErrorDetails(status).reason, "STREAM_IDLE");
   // Long before the client's own deadline (generous bound).
   EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(30));
 }

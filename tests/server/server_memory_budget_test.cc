@@ -18,6 +18,7 @@
 #include "tests/server/health_probe.h"
 #include "tests/server/server_child.h"
 #include "tests/server/server_test_util.h"
+#include "tests/support/error_details.h"
 
 namespace circumplex {
 namespace {
@@ -162,6 +163,9 @@ FloodResult Flood(const testing::ServerChild& child, const std::shared_ptr<grpc:
           << o.status.error_message();
       EXPECT_NE(o.status.error_message().find("in-flight budget is full"), std::string::npos)
           << o.status.error_message();
+      const testing::ErrorDetails details = testing::DecodeErrorDetails(o.status);
+      EXPECT_EQ(details.reason, "MEMORY_BUDGET_FULL");
+      EXPECT_DOUBLE_EQ(details.retry_delay_s, 0.5);
     }
   }
   EXPECT_GE(r.served, 2);

@@ -14,6 +14,7 @@
 #include "tests/server/health_probe.h"
 #include "tests/server/server_child.h"
 #include "tests/server/server_test_util.h"
+#include "tests/support/error_details.h"
 
 namespace circumplex::testing {
 namespace {
@@ -120,6 +121,7 @@ TEST_F(ServerSecurity, BearerTokenGuardsEveryStylizerMethodButNotHealth) {
   const grpc::Status missing = ModelInfo(channel);
   EXPECT_EQ(missing.error_code(), grpc::StatusCode::UNAUTHENTICATED);
   EXPECT_NE(missing.error_message().find("missing"), std::string::npos) << missing.error_message();
+  EXPECT_EQ(DecodeErrorDetails(missing).reason, "UNAUTHENTICATED");
   const grpc::Status wrong = ModelInfo(channel, "Bearer tok-guess");
   EXPECT_EQ(wrong.error_code(), grpc::StatusCode::UNAUTHENTICATED);
   EXPECT_EQ(wrong.error_message().find(kToken), std::string::npos);  // never echoed
@@ -153,6 +155,7 @@ TEST_F(ServerSecurity, BearerTokenGuardsEveryStylizerMethodButNotHealth) {
     options.set_target_word("happy");
     const StylizeOutcome out = RunStylize(*stub, StylizeRequestsFor(raw, 32, options), &context);
     EXPECT_EQ(out.status.error_code(), grpc::StatusCode::UNAUTHENTICATED);
+    EXPECT_EQ(DecodeErrorDetails(out.status).reason, "UNAUTHENTICATED");
     EXPECT_EQ(out.messages, 0);
   }
   {

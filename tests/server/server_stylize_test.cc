@@ -12,6 +12,7 @@
 
 #include "engine/synthesis/stylize.h"
 #include "tests/server/server_test_util.h"
+#include "tests/support/error_details.h"
 #include "tests/support/time_scale.h"
 
 namespace circumplex::testing {
@@ -232,6 +233,7 @@ TEST_F(StylizeTest, ServerDefaultDeadlineAppliesWhenTheClientSetsNone) {
   EXPECT_EQ(got.status.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED)
       << got.status.error_message();
   EXPECT_NE(got.status.error_message().find("deadline passed"), std::string::npos);
+  EXPECT_EQ(DecodeErrorDetails(got.status).reason, "DEADLINE_EXCEEDED");
 }
 
 }  // namespace

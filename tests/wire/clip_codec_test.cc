@@ -77,14 +77,14 @@ TEST(ClipReceiverValidity, RefusesEveryMalformedStep) {
     small.max_clip_seconds = 1.0;
     ClipReceiver r(small);
     const Status s = r.AcceptHeader(TinyHeader(100), "header.clip");
-    EXPECT_EQ(s.code(), StatusCode::kResourceExhausted);
+    EXPECT_EQ(s.code(), StatusCode::kOutOfRange);
     EXPECT_NE(s.message().find("lasts 3.3 s"), std::string::npos) << s.message();
   }
   {
     RequestLimits small = limits;
     small.max_values = 50;
     ClipReceiver r(small);
-    EXPECT_EQ(r.AcceptHeader(TinyHeader(6), "header.clip").code(), StatusCode::kResourceExhausted);
+    EXPECT_EQ(r.AcceptHeader(TinyHeader(6), "header.clip").code(), StatusCode::kOutOfRange);
   }
 }
 

@@ -159,7 +159,7 @@ TEST(BundleValidity, RefusesOversizedInputBeforeParsing) {
   const std::string huge(kMaxBundleBytes + 1, '\0');
   auto m = ParseBundle(huge, "big.bundle");
   ASSERT_FALSE(m.ok());
-  EXPECT_EQ(m.status().code(), StatusCode::kResourceExhausted);
+  EXPECT_EQ(m.status().code(), StatusCode::kOutOfRange);
   EXPECT_FALSE(LoadBundle("/nonexistent/m.bundle").ok());
   EXPECT_EQ(LoadBundle("/nonexistent/m.bundle").status().code(), StatusCode::kNotFound);
 }

@@ -65,7 +65,7 @@ struct BadCase {
 
 TEST(BvhReaderValidity, RefusesMalformedInput) {
   const StatusCode kInvalid = StatusCode::kInvalidArgument;
-  const StatusCode kExhausted = StatusCode::kResourceExhausted;
+  const StatusCode kOverLimit = StatusCode::kOutOfRange;
   const std::string base = kBase;
   // clang-format off: one case per row reads as a table.
   const std::vector<BadCase> cases = {
@@ -179,7 +179,7 @@ TEST(BvhReaderValidity, RefusesMalformedInput) {
       {"fractional frame count", Edit("Frames: 2", "Frames: 2.0"), kInvalid, {":17:", "got '2.0'"}},
       {"absurd frame count",
        Edit("Frames: 2", "Frames: 99999999999999999999999"),
-       kExhausted,
+       kOverLimit,
        {":17:", "exceeds the limit of 1000000 frames"}},
       {"missing Frame Time",
        Edit("Frame Time: 0.0333333\n", ""),
@@ -257,6 +257,12 @@ TEST(BvhReaderValidity, RefusesMalformedInput) {
     const Result<RawBvh> r = ParseBvh(c.text, "test.bvh");
     ASSERT_FALSE(r.ok());
     EXPECT_EQ(r.status().code(), c.code) << r.status().ToString();
+    // A client can tell a malformed file from one over a limit by reason.
+    if (c.code == StatusCode::kInvalidArgument) {
+      EXPECT_EQ(r.status().reason(), ErrorReason::kBadBvh);
+    } else {
+      EXPECT_NE(r.status().reason(), ErrorReason::kUnspecified);
+    }
     EXPECT_EQ(r.status().message().rfind("test.bvh:", 0), 0u) << r.status().message();
     for (const std::string& part : c.message_parts) {
       EXPECT_CONTAINS(r.status().message(), part);
@@ -506,25 +512,30 @@ TEST(BvhReaderLimits, EachLimitTriggers) {
     void (*tighten)(BvhLimits*, bool just_enough);
     StatusCode code;
     const char* message;
+    ErrorReason reason;
   };
   const std::vector<LimitCase> cases = {
       {"bytes", [](BvhLimits* l, bool ok) { l->max_bytes = sizeof(kBase) - 1 - (ok ? 0 : 1); },
-       StatusCode::kResourceExhausted, "t:1: input of 367 bytes exceeds the limit of 366"},
-      {"joints", [](BvhLimits* l, bool ok) { l->max_joints = ok ? 2 : 1; },
-       StatusCode::kResourceExhausted, "t:6: more than 1 joints"},
-      {"frames", [](BvhLimits* l, bool ok) { l->max_frames = ok ? 2 : 1; },
-       StatusCode::kResourceExhausted, "t:17: Frames: '2' exceeds the limit of 1 frames"},
+       StatusCode::kOutOfRange, "t:1: input of 367 bytes exceeds the limit of 366",
+       ErrorReason::kBvhTextTooLarge},
+      {"joints", [](BvhLimits* l, bool ok) { l->max_joints = ok ? 2 : 1; }, StatusCode::kOutOfRange,
+       "t:6: more than 1 joints", ErrorReason::kSkeletonTooLarge},
+      {"frames", [](BvhLimits* l, bool ok) { l->max_frames = ok ? 2 : 1; }, StatusCode::kOutOfRange,
+       "t:17: Frames: '2' exceeds the limit of 1 frames", ErrorReason::kClipTooLong},
       {"values", [](BvhLimits* l, bool ok) { l->max_values = ok ? 18 : 17; },
-       StatusCode::kResourceExhausted,
-       "t:17: 2 frames of 9 channels exceed the limit of 17 values"},
+       StatusCode::kOutOfRange, "t:17: 2 frames of 9 channels exceed the limit of 17 values",
+       ErrorReason::kClipTooLong},
       {"name length", [](BvhLimits* l, bool ok) { l->max_name_length = ok ? 5 : 4; },
-       StatusCode::kResourceExhausted, "t:6: joint name of 5 bytes exceeds the limit of 4"},
-      {"depth", [](BvhLimits* l, bool ok) { l->max_depth = ok ? 2 : 1; },
-       StatusCode::kResourceExhausted, "t:6: joints nested deeper than the limit of 1"},
+       StatusCode::kOutOfRange, "t:6: joint name of 5 bytes exceeds the limit of 4",
+       ErrorReason::kSkeletonTooLarge},
+      {"depth", [](BvhLimits* l, bool ok) { l->max_depth = ok ? 2 : 1; }, StatusCode::kOutOfRange,
+       "t:6: joints nested deeper than the limit of 1", ErrorReason::kSkeletonTooLarge},
       {"min frame time", [](BvhLimits* l, bool ok) { l->min_frame_time_s = ok ? 0.0333333 : 0.04; },
-       StatusCode::kInvalidArgument, "t:18: frame time 0.0333333 s is out of range [0.04, 10] s"},
+       StatusCode::kInvalidArgument, "t:18: frame time 0.0333333 s is out of range [0.04, 10] s",
+       ErrorReason::kBadBvh},
       {"max frame time", [](BvhLimits* l, bool ok) { l->max_frame_time_s = ok ? 0.0333333 : 0.03; },
-       StatusCode::kInvalidArgument, "t:18: frame time 0.0333333 s is out of range"},
+       StatusCode::kInvalidArgument, "t:18: frame time 0.0333333 s is out of range",
+       ErrorReason::kBadBvh},
   };
   ASSERT_EQ(text.size(), 367u);
   for (const LimitCase& c : cases) {
@@ -534,6 +545,7 @@ TEST(BvhReaderLimits, EachLimitTriggers) {
     const Result<RawBvh> refused = ParseBvh(text, "t", limits);
     ASSERT_FALSE(refused.ok());
     EXPECT_EQ(refused.status().code(), c.code);
+    EXPECT_EQ(refused.status().reason(), c.reason);
     EXPECT_CONTAINS(refused.status().message(), c.message);
     BvhLimits enough;
     c.tighten(&enough, true);
@@ -559,7 +571,7 @@ TEST(BvhReaderLimits, DeepNestingIsRefusedWithoutRecursion) {
   for (int i = 1; i < 2000; ++i) text += "JOINT j" + std::to_string(i) + "\n{\nOFFSET 0 1 0\n";
   const Result<RawBvh> raw = ParseBvh(text, "t");
   ASSERT_FALSE(raw.ok());
-  EXPECT_EQ(raw.status().code(), StatusCode::kResourceExhausted);
+  EXPECT_EQ(raw.status().code(), StatusCode::kOutOfRange);
   EXPECT_CONTAINS(raw.status().message(), "joints nested deeper than the limit of 256");
 }
 
@@ -605,7 +617,7 @@ TEST_F(BvhFileTest, RefusesMissingAndOversizedFilesBeforeReading) {
   limits.max_bytes = 100;
   const Result<RawBvh> big = ReadBvhFile(path, limits);
   ASSERT_FALSE(big.ok());
-  EXPECT_EQ(big.status().code(), StatusCode::kResourceExhausted);
+  EXPECT_EQ(big.status().code(), StatusCode::kOutOfRange);
   EXPECT_CONTAINS(big.status().message(), "file of 367 bytes exceeds the limit of 100");
 
   const Result<RawBvh> dir = ReadBvhFile(::testing::TempDir());

@@ -34,7 +34,7 @@ TEST(ResampleValidity, RefusesBadRates) {
   EXPECT_FALSE(ResampleClip(clip, std::nan("")).ok());
   auto huge = ResampleClip(clip, 1e9, 1000);
   ASSERT_FALSE(huge.ok());
-  EXPECT_EQ(huge.status().code(), StatusCode::kResourceExhausted);
+  EXPECT_EQ(huge.status().code(), StatusCode::kOutOfRange);
 }
 
 TEST(Resample, DownTo30HzKeepsLengthAndValues) {

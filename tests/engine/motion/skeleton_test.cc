@@ -46,7 +46,7 @@ TEST(SkeletonValidity, RefusesBrokenHierarchies) {
   for (int j = 0; j <= Skeleton::kMaxJoints; ++j) many.push_back(J("j" + std::to_string(j), j - 1));
   auto s = Skeleton::Create(std::move(many));
   ASSERT_FALSE(s.ok());
-  EXPECT_EQ(s.status().code(), StatusCode::kResourceExhausted);
+  EXPECT_EQ(s.status().code(), StatusCode::kOutOfRange);
 }
 
 TEST(Skeleton, DerivesLayout) {

@@ -118,7 +118,7 @@ TEST(TimeWarpTest, RefusesTooManyFrames) {
   const Clip clip = TurningClip(100, 30.0);
   const Result<Clip> out = ApplyTimeWarp(clip, *TimeWarp::Uniform(0.01), 1000);
   ASSERT_FALSE(out.ok());
-  EXPECT_EQ(out.status().code(), StatusCode::kResourceExhausted);
+  EXPECT_EQ(out.status().code(), StatusCode::kOutOfRange);
 }
 
 TEST(TimeWarpTest, RealClipKeepsItsSkeletonAndLayout) {
