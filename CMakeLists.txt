@@ -91,6 +91,7 @@ if(CIRCUMPLEX_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+add_subdirectory(clients/python)  # after enable_testing(): it registers its tests
 if(CIRCUMPLEX_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
