@@ -1,3 +1,16 @@
+# circumplex_client_common: what both command-line tools share beyond the
+# engine: "-" as a BVH path (stdin/stdout, common/bvh_stdio.h), the --help
+# footers (common/help_footer.h) and --json of proto messages
+# (common/proto_json.h); the exit codes are a header (common/exit_codes.h).
+add_library(circumplex_client_common
+  common/bvh_stdio.cc
+  common/help_footer.cc
+  common/proto_json.cc
+)
+target_include_directories(circumplex_client_common PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(circumplex_client_common PUBLIC circumplex_motion CLI11::CLI11
+                      protobuf::libprotobuf)
+
 # circumplex-offline: local inspect/train/evaluate/analyze/stylize.
 add_executable(circumplex-offline
   offline/main.cc
@@ -12,7 +25,10 @@ add_executable(circumplex-offline
   offline/features_command.cc
   offline/stylize_command.cc
 )
-target_link_libraries(circumplex-offline PRIVATE circumplex_motion circumplex_model CLI11::CLI11
+# circumplex_wire: analyze/stylize --json print the proto messages the
+# server replies with, filled by the same conversions (wire/clip_codec.h).
+target_link_libraries(circumplex-offline PRIVATE circumplex_client_common circumplex_wire
+                      circumplex_motion circumplex_model CLI11::CLI11
                       nlohmann_json::nlohmann_json circumplex_synthesis circumplex_build_info)
 # Where commands that take --model look when it is not given and
 # CIRCUMPLEX_BUNDLE is not set (client/offline/model_flags.h): the checkout
@@ -47,6 +63,6 @@ add_executable(circumplex
   cli/health_command.cc
   cli/bench_command.cc
 )
-target_link_libraries(circumplex PRIVATE circumplex_wire circumplex_plot
+target_link_libraries(circumplex PRIVATE circumplex_client_common circumplex_wire circumplex_plot
                       circumplex_grpc_proto CLI11::CLI11 nlohmann_json::nlohmann_json
                       Threads::Threads circumplex_build_info)

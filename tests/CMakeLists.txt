@@ -82,7 +82,17 @@ if(TARGET offline_bundle_default_test)
                  ${PROJECT_SOURCE_DIR}/client/offline/model_flags.cc
                  ${PROJECT_SOURCE_DIR}/client/offline/commands.cc)
   target_link_libraries(offline_bundle_default_test PRIVATE circumplex_model CLI11::CLI11
-                        nlohmann_json::nlohmann_json)
+                        nlohmann_json::nlohmann_json circumplex_client_common)
+endif()
+# "-" as a BVH path (client/common/bvh_stdio.h), tested in-process.
+if(TARGET bvh_stdio_test)
+  target_link_libraries(bvh_stdio_test PRIVATE circumplex_client_common)
+endif()
+# The client's exit codes: the codes no test server sends on demand go
+# through ReportRpcError itself, so the test links the source that has it.
+if(TARGET cli_exit_codes_test)
+  target_sources(cli_exit_codes_test PRIVATE ${PROJECT_SOURCE_DIR}/client/cli/connection.cc)
+  target_link_libraries(cli_exit_codes_test PRIVATE circumplex_wire CLI11::CLI11)
 endif()
 # The wire library both ends share (clip codec, gRPC code names): no server.
 if(TARGET circumplex_wire)

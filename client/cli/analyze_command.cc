@@ -1,7 +1,8 @@
 // `circumplex analyze FILE.bvh [--plot FILE.svg] [--json]`: streams the clip
-// to AnalyzeEmotion (header, then frame batches) and prints where it sits in
-// the circumplex: point, quadrant, nearest word, cluster shares and a
-// sampled timeline (JSON: the whole EmotionReport). --plot draws it.
+// (FILE "-": read from stdin) to AnalyzeEmotion (header, then frame
+// batches) and prints where it sits in the circumplex: point, quadrant,
+// nearest word, cluster shares and a sampled timeline (JSON: the whole
+// EmotionReport). --plot draws it.
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -90,7 +91,7 @@ void AddAnalyzeCommand(CLI::App& app, const ConnectionFlags& connection) {
   auto args = std::make_shared<AnalyzeArgs>();
   CLI::App* cmd = app.add_subcommand(
       "analyze", "Where a clip's motion sits in the circumplex (AnalyzeEmotion)");
-  cmd->add_option("file", args->file, "BVH file")->required();
+  cmd->add_option("file", args->file, "BVH file ('-': read stdin)")->required();
   cmd->add_option("--window-stride", args->window_stride,
                   "30 Hz frames between timeline windows, 1..1000")
       ->capture_default_str();
@@ -99,6 +100,7 @@ void AddAnalyzeCommand(CLI::App& app, const ConnectionFlags& connection) {
       ->capture_default_str();
   cmd->add_option("--plot", args->plot, "Also draw the circumplex into this SVG file");
   AddUploadFlags(cmd, &args->upload);
+  SetCommandHelpFooter(cmd, "analyze walk.bvh --plot walk.svg");
   cmd->callback([args, &connection]() { SetExitCode(RunAnalyze(*args, connection)); });
 }
 

@@ -438,7 +438,7 @@ int RunBench(const BenchArgs& args, const ConnectionFlags& connection) {
   } else {
     PrintTextReport(args, connection, rpc_name, tally);
   }
-  return tally.unexpected == 0 ? kExitOk : kExitRefused;
+  return tally.unexpected == 0 ? kExitOk : kExitFailure;
 }
 }  // namespace
 
@@ -446,7 +446,7 @@ void AddBenchCommand(CLI::App& app, const ConnectionFlags& connection) {
   auto args = std::make_shared<BenchArgs>();
   CLI::App* cmd = app.add_subcommand(
       "bench", "Load generator: concurrent calls for a while; throughput and p50/p90/p99");
-  cmd->add_option("file", args->file, "BVH file (not needed for --rpc info)");
+  cmd->add_option("file", args->file, "BVH file, '-' for stdin (not needed for --rpc info)");
   cmd->add_option("--rpc", args->rpc, "analyze, stylize or info")
       ->check(CLI::IsMember({"analyze", "stylize", "info"}))
       ->capture_default_str();
@@ -466,6 +466,7 @@ void AddBenchCommand(CLI::App& app, const ConnectionFlags& connection) {
       ->capture_default_str();
   cmd->add_option("--to", args->word, "Stylize target word")->capture_default_str();
   AddUploadFlags(cmd, &args->upload);
+  SetCommandHelpFooter(cmd, "bench walk.bvh --rpc analyze --concurrency 2 --duration 10");
   cmd->callback([args, &connection]() { SetExitCode(RunBench(*args, connection)); });
 }
 

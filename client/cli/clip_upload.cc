@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "client/common/bvh_stdio.h"
 #include "wire/clip_codec.h"
 
 namespace circumplex::cli {
@@ -23,12 +24,13 @@ void AddUploadFlags(CLI::App* cmd, UploadFlags* flags) {
 }
 
 Result<ClipUpload> LoadClipUpload(const std::string& path, const UploadFlags& flags) {
-  CIRCUMPLEX_ASSIGN_OR_RETURN(RawBvh raw, ReadBvhFile(path));
+  CIRCUMPLEX_ASSIGN_OR_RETURN(RawBvh raw, client::ReadBvhInput(path));
   // BuildClip's checks (hierarchy, Euler orders) here too, so a bad file is
   // reported against the file rather than as a server refusal.
+  const std::string name = client::InputName(path);
   const Result<Clip> clip = BuildClip(raw);
-  if (!clip.ok()) return clip.status().WithContext(path);
-  return MakeClipUpload(std::move(raw), path.substr(path.find_last_of('/') + 1), flags);
+  if (!clip.ok()) return clip.status().WithContext(name);
+  return MakeClipUpload(std::move(raw), name.substr(name.find_last_of('/') + 1), flags);
 }
 
 Result<ClipUpload> MakeClipUpload(RawBvh raw, const std::string& clip_id,

@@ -41,7 +41,8 @@ struct ClipUpload {
   std::vector<pb::FrameBatch> batches;
 };
 
-// Reads `path` and splits it. The clip id is the file's name.
+// Reads `path` ("-": stdin, client/common/bvh_stdio.h) and splits it. The
+// clip id is the file's name ("<stdin>" for stdin).
 Result<ClipUpload> LoadClipUpload(const std::string& path, const UploadFlags& flags);
 // The same for a clip already in memory (e.g. a stylised output to
 // re-analyse); `raw` must be a valid clip (BuildClip succeeds).

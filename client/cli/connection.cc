@@ -7,7 +7,6 @@
 #include <sstream>
 #include <vector>
 
-#include <google/protobuf/util/json_util.h>
 #include <grpcpp/support/client_interceptor.h>
 
 #include "client/cli/commands.h"
@@ -61,7 +60,7 @@ class BearerTokenInterceptorFactory final
 
 [[noreturn]] void ExitWithLocalError(const std::string& message) {
   std::fprintf(stderr, "error: %s\n", message.c_str());
-  std::exit(kExitRefused);
+  std::exit(kExitFailure);
 }
 
 std::string ReadFileOrExit(const std::string& path, const std::string& what) {
@@ -166,26 +165,26 @@ int ReportRpcError(const std::string& rpc, const grpc::Status& status, grpc::Cha
   const std::string code = GrpcCodeName(status.error_code());
   const std::string message = OneLine(status.error_message());
   const bool connected = channel != nullptr && channel->GetState(false) == GRPC_CHANNEL_READY;
-  int exit_code = kExitRefused;
   std::string line;
   switch (status.error_code()) {
     case grpc::StatusCode::UNAVAILABLE:
-      exit_code = kExitUnreachable;
       line = connected
                  ? rpc + ": the server is not ready (UNAVAILABLE: " + message + ")"
                  : "cannot reach the circumplex server at " + flags.server + " (" + message + ")";
       break;
     case grpc::StatusCode::DEADLINE_EXCEEDED:
-      exit_code = kExitUnreachable;
       line = rpc + ": no answer within the " + Seconds(deadline_s) +
              " s deadline (DEADLINE_EXCEEDED" + (message.empty() ? "" : ": " + message) +
              "); raise --deadline";
+      break;
+    case grpc::StatusCode::RESOURCE_EXHAUSTED:
+      // A full queue or memory budget: the same call may pass later.
+      line = "the server is busy: " + rpc + ": " + code + ": " + message + " (try again later)";
       break;
     case grpc::StatusCode::INTERNAL:
     case grpc::StatusCode::UNKNOWN:
     case grpc::StatusCode::DATA_LOSS:
     case grpc::StatusCode::UNIMPLEMENTED:
-      exit_code = kExitUnreachable;
       line = rpc + " failed (" + code + ": " + message + ")";
       break;
     case grpc::StatusCode::UNAUTHENTICATED:
@@ -195,22 +194,13 @@ int ReportRpcError(const std::string& rpc, const grpc::Status& status, grpc::Cha
     default: line = "the server refused " + rpc + ": " + code + ": " + message;
   }
   std::fprintf(stderr, "error: %s\n", line.c_str());
-  return exit_code;
+  return RpcExitCode(status.error_code());
 }
 
 int ReportLocalError(const Status& status) {
   std::fprintf(stderr, "error: %s\n", OneLine(status.message()).c_str());
-  return status.code() == StatusCode::kInternal ? kExitUnreachable : kExitRefused;
-}
-
-std::string ToJson(const google::protobuf::Message& message) {
-  google::protobuf::util::JsonPrintOptions options;
-  options.add_whitespace = true;
-  options.preserve_proto_field_names = true;
-  options.always_print_primitive_fields = true;
-  std::string out;
-  if (!google::protobuf::util::MessageToJsonString(message, &out, options).ok()) return "{}";
-  return out;
+  // Local problems (a file, a flag value, a disk) are the user's to fix.
+  return kExitFailure;
 }
 
 }  // namespace circumplex::cli

@@ -22,6 +22,7 @@
 #include <grpcpp/grpcpp.h>
 #include <CLI/CLI.hpp>
 
+#include "client/common/proto_json.h"
 #include "engine/common/status.h"
 #include "wire/grpc_code_names.h"
 
@@ -51,7 +52,7 @@ constexpr int kMaxReceiveMessageBytes = 256 << 20;
 
 // The channel the flags describe (TLS, client certificate, bearer token).
 // A TLS or token file that cannot be read prints one error line and exits
-// with kExitRefused (the flags are checked to exist at parse time, so only
+// with kExitFailure (the flags are checked to exist at parse time, so only
 // a file that vanished or is empty gets here).
 std::shared_ptr<grpc::Channel> MakeChannel(const ConnectionFlags& flags);
 // The same with the caller's channel arguments (bench: one connection each).
@@ -67,14 +68,16 @@ void SetDeadline(grpc::ClientContext* context, double deadline_s);
 using server::GrpcCodeName;
 
 // Prints one line to stderr saying why `rpc` failed, and returns the exit
-// code (commands.h). `channel` tells an unreachable server from a refusal.
+// code (RpcExitCode, commands.h). `channel` tells an unreachable server from
+// a refusal.
 int ReportRpcError(const std::string& rpc, const grpc::Status& status, grpc::Channel* channel,
                    const ConnectionFlags& flags, double deadline_s);
 // "error: <message>" for local problems (bad file, bad flags, cannot write).
 int ReportLocalError(const Status& status);
 
-// JSON of a reply: proto field names, zero values included.
-std::string ToJson(const google::protobuf::Message& message);
+// JSON of a reply: proto field names, zero values included (shared with
+// circumplex-offline, which prints the same messages).
+using client::ToJson;
 
 }  // namespace circumplex::cli
 

@@ -35,7 +35,7 @@ int RunHealth(const std::string& service, const ConnectionFlags& connection) {
   } else {
     std::printf("%s %s\n", service.empty() ? "(server)" : service.c_str(), name.c_str());
   }
-  return serving ? kExitOk : kExitRefused;
+  return serving ? kExitOk : kExitFailure;
 }
 
 }  // namespace
@@ -46,6 +46,7 @@ void AddHealthCommand(CLI::App& app, const ConnectionFlags& connection) {
       app.add_subcommand("health", "Is the server serving? (grpc.health.v1; exit 0 when SERVING)");
   cmd->add_option("--service", *service, "Service to ask about (\"\": the whole server)")
       ->capture_default_str();
+  SetCommandHelpFooter(cmd, "health --server localhost:50051 --deadline 2");
   cmd->callback([service, &connection]() { SetExitCode(RunHealth(*service, connection)); });
 }
 

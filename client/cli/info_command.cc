@@ -80,6 +80,7 @@ int RunInfo(const ConnectionFlags& connection) {
 void AddInfoCommand(CLI::App& app, const ConnectionFlags& connection) {
   CLI::App* cmd = app.add_subcommand(
       "info", "The server's model bundle, emotion words and limits (GetModelInfo)");
+  SetCommandHelpFooter(cmd, "info --server localhost:50051");
   cmd->callback([&connection]() { SetExitCode(RunInfo(connection)); });
 }
 

@@ -4,6 +4,11 @@
 // clip (the input's skeleton and channel layout) and prints the input,
 // target and achieved points. --plot also analyses the input and the output
 // (two AnalyzeEmotion calls) so the picture carries their timelines.
+//
+// FILE "-" reads the clip from stdin and `-o -` writes the edited clip to
+// stdout; stdout then carries the BVH alone (the summary and the progress
+// bar go to stderr), and --json, which would print there too, is refused as
+// a usage error rather than mixed into the clip.
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -14,6 +19,7 @@
 #include "client/cli/plots.h"
 #include "client/cli/progress_bar.h"
 #include "client/cli/rpc_calls.h"
+#include "client/common/bvh_stdio.h"
 #include "client/common/coefficient_range_flags.h"
 
 namespace circumplex::cli {
@@ -92,12 +98,14 @@ Result<pb::StylizeHeader> BuildOptions(const StylizeArgs& args) {
   return h;
 }
 
-void PrintSummary(const pb::StylizeSummary& s, const std::string& output, int frames) {
-  auto point = [](const char* name, const pb::AffectPoint& p, const std::string& word) {
-    std::printf("  %-10s valence %+.3f, arousal %+.3f  '%s'\n", name, p.valence(), p.arousal(),
-                word.c_str());
+// To `out`: stdout, or stderr when stdout carries the BVH.
+void PrintSummary(std::FILE* out, const pb::StylizeSummary& s, const std::string& output,
+                  int frames) {
+  auto point = [out](const char* name, const pb::AffectPoint& p, const std::string& word) {
+    std::fprintf(out, "  %-10s valence %+.3f, arousal %+.3f  '%s'\n", name, p.valence(),
+                 p.arousal(), word.c_str());
   };
-  std::printf("%s -> %s\n", s.clip_id().c_str(), s.target_word().c_str());
+  std::fprintf(out, "%s -> %s\n", s.clip_id().c_str(), s.target_word().c_str());
   point("before", s.input(), s.input_word());
   point("target", s.target(), s.target_word());
   point("achieved", s.achieved(), s.achieved_word());
@@ -105,16 +113,16 @@ void PrintSummary(const pb::StylizeSummary& s, const std::string& output, int fr
                                    s.target().arousal() - s.input().arousal());
   const double after = std::hypot(s.target().valence() - s.achieved().valence(),
                                   s.target().arousal() - s.achieved().arousal());
-  std::printf("  distance   to target %.3f -> %.3f\n", before, after);
-  std::printf("  duration   %.2f s -> %.2f s (tempo %.2f, %d pass%s)\n", s.input_duration_s(),
-              s.output_duration_s(), s.tempo(), s.passes(), s.passes() == 1 ? "" : "es");
+  std::fprintf(out, "  distance   to target %.3f -> %.3f\n", before, after);
+  std::fprintf(out, "  duration   %.2f s -> %.2f s (tempo %.2f, %d pass%s)\n", s.input_duration_s(),
+               s.output_duration_s(), s.tempo(), s.passes(), s.passes() == 1 ? "" : "es");
   const pb::StageSeconds& t = s.seconds();
-  std::printf(
-      "  seconds    analysis %.2f, rules %.2f, ik %.2f, interpolation %.2f, "
-      "validation %.2f, total %.2f (queued %.2f)\n",
-      t.analysis_s(), t.rules_s(), t.ik_s(), t.interpolation_s(), t.validation_s(), t.total_s(),
-      s.queue_s());
-  std::printf("  wrote      %s (%d frames)\n", output.c_str(), frames);
+  std::fprintf(out,
+               "  seconds    analysis %.2f, rules %.2f, ik %.2f, interpolation %.2f, "
+               "validation %.2f, total %.2f (queued %.2f)\n",
+               t.analysis_s(), t.rules_s(), t.ik_s(), t.interpolation_s(), t.validation_s(),
+               t.total_s(), s.queue_s());
+  std::fprintf(out, "  wrote      %s (%d frames)\n", output.c_str(), frames);
 }
 
 // AnalyzeEmotion of an upload, for the plot's timelines.
@@ -157,8 +165,9 @@ int RunStylize(const StylizeArgs& args, const ConnectionFlags& connection) {
   if (!status.ok()) return ReportRpcError("Stylize", status, channel.get(), connection, deadline_s);
 
   const int frames = outcome.output->num_frames;
+  const std::string output_name = client::OutputName(args.output);
   // The result first: a plot that fails afterwards must not lose it.
-  const Status wrote = WriteBvhFile(args.output, *outcome.output);
+  const Status wrote = client::WriteBvhOutput(args.output, *outcome.output);
   if (!wrote.ok()) return ReportLocalError(wrote);
   if (!args.plot.empty()) {
     // Re-analysed from the BVH values written, as a later `analyze` of the
@@ -170,7 +179,7 @@ int RunStylize(const StylizeArgs& args, const ConnectionFlags& connection) {
                                         : grpc::Status(grpc::StatusCode::INTERNAL,
                                                        output_upload.status().message());
     if (!s.ok()) {
-      std::fprintf(stderr, "note: %s was written; only the plot failed\n", args.output.c_str());
+      std::fprintf(stderr, "note: %s was written; only the plot failed\n", output_name.c_str());
       return ReportRpcError("AnalyzeEmotion", s, channel.get(), connection,
                             DeadlineSeconds(connection, kAnalyzeDeadlineS));
     }
@@ -179,7 +188,7 @@ int RunStylize(const StylizeArgs& args, const ConnectionFlags& connection) {
         plot::WriteSvgFile(args.plot, plot::RenderCircumplexSvg(StylizePlot(
                                           outcome.summary, &input_report, &output_report, title)));
     if (!written.ok()) {
-      std::fprintf(stderr, "note: %s was written; only the plot failed\n", args.output.c_str());
+      std::fprintf(stderr, "note: %s was written; only the plot failed\n", output_name.c_str());
       return ReportLocalError(written);
     }
   }
@@ -187,8 +196,9 @@ int RunStylize(const StylizeArgs& args, const ConnectionFlags& connection) {
   if (connection.json) {
     std::printf("%s\n", ToJson(outcome.summary).c_str());
   } else {
-    PrintSummary(outcome.summary, args.output, frames);
-    if (!args.plot.empty()) std::printf("  plot       %s\n", args.plot.c_str());
+    std::FILE* out = client::IsStdio(args.output) ? stderr : stdout;
+    PrintSummary(out, outcome.summary, output_name, frames);
+    if (!args.plot.empty()) std::fprintf(out, "  plot       %s\n", args.plot.c_str());
   }
   return kExitOk;
 }
@@ -199,8 +209,10 @@ void AddStylizeCommand(CLI::App& app, const ConnectionFlags& connection) {
   auto args = std::make_shared<StylizeArgs>();
   CLI::App* cmd =
       app.add_subcommand("stylize", "Re-perform a clip towards another emotion (Stylize)");
-  cmd->add_option("file", args->file, "BVH file")->required();
-  cmd->add_option("-o,--output", args->output, "Where to write the edited BVH")->required();
+  cmd->add_option("file", args->file, "BVH file ('-': read stdin)")->required();
+  cmd->add_option("-o,--output", args->output,
+                  "Where to write the edited BVH ('-': stdout; the summary then goes to stderr)")
+      ->required();
   cmd->add_option("--to", args->word, "Target emotion word (happy, sad, calm, ...; see info)");
   cmd->add_option("--valence", args->valence, "Target valence, -1 (unpleasant) .. +1 (pleasant)");
   cmd->add_option("--arousal", args->arousal, "Target arousal, -1 (mild) .. +1 (intense)");
@@ -229,7 +241,17 @@ void AddStylizeCommand(CLI::App& app, const ConnectionFlags& connection) {
   cmd->add_option("--plot", args->plot,
                   "Also draw input, target and achieved on the circumplex into this SVG");
   AddUploadFlags(cmd, &args->upload);
-  cmd->callback([args, &connection]() { SetExitCode(RunStylize(*args, connection)); });
+  SetCommandHelpFooter(cmd, "stylize walk.bvh --to sad -o walk_sad.bvh");
+  cmd->callback([args, &connection]() {
+    // Checked before anything is read or sent: a usage error (exit 2).
+    if (connection.json && client::IsStdio(args->output)) {
+      throw CLI::ValidationError(
+          "--json",
+          "cannot go with -o -: stdout carries the edited BVH (write it to a file to "
+          "get the JSON summary)");
+    }
+    SetExitCode(RunStylize(*args, connection));
+  });
 }
 
 }  // namespace circumplex::cli

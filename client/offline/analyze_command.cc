@@ -2,12 +2,15 @@
 // clip, the point (valence, arousal), its quadrant, the nearest emotion word,
 // the share of its windows in each pose cluster, and a per-window timeline of
 // points. Text output samples the timeline every --timeline-step seconds;
-// JSON carries every window. Any source works (Bandai-Namco, CMU, ...).
+// JSON carries every window, each clip as `circumplex analyze --json` prints
+// it (circumplex.v1.EmotionReport) plus its "file". Any source works
+// (Bandai-Namco, CMU, ...).
 // Without --model the bundle defaults as model_flags.h's ResolveBundle says;
 // the one used is named (stderr for text, "bundle" in JSON).
 // A clip that fails is reported on stderr after the previous clip's text
 // (stdout is flushed per clip) and the others are still analysed; a last
-// line counts the failures and the exit code is then 1.
+// line counts the failures and the exit code is then 1. A file "-" is read
+// from stdin (once; it is named "<stdin>").
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -18,14 +21,20 @@
 
 #include <nlohmann/json.hpp>
 
+#include "circumplex/v1/stylizer.pb.h"
+#include "client/common/bvh_stdio.h"
+#include "client/common/proto_json.h"
 #include "client/offline/commands.h"
 #include "client/offline/model_flags.h"
 #include "engine/model/analyzer.h"
 #include "engine/model/bundle.h"
 #include "engine/motion/bvh.h"
+#include "wire/clip_codec.h"
 
 namespace circumplex::offline {
 namespace {
+
+namespace pb = ::circumplex::v1;
 
 struct AnalyzeArgs {
   std::string model;
@@ -36,33 +45,15 @@ struct AnalyzeArgs {
   bool json = false;
 };
 
+// The clip's entry in --json: the EmotionReport `circumplex analyze --json`
+// prints, filled by the conversion the server uses (wire/clip_codec.h) and
+// printed the same way, so one script reads both; then "file", the path as
+// given ("<stdin>"). The clip id is the file's name, as the client sends it.
 nlohmann::ordered_json ReportToJson(const std::string& file, const AnalysisReport& r) {
-  nlohmann::ordered_json j;
+  pb::EmotionReport message;
+  server::ReportToProto(r, file.substr(file.find_last_of('/') + 1), &message);
+  nlohmann::ordered_json j = nlohmann::ordered_json::parse(client::ToJson(message));
   j["file"] = file;
-  j["valence"] = r.point.valence;
-  j["arousal"] = r.point.arousal;
-  j["quadrant"] = static_cast<int>(r.quadrant);
-  j["quadrant_name"] = QuadrantName(r.quadrant);
-  j["nearest_word"] = r.nearest_word;
-  if (std::isfinite(r.novelty)) {
-    j["novelty"] = r.novelty;
-    j["confidence"] = r.confidence;
-  }
-  j["cluster_occupancy"] = r.cluster_occupancy;
-  j["source_rate_hz"] = r.source_rate_hz;
-  j["source_frames"] = r.source_frames;
-  j["analysed_frames"] = r.analysed_frames;
-  j["duration_s"] = r.duration_s;
-  j["unit"] = r.body.unit_name;
-  j["body_height_m"] = r.body.height_m;
-  nlohmann::ordered_json timeline = nlohmann::ordered_json::array();
-  for (const WindowPrediction& w : r.timeline) {
-    timeline.push_back({{"time_s", w.time_s},
-                        {"valence", w.point.valence},
-                        {"arousal", w.point.arousal},
-                        {"cluster", w.cluster}});
-  }
-  j["timeline"] = timeline;
   return j;
 }
 
@@ -105,9 +96,11 @@ Status RunAnalyze(const AnalyzeArgs& args) {
   nlohmann::ordered_json clips = nlohmann::ordered_json::array();
   int failed = 0;
   int exit_code = 0;
-  for (const std::string& file : args.files) {
+  for (const std::string& path : args.files) {
+    const std::string file = client::InputName(path);
     Result<AnalysisReport> report = [&]() -> Result<AnalysisReport> {
-      auto clip = LoadBvhClip(file);
+      Result<RawBvh> raw = client::ReadBvhInput(path);
+      Result<Clip> clip = raw.ok() ? BuildClip(*raw) : Result<Clip>(raw.status());
       if (!clip.ok()) {
         // Parse errors ("<file>:<line>: ...") and open errors ("cannot open
         // <file>") already name the file; others get it.
@@ -156,7 +149,7 @@ void AddAnalyzeCommand(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "analyze", "Where each clip's motion sits in the circumplex, with a timeline");
   cmd->add_option("--model", args->model, ModelFlagHelp());
-  cmd->add_option("files", args->files, "BVH files")->required();
+  cmd->add_option("files", args->files, "BVH files ('-': read one from stdin)")->required();
   cmd->add_option("--map", args->map_file, "Humanoid map overrides: lines 'left_hand = JointName'");
   cmd->add_option("--window-stride", args->window_stride, "30 Hz frames between timeline windows")
       ->capture_default_str();
@@ -164,7 +157,12 @@ void AddAnalyzeCommand(CLI::App& app) {
                   "Text output: seconds between printed timeline rows (0: every window)")
       ->capture_default_str();
   cmd->add_flag("--json", args->json, "Print JSON instead of text");
+  SetCommandHelpFooter(cmd, "analyze walk.bvh run.bvh --timeline-step 1");
   cmd->callback([args]() {
+    // stdin holds one clip: a usage error (exit 2), before any work.
+    if (std::count_if(args->files.begin(), args->files.end(), client::IsStdio) > 1) {
+      throw CLI::ValidationError("files", "'-' (stdin) can be given only once");
+    }
     const Status status = RunAnalyze(*args);
     if (!status.ok()) ReportError(status);
   });

@@ -437,6 +437,8 @@ void AddEvaluateCommand(CLI::App& app) {
                   "Skip training and cross validation: run the --dev checks on this bundle");
   cmd->add_flag("--json", args->json, "Print JSON instead of text");
   AddTrainingFlags(cmd, &args->flags);
+  SetCommandHelpFooter(
+      cmd, "evaluate --bundle models/default.bundle --dev ../shared/data/bandai-namco-2-dev/bvh");
   cmd->callback([args]() {
     const Status status = RunEvaluate(*args);
     if (!status.ok()) ReportError(status);

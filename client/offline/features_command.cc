@@ -77,6 +77,7 @@ void AddFeaturesCommand(CLI::App& app) {
   cmd->add_option("--window-stride", args->window_stride, "30 Hz frames between windows")
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();
+  SetCommandHelpFooter(cmd, "features walk.bvh --speed 1 --speed 1.25 > features.csv");
   cmd->callback([args]() {
     const Status status = RunFeatures(*args);
     if (!status.ok()) ReportError(status);

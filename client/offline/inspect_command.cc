@@ -289,6 +289,7 @@ void AddInspectCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--max-joints", args->limits.max_joints, "Refuse skeletons with more joints")
       ->capture_default_str();
+  SetCommandHelpFooter(cmd, "inspect walk.bvh --json");
   cmd->callback([args]() {
     const Status status = RunInspect(*args);
     if (!status.ok()) ReportError(status);

@@ -7,6 +7,7 @@
 #include <sstream>
 #include <system_error>
 
+#include "client/common/exit_codes.h"
 #include "client/offline/commands.h"
 
 namespace circumplex::offline {
@@ -164,7 +165,7 @@ Result<HumanoidOverrides> LoadOverridesFile(const std::string& path) {
 
 void ReportError(const Status& status) {
   std::fprintf(stderr, "error: %s\n", status.message().c_str());
-  SetExitCode(status.code() == StatusCode::kInternal ? 2 : 1);
+  SetExitCode(client::kExitFailure);
 }
 
 }  // namespace circumplex::offline

@@ -75,8 +75,8 @@ std::string ModelFlagHelp();
 // path gives no overrides.
 Result<HumanoidOverrides> LoadOverridesFile(const std::string& path);
 
-// Prints "error: <message>" to stderr and sets the exit code: 2 for
-// internal errors, 1 for everything else (usage, missing or bad data).
+// Prints "error: <message>" to stderr and sets the exit code 1 (exit 2 is
+// for command lines CLI11 cannot parse; client/common/exit_codes.h).
 void ReportError(const Status& status);
 
 }  // namespace circumplex::offline

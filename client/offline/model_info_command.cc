@@ -96,6 +96,7 @@ void AddModelInfoCommand(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("model-info", "Print what a model bundle holds");
   cmd->add_option("bundle", args->bundle, ModelFlagHelp());
   cmd->add_flag("--json", args->json, "The whole bundle in Protobuf's JSON mapping");
+  SetCommandHelpFooter(cmd, "model-info models/default.bundle --json");
   cmd->callback([args]() {
     const Status status = RunModelInfo(*args);
     if (!status.ok()) ReportError(status);

@@ -3,9 +3,15 @@
 // target emotion (engine/synthesis/stylize.h) and writes it with the input's
 // hierarchy, names, channel order and frame rate. Prints the input's point,
 // the target, the point the output analyses to, the duration change and the
-// seconds each stage took. Without --model the bundle defaults as
-// model_flags.h's ResolveBundle says; the one used is named (stderr for
-// text, "bundle" in JSON).
+// seconds each stage took (--json: the StylizeSummary `circumplex stylize
+// --json` prints, and the offline-only figures). Without --model the bundle
+// defaults as model_flags.h's ResolveBundle says; the one used is named
+// (stderr for text, "bundle" in JSON).
+//
+// IN "-" reads the clip from stdin and `-o -` writes the edited clip to
+// stdout; stdout then carries the BVH alone (the text report goes to
+// stderr), and --json, which would print there too, is refused as a usage
+// error rather than mixed into the clip.
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -18,16 +24,22 @@
 
 #include <nlohmann/json.hpp>
 
+#include "circumplex/v1/stylizer.pb.h"
+#include "client/common/bvh_stdio.h"
 #include "client/common/coefficient_range_flags.h"
+#include "client/common/proto_json.h"
 #include "client/offline/commands.h"
 #include "client/offline/model_flags.h"
 #include "engine/model/bundle.h"
 #include "engine/model/emotion_space.h"
 #include "engine/motion/bvh.h"
 #include "engine/synthesis/stylize.h"
+#include "wire/clip_codec.h"
 
 namespace circumplex::offline {
 namespace {
+
+namespace pb = ::circumplex::v1;
 
 struct StylizeArgs {
   std::string model;
@@ -99,12 +111,26 @@ Result<AffectPoint> Target(const StylizeArgs& args) {
   return AffectPoint{*args.valence, *args.arousal};
 }
 
-nlohmann::ordered_json PointJson(const AffectPoint& p) {
-  nlohmann::ordered_json j;
-  j["valence"] = p.valence;
-  j["arousal"] = p.arousal;
-  j["quadrant"] = static_cast<int>(QuadrantOf(p));
-  j["nearest_word"] = DescribeAffect(p);
+// --json: the StylizeSummary `circumplex stylize --json` prints, filled by
+// the conversion the server uses (wire/clip_codec.h; queue_s 0, there is no
+// queue here) and printed the same way, so one script reads both; then what
+// only this tool knows: the bundle, the files, the distances to the target,
+// the output's frames and rate, and the passes rejected as unnatural.
+nlohmann::ordered_json SummaryJson(const StylizeResult& r, const std::string& target_word,
+                                   const std::string& bundle, const std::string& input,
+                                   const std::string& output) {
+  pb::StylizeSummary message;
+  server::SummaryToProto(r, input.substr(input.find_last_of('/') + 1), target_word,
+                         /*queue_s=*/0.0, &message);
+  nlohmann::ordered_json j = nlohmann::ordered_json::parse(client::ToJson(message));
+  j["bundle"] = bundle;
+  j["input_file"] = input;
+  j["output_file"] = output;
+  j["distance_before"] = Distance(r.input, r.target);
+  j["distance_after"] = Distance(r.achieved, r.target);
+  j["frame_rate_hz"] = r.clip.frame_rate_hz();
+  j["frames"] = r.clip.num_frames();
+  j["rejected_passes"] = r.diagnostics.rejected_passes;
   return j;
 }
 
@@ -115,77 +141,61 @@ Status RunStylize(StylizeArgs& args) {
   CIRCUMPLEX_ASSIGN_OR_RETURN(const BundleChoice bundle, ResolveBundle(args.model));
   CIRCUMPLEX_ASSIGN_OR_RETURN(const std::shared_ptr<const Model> model, LoadBundle(bundle.path));
   if (!args.json) AnnounceBundle(bundle);
-  CIRCUMPLEX_ASSIGN_OR_RETURN(const RawBvh raw, ReadBvhFile(args.input));
-  CIRCUMPLEX_ASSIGN_OR_RETURN(Clip clip, BuildClip(raw));
+  const std::string input = client::InputName(args.input);
+  const std::string output = client::OutputName(args.output);
+  CIRCUMPLEX_ASSIGN_OR_RETURN(const RawBvh raw, client::ReadBvhInput(args.input));
+  Result<Clip> built = BuildClip(raw);
+  if (!built.ok()) return built.status().WithContext(input);
+  Clip clip = std::move(built).value();
   CIRCUMPLEX_ASSIGN_OR_RETURN(HumanoidOverrides overrides, LoadOverridesFile(args.map_file));
   clip.set_humanoid_overrides(std::move(overrides));
   Result<StylizeResult> result = Stylize(*model, clip, args.options);
-  if (!result.ok()) return result.status().WithContext(args.input);
+  if (!result.ok()) return result.status().WithContext(input);
   const StylizeResult& r = *result;
   // The input's file is the Euler hint, so unedited joints keep their exact
   // values and edited ones stay on the input's branch.
-  CIRCUMPLEX_RETURN_IF_ERROR(WriteBvhFile(args.output, ClipToRawBvh(r.clip, &raw)));
+  CIRCUMPLEX_RETURN_IF_ERROR(client::WriteBvhOutput(args.output, ClipToRawBvh(r.clip, &raw)));
 
   const StylizeTimings& t = r.timings;
   const StylizeDiagnostics& d = r.diagnostics;
   if (args.json) {
-    nlohmann::ordered_json j;
-    j["bundle"] = bundle.path;
-    j["input_file"] = args.input;
-    j["output_file"] = args.output;
-    j["input"] = PointJson(r.input);
-    j["target"] = PointJson(r.target);
-    j["achieved"] = PointJson(r.achieved);
-    j["distance_before"] = Distance(r.input, r.target);
-    j["distance_after"] = Distance(r.achieved, r.target);
-    j["input_duration_s"] = r.input_duration_s;
-    j["output_duration_s"] = r.output_duration_s;
-    j["tempo"] = d.tempo;
-    j["frame_rate_hz"] = r.clip.frame_rate_hz();
-    j["frames"] = r.clip.num_frames();
-    j["keyframes"] = d.keyframes;
-    j["edited_keyframes"] = d.edited_keyframes;
-    j["passes"] = d.passes;
-    j["pass_tempos"] = d.pass_tempos;
-    j["rejected_passes"] = d.rejected_passes;
-    j["guided_passes"] = d.guided_passes;
-    j["cue_rejected_passes"] = d.cue_rejected_passes;
-    if (!d.reversed_cue.empty()) j["reversed_cue"] = d.reversed_cue;
-    j["seconds"] = {
-        {"analysis", t.analysis_s},           {"rules", t.rules_s},           {"ik", t.ik_s},
-        {"interpolation", t.interpolation_s}, {"validation", t.validation_s}, {"total", t.total_s}};
-    std::cout << j.dump(2) << "\n";
+    // The word as the engine spells it (Target found it), as the server
+    // echoes it.
+    const std::string word = args.word.empty() ? "" : FindWord(args.word)->name;
+    std::cout << SummaryJson(r, word, bundle.path, input, output).dump(2) << "\n";
     return Status::Ok();
   }
+  // stdout, unless it carries the BVH.
+  std::FILE* out = client::IsStdio(args.output) ? stderr : stdout;
   auto point = [](const AffectPoint& p) {
     char buf[96];
     std::snprintf(buf, sizeof(buf), "valence %+.3f, arousal %+.3f (%s)", p.valence, p.arousal,
                   DescribeAffect(p));
     return std::string(buf);
   };
-  std::printf("input      %s\n", args.input.c_str());
-  std::printf("  point    %s\n", point(r.input).c_str());
-  std::printf("target     %s\n", point(r.target).c_str());
-  std::printf("achieved   %s\n", point(r.achieved).c_str());
-  std::printf("distance   %.3f -> %.3f to the target\n", Distance(r.input, r.target),
-              Distance(r.achieved, r.target));
-  std::printf("duration   %.3f s -> %.3f s (tempo x%.3f), %d frames at %.3f Hz\n",
-              r.input_duration_s, r.output_duration_s, d.tempo, r.clip.num_frames(),
-              r.clip.frame_rate_hz());
-  std::printf(
-      "edit       %d of %d keyframes, %d pass(es) (%d exemplar-guided), %d rejected "
-      "as unnatural\n",
-      d.edited_keyframes, d.keyframes, d.passes, d.guided_passes, d.rejected_passes);
+  std::fprintf(out, "input      %s\n", input.c_str());
+  std::fprintf(out, "  point    %s\n", point(r.input).c_str());
+  std::fprintf(out, "target     %s\n", point(r.target).c_str());
+  std::fprintf(out, "achieved   %s\n", point(r.achieved).c_str());
+  std::fprintf(out, "distance   %.3f -> %.3f to the target\n", Distance(r.input, r.target),
+               Distance(r.achieved, r.target));
+  std::fprintf(out, "duration   %.3f s -> %.3f s (tempo x%.3f), %d frames at %.3f Hz\n",
+               r.input_duration_s, r.output_duration_s, d.tempo, r.clip.num_frames(),
+               r.clip.frame_rate_hz());
+  std::fprintf(out,
+               "edit       %d of %d keyframes, %d pass(es) (%d exemplar-guided), %d rejected "
+               "as unnatural\n",
+               d.edited_keyframes, d.keyframes, d.passes, d.guided_passes, d.rejected_passes);
   if (d.cue_rejected_passes > 0 || !d.reversed_cue.empty()) {
-    std::printf("cues       %d pass(es) rejected for moving a cue the wrong way%s%s\n",
-                d.cue_rejected_passes,
-                d.reversed_cue.empty() ? "" : "; returned pass: ", d.reversed_cue.c_str());
+    std::fprintf(out, "cues       %d pass(es) rejected for moving a cue the wrong way%s%s\n",
+                 d.cue_rejected_passes,
+                 d.reversed_cue.empty() ? "" : "; returned pass: ", d.reversed_cue.c_str());
   }
-  std::printf(
-      "seconds    analysis %.3f  rules %.3f  ik %.3f  interpolation %.3f  validation "
-      "%.3f  total %.3f\n",
-      t.analysis_s, t.rules_s, t.ik_s, t.interpolation_s, t.validation_s, t.total_s);
-  std::printf("output     %s\n", args.output.c_str());
+  std::fprintf(out,
+               "seconds    analysis %.3f  rules %.3f  ik %.3f  interpolation %.3f  validation "
+               "%.3f  total %.3f\n",
+               t.analysis_s, t.rules_s, t.ik_s, t.interpolation_s, t.validation_s, t.total_s);
+  std::fprintf(out, "output     %s\n", output.c_str());
   return Status::Ok();
 }
 
@@ -195,8 +205,10 @@ void AddStylizeCommand(CLI::App& app) {
   auto args = std::make_shared<StylizeArgs>();
   CLI::App* cmd = app.add_subcommand("stylize", "Edit a clip towards a target emotion");
   cmd->add_option("--model", args->model, ModelFlagHelp());
-  cmd->add_option("input", args->input, "BVH file to edit")->required();
-  cmd->add_option("-o,--output", args->output, "BVH file to write")->required();
+  cmd->add_option("input", args->input, "BVH file to edit ('-': read stdin)")->required();
+  cmd->add_option("-o,--output", args->output,
+                  "BVH file to write ('-': stdout; the report then goes to stderr)")
+      ->required();
   cmd->add_option("--to", args->word, "Target emotion word (e.g. happy, sad, angry, tired)");
   cmd->add_option("--valence", args->valence, "Target valence, with --arousal (unit disk)");
   cmd->add_option("--arousal", args->arousal, "Target arousal, with --valence");
@@ -233,7 +245,15 @@ void AddStylizeCommand(CLI::App& app) {
   client::AddCoefficientRangeFlags(cmd, &args->ranges);
   cmd->add_option("--map", args->map_file, "Humanoid map overrides: lines 'left_hand = JointName'");
   cmd->add_flag("--json", args->json, "Print JSON instead of text");
+  SetCommandHelpFooter(cmd, "stylize walk.bvh --to sad -o walk_sad.bvh");
   cmd->callback([args]() {
+    // Checked before anything is read: a usage error (exit 2).
+    if (args->json && client::IsStdio(args->output)) {
+      throw CLI::ValidationError(
+          "--json",
+          "cannot go with -o -: stdout carries the edited BVH (write it to a file to "
+          "get the JSON report)");
+    }
     const Status status = RunStylize(*args);
     if (!status.ok()) ReportError(status);
   });

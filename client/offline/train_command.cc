@@ -121,6 +121,8 @@ void AddTrainCommand(CLI::App& app) {
                 "Skip leave-one-group-out (the bundle then has no figures)");
   cmd->add_flag("--json", args->json, "Print JSON instead of text");
   AddTrainingFlags(cmd, &args->flags);
+  SetCommandHelpFooter(cmd,
+                       "train --manifest ../shared/data/bandai-namco-1/emotions.csv -o my.bundle");
   cmd->callback([args]() {
     const Status status = RunTrain(*args);
     if (!status.ok()) ReportError(status);

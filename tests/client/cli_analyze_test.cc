@@ -67,7 +67,7 @@ TEST_F(CliAnalyze, Validity_EachFailureIsOneLineWithItsReason) {
   // Unreachable server.
   const auto down = RunCommand(ClientTool() + " analyze " + SampleClip() +
                                " --server 127.0.0.1:" + std::to_string(testing::UnusedPort()));
-  EXPECT_EQ(down.exit_code, 2) << down.out;
+  EXPECT_EQ(down.exit_code, 75) << down.out;  // EX_TEMPFAIL: worth retrying
   EXPECT_EQ(testing::CountNewlines(down.out), 1) << down.out;
   EXPECT_NE(down.out.find("error: cannot reach the circumplex server at 127.0.0.1:"),
             std::string::npos)
@@ -104,11 +104,11 @@ TEST_F(CliAnalyze, Validity_EachFailureIsOneLineWithItsReason) {
 
   // A deadline too short for the call.
   const auto late = RunCommand(Client("analyze " + SampleClip() + " --deadline 0.000001"));
-  EXPECT_EQ(late.exit_code, 2) << late.out;
+  EXPECT_EQ(late.exit_code, 75) << late.out;
   EXPECT_NE(late.out.find("DEADLINE_EXCEEDED"), std::string::npos) << late.out;
 
   const auto usage = RunCommand(Client("analyze"));
-  EXPECT_NE(usage.exit_code, 0);
+  EXPECT_EQ(usage.exit_code, 2) << usage.out;
 }
 
 TEST_F(CliAnalyze, SampleClipInManyBatchesEqualsTheOfflineEngine) {

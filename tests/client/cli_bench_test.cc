@@ -42,10 +42,10 @@ TEST(CliBenchValidity, RefusesBadSettingsAndSaysWhenTheServerIsDown) {
   EXPECT_EQ(no_file.exit_code, 1) << no_file.out;
   EXPECT_NE(no_file.out.find("needs a BVH file"), std::string::npos) << no_file.out;
   const auto rpc = RunCommand(ClientTool() + " bench --rpc fly " + SampleClip());
-  EXPECT_NE(rpc.exit_code, 0);
+  EXPECT_EQ(rpc.exit_code, 2) << rpc.out;  // not one of CLI11's choices: usage
   const auto down = RunCommand(ClientTool() + " bench " + SampleClip() +
                                " -d 1 --server 127.0.0.1:" + std::to_string(testing::UnusedPort()));
-  EXPECT_EQ(down.exit_code, 2) << down.out;
+  EXPECT_EQ(down.exit_code, 75) << down.out;
   EXPECT_NE(down.out.find("error: cannot reach the circumplex server"), std::string::npos)
       << down.out;
 }

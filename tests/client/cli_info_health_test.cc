@@ -19,18 +19,18 @@ using testing::RunCommand;
 
 std::string Down() { return " --server 127.0.0.1:" + std::to_string(testing::UnusedPort()); }
 
-TEST(CliInfoHealthValidity, UnreachableServerIsOneLineAndExitTwo) {
+TEST(CliInfoHealthValidity, UnreachableServerIsOneLineAndRetryable) {
   for (const char* command : {"info", "health"}) {
     const auto r = RunCommand(ClientTool() + " " + command + Down());
-    EXPECT_EQ(r.exit_code, 2) << command << ": " << r.out;
+    EXPECT_EQ(r.exit_code, 75) << command << ": " << r.out;
     EXPECT_EQ(r.out.find('\n'), r.out.size() - 1) << r.out;
     EXPECT_EQ(r.out.rfind("error: cannot reach the circumplex server at 127.0.0.1:", 0), 0u)
         << r.out;
   }
   const auto usage = RunCommand(ClientTool());
-  EXPECT_NE(usage.exit_code, 0);
+  EXPECT_EQ(usage.exit_code, 2) << usage.out;
   const auto bad_flag = RunCommand(ClientTool() + " info --deadline -3");
-  EXPECT_NE(bad_flag.exit_code, 0);
+  EXPECT_EQ(bad_flag.exit_code, 2) << bad_flag.out;
 }
 
 class CliInfoHealth : public testing::SharedServerTest<CliInfoHealth> {
@@ -88,7 +88,7 @@ TEST_F(CliInfoHealth, HealthOfAStoppedServerIsUnreachable) {
   EXPECT_EQ(RunCommand(ClientTool() + " health --server " + address).exit_code, 0);
   EXPECT_EQ(server->Stop(), 0) << server->Log();
   const auto r = RunCommand(ClientTool() + " health --server " + address);
-  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_EQ(r.exit_code, 75) << r.out;
 }
 
 }  // namespace

@@ -84,12 +84,12 @@ TEST_F(CliStylize, Validity_EachFailureIsOneLineWithItsReason) {
 
   const auto down = RunCommand(ClientTool() + " stylize " + SampleClip() + " --to happy -o " + out +
                                " --server 127.0.0.1:" + std::to_string(testing::UnusedPort()));
-  EXPECT_EQ(down.exit_code, 2);
+  EXPECT_EQ(down.exit_code, 75) << down.out;
   EXPECT_NE(down.out.find("error: cannot reach the circumplex server"), std::string::npos)
       << down.out;
 
   const auto usage = RunCommand(Client("stylize " + SampleClip() + " --to happy"));
-  EXPECT_NE(usage.exit_code, 0);  // -o is required
+  EXPECT_EQ(usage.exit_code, 2) << usage.out;  // -o is required
 }
 
 // --passes and --keep-tempo reach the engine: the reply is the offline
@@ -149,7 +149,7 @@ TEST_F(CliStylize, CoefficientRangesReachTheEngineAndBadOnesAreNamed) {
       << bad.out;
   const auto one_number = RunCommand(
       Client("stylize " + SampleClip() + " --to tired -o " + out + ".x --tempo-range 0.9"));
-  EXPECT_NE(one_number.exit_code, 0) << one_number.out;
+  EXPECT_EQ(one_number.exit_code, 2) << one_number.out;
 }
 
 TEST_F(CliStylize, SampleClipInManyBatchesEqualsTheOfflineEngine) {

@@ -48,7 +48,7 @@ TEST(OfflineInspectValidity, RefusesBadInputWithOneLineReasons) {
   EXPECT_NE(limit.out.find("994"), std::string::npos) << limit.out;
 
   auto usage = RunCommand(OfflineTool() + " inspect");
-  EXPECT_NE(usage.exit_code, 0);
+  EXPECT_EQ(usage.exit_code, 2) << usage.out;
 }
 
 TEST(OfflineInspect, SampleClipAsJson) {
