@@ -101,7 +101,7 @@ BENCHMARK(BM_AnalyzeOffline)->Unit(benchmark::kMillisecond)->UseRealTime();
 // One in-process server with the bench model on a loopback port.
 struct BenchServer {
   std::unique_ptr<server::Server> server;
-  std::unique_ptr<pb::Stylizer::Stub> stub;
+  std::unique_ptr<pb::StylizerService::Stub> stub;
   std::string error;
 };
 
@@ -119,7 +119,7 @@ BenchServer StartBenchServer() {
   }
   out.server = std::move(started).value();
   out.server->SetModel(BenchModel(), server::BundleInfo{});
-  out.stub = pb::Stylizer::NewStub(grpc::CreateChannel(
+  out.stub = pb::StylizerService::NewStub(grpc::CreateChannel(
       "127.0.0.1:" + std::to_string(out.server->port()), grpc::InsecureChannelCredentials()));
   return out;
 }
@@ -137,14 +137,14 @@ void BM_AnalyzeRoundTrip(benchmark::State& state) {
   if (raw.num_frames == 0) return state.SkipWithError("no shared data");
   BenchServer bench = StartBenchServer();
   if (!bench.error.empty()) return state.SkipWithError(bench.error.c_str());
-  std::vector<pb::AnalyzeRequest> requests(1);
+  std::vector<pb::AnalyzeEmotionRequest> requests(1);
   *requests[0].mutable_header()->mutable_clip() = BenchClipHeader(raw);
   AppendFrameBatches(raw, 128, &requests);
   std::vector<double> ms;
   for (auto _ : state) {
     const auto start = std::chrono::steady_clock::now();
     grpc::ClientContext context;
-    pb::EmotionReport report;
+    pb::AnalyzeEmotionResponse report;
     auto writer = bench.stub->AnalyzeEmotion(&context, &report);
     for (const auto& r : requests) writer->Write(r);
     writer->WritesDone();

@@ -1,5 +1,5 @@
 // Fuzzes the server's validation of untrusted request messages: the bytes
-// a client sends become AnalyzeRequest or StylizeRequest messages and go
+// a client sends become AnalyzeEmotionRequest or StylizeRequest messages and go
 // through the same code the reactors run (server/request_stream.h:
 // ordering, then wire/clip_codec.h's header, skeleton, overrides, options and
 // frame-batch checks, then the clip build at the half-close). Beyond "no
@@ -79,7 +79,7 @@ void RunStream(const uint8_t* data, size_t size) {
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size < 1) return 0;
   if (data[0] % 2 == 0) {
-    RunStream<circumplex::server::AnalyzeUpload, pb::AnalyzeRequest>(data + 1, size - 1);
+    RunStream<circumplex::server::AnalyzeUpload, pb::AnalyzeEmotionRequest>(data + 1, size - 1);
   } else {
     RunStream<circumplex::server::StylizeUpload, pb::StylizeRequest>(data + 1, size - 1);
   }

@@ -8,8 +8,8 @@
 
 namespace circumplex::server {
 
-AnalyzeReactor::AnalyzeReactor(grpc::CallbackServerContext* context, pb::EmotionReport* reply,
-                               CallEnv env)
+AnalyzeReactor::AnalyzeReactor(grpc::CallbackServerContext* context,
+                               pb::AnalyzeEmotionResponse* reply, CallEnv env)
     : context_(context),
       reply_(reply),
       env_(std::move(env)),

@@ -33,9 +33,10 @@
 
 namespace circumplex::server {
 
-class AnalyzeReactor final : public grpc::ServerReadReactor<pb::AnalyzeRequest> {
+class AnalyzeReactor final : public grpc::ServerReadReactor<pb::AnalyzeEmotionRequest> {
  public:
-  AnalyzeReactor(grpc::CallbackServerContext* context, pb::EmotionReport* reply, CallEnv env);
+  AnalyzeReactor(grpc::CallbackServerContext* context, pb::AnalyzeEmotionResponse* reply,
+                 CallEnv env);
 
   void OnReadDone(bool ok) override;
   void OnCancel() override;
@@ -49,7 +50,7 @@ class AnalyzeReactor final : public grpc::ServerReadReactor<pb::AnalyzeRequest> 
   void FinishWith(const Status& status);
 
   grpc::CallbackServerContext* const context_;
-  pb::EmotionReport* const reply_;
+  pb::AnalyzeEmotionResponse* const reply_;
   const CallEnv env_;
   const std::chrono::steady_clock::time_point start_;
   std::chrono::steady_clock::time_point posted_;
@@ -62,7 +63,7 @@ class AnalyzeReactor final : public grpc::ServerReadReactor<pb::AnalyzeRequest> 
   // Declared before the clip's buffers, so they are freed before the place.
   Admission admission_;  // the worker place and the bytes of the budget
   std::string client_;   // ClientKey of the peer
-  pb::AnalyzeRequest request_;
+  pb::AnalyzeEmotionRequest request_;
   AnalyzeUpload upload_;  // the stream's checks (request_stream.h)
   AnalyzeOptions options_;
   std::optional<ReceivedClip> clip_;

@@ -1,7 +1,7 @@
 // Bearer-token authentication of the Stylizer service.
 //
 // When the server has a token (--auth-token-file, or CIRCUMPLEX_AUTH_TOKEN),
-// every call to circumplex.v1.Stylizer must carry the metadata
+// every call to circumplex.v1.StylizerService must carry the metadata
 // "authorization: Bearer <token>"; a missing, malformed or wrong one is
 // UNAUTHENTICATED before any request message is read. grpc.health.v1 and
 // server reflection are other services and stay open: probes and load

@@ -39,12 +39,12 @@ CallEnv CircumplexService::Env() {
   return CallEnv{&options_, pool_, budget_, model(), &watchdog_, metrics_};
 }
 
-grpc::ServerReadReactor<pb::AnalyzeRequest>* CircumplexService::AnalyzeEmotion(
-    grpc::CallbackServerContext* context, pb::EmotionReport* reply) {
+grpc::ServerReadReactor<pb::AnalyzeEmotionRequest>* CircumplexService::AnalyzeEmotion(
+    grpc::CallbackServerContext* context, pb::AnalyzeEmotionResponse* reply) {
   grpc::Status auth = CheckBearerToken(context->client_metadata(), options_.auth_token);
   if (!auth.ok()) {
-    return new RefusedCall<grpc::ServerReadReactor<pb::AnalyzeRequest>>(context, "AnalyzeEmotion",
-                                                                        std::move(auth), Env());
+    return new RefusedCall<grpc::ServerReadReactor<pb::AnalyzeEmotionRequest>>(
+        context, "AnalyzeEmotion", std::move(auth), Env());
   }
   return new AnalyzeReactor(context, reply, Env());
 }
@@ -74,9 +74,9 @@ void LimitsToProto(const ServiceOptions& options, const WorkPool& pool,
   out->set_max_client_share(budget.max_client_share());
 }
 
-grpc::ServerUnaryReactor* CircumplexService::GetModelInfo(grpc::CallbackServerContext* context,
-                                                          const pb::ModelInfoRequest* /*request*/,
-                                                          pb::ModelInfo* reply) {
+grpc::ServerUnaryReactor* CircumplexService::GetModelInfo(
+    grpc::CallbackServerContext* context, const pb::GetModelInfoRequest* /*request*/,
+    pb::GetModelInfoResponse* reply) {
   // Cheap and bounded: answered on the callback thread.
   const auto start = std::chrono::steady_clock::now();
   RequestRecord record;

@@ -1,4 +1,4 @@
-// CircumplexService: the circumplex.v1.Stylizer service on gRPC's callback
+// CircumplexService: the circumplex.v1.StylizerService service on gRPC's callback
 // (reactor) API.
 //
 // The service itself is stateless apart from its configuration and the
@@ -27,7 +27,7 @@
 
 namespace circumplex::server {
 
-class CircumplexService final : public pb::Stylizer::CallbackService {
+class CircumplexService final : public pb::StylizerService::CallbackService {
  public:
   // `pool` (and `metrics`, which may be null) must outlive the service and
   // every call it started.
@@ -38,13 +38,13 @@ class CircumplexService final : public pb::Stylizer::CallbackService {
   std::shared_ptr<const LoadedModel> model() const;
   const ServiceOptions& options() const { return options_; }
 
-  grpc::ServerReadReactor<pb::AnalyzeRequest>* AnalyzeEmotion(grpc::CallbackServerContext* context,
-                                                              pb::EmotionReport* reply) override;
+  grpc::ServerReadReactor<pb::AnalyzeEmotionRequest>* AnalyzeEmotion(
+      grpc::CallbackServerContext* context, pb::AnalyzeEmotionResponse* reply) override;
   grpc::ServerBidiReactor<pb::StylizeRequest, pb::StylizeResponse>* Stylize(
       grpc::CallbackServerContext* context) override;
   grpc::ServerUnaryReactor* GetModelInfo(grpc::CallbackServerContext* context,
-                                         const pb::ModelInfoRequest* request,
-                                         pb::ModelInfo* reply) override;
+                                         const pb::GetModelInfoRequest* request,
+                                         pb::GetModelInfoResponse* reply) override;
 
  private:
   CallEnv Env();

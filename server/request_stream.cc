@@ -6,7 +6,7 @@
 namespace circumplex::server {
 namespace {
 
-// The ordering rules both streams share; `Request` is AnalyzeRequest or
+// The ordering rules both streams share; `Request` is AnalyzeEmotionRequest or
 // StylizeRequest, `kind` its message name for the errors.
 template <class Request>
 Status CheckOrder(const Request& request, const ClipReceiver& receiver, const char* kind) {
@@ -34,10 +34,10 @@ Status CheckOrder(const Request& request, const ClipReceiver& receiver, const ch
 
 }  // namespace
 
-Status AnalyzeUpload::Accept(const pb::AnalyzeRequest& request, bool* was_header) {
+Status AnalyzeUpload::Accept(const pb::AnalyzeEmotionRequest& request, bool* was_header) {
   *was_header = false;
-  CIRCUMPLEX_RETURN_IF_ERROR(CheckOrder(request, receiver_, "AnalyzeRequest"));
-  if (request.kind_case() == pb::AnalyzeRequest::kFrames) {
+  CIRCUMPLEX_RETURN_IF_ERROR(CheckOrder(request, receiver_, "AnalyzeEmotionRequest"));
+  if (request.kind_case() == pb::AnalyzeEmotionRequest::kFrames) {
     return receiver_.AcceptBatch(request.frames());
   }
   const pb::AnalyzeHeader& header = request.header();

@@ -18,7 +18,7 @@ class AnalyzeUpload final {
  public:
   explicit AnalyzeUpload(const RequestLimits& limits) : receiver_(limits) {}
   // One message; *was_header is set when it was the (accepted) header.
-  Status Accept(const pb::AnalyzeRequest& request, bool* was_header);
+  Status Accept(const pb::AnalyzeEmotionRequest& request, bool* was_header);
   // At the half-close: the whole clip.
   Result<ReceivedClip> Finish();
   const AnalyzeOptions& options() const { return options_; }

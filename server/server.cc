@@ -16,7 +16,7 @@
 namespace circumplex::server {
 
 const std::string& ServiceName() {
-  static const std::string name = pb::Stylizer::service_full_name();
+  static const std::string name = pb::StylizerService::service_full_name();
   return name;
 }
 

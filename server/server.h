@@ -140,7 +140,7 @@ class Server final {
   bool shut_down_ = false;
 };
 
-// Full name of the service for health checks: "circumplex.v1.Stylizer".
+// Full name of the service for health checks: "circumplex.v1.StylizerService".
 const std::string& ServiceName();
 
 }  // namespace circumplex::server

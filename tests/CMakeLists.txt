@@ -119,8 +119,8 @@ endif()
 # `npm ci` into <build>/interop (skipping, saying so, without npm); the
 # test skips visibly without node.
 add_test(NAME InteropSetup.npm_ci
-         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/interop/setup_node_modules.sh
-                 ${CMAKE_CURRENT_SOURCE_DIR}/interop ${PROJECT_BINARY_DIR}/interop)
+         COMMAND ${PROJECT_SOURCE_DIR}/scripts/setup-node-modules
+                 ${CMAKE_CURRENT_SOURCE_DIR}/interop ${PROJECT_BINARY_DIR}/interop interop)
 set_tests_properties(InteropSetup.npm_ci PROPERTIES FIXTURES_SETUP interop_node_modules TIMEOUT 600)
 add_executable(interop_reflection_test interop/interop_reflection_test.cc)
 target_link_libraries(interop_reflection_test PRIVATE circumplex_test_support circumplex_model

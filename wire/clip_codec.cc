@@ -441,7 +441,7 @@ void PointToProto(const AffectPoint& p, pb::AffectPoint* out) {
 }
 
 void ReportToProto(const AnalysisReport& report, const std::string& clip_id,
-                   pb::EmotionReport* out) {
+                   pb::AnalyzeEmotionResponse* out) {
   out->Clear();
   out->set_clip_id(clip_id);
   PointToProto(report.point, out->mutable_point());
@@ -460,7 +460,7 @@ void ReportToProto(const AnalysisReport& report, const std::string& clip_id,
   }
   out->set_source_rate_hz(report.source_rate_hz);
   out->set_source_frames(report.source_frames);
-  out->set_analysed_frames(report.analysed_frames);
+  out->set_analyzed_frames(report.analysed_frames);
   out->set_duration_s(report.duration_s);
   out->set_unit_name(report.body.unit_name);
   out->set_body_height_m(report.body.height_m);
@@ -553,7 +553,7 @@ void FiguresToProto(const EvaluationFigures& f, pb::EvaluationRow* out) {
 
 }  // namespace
 
-void ModelInfoToProto(const Model& model, const BundleInfo& bundle, pb::ModelInfo* out) {
+void ModelInfoToProto(const Model& model, const BundleInfo& bundle, pb::GetModelInfoResponse* out) {
   out->set_bundle_format_version(bundle.format_version);
   out->set_bundle_hash(bundle.hash);
   out->set_bundle_bytes(bundle.bytes);
@@ -569,7 +569,7 @@ void ModelInfoToProto(const Model& model, const BundleInfo& bundle, pb::ModelInf
   t->set_analysis_rate_hz(model.analysis_rate_hz);
   t->set_window_frames(model.window_frames);
   for (const EmotionCentre& e : model.emotions) {
-    pb::EmotionCentreInfo* c = out->add_emotions();
+    pb::EmotionCenterInfo* c = out->add_emotions();
     c->set_label(e.label);
     PointToProto(e.point, c->mutable_point());
     c->set_num_clips(e.num_clips);

@@ -132,7 +132,7 @@ pb::Stage StageToProto(StylizeStage stage);
 void PointToProto(const AffectPoint& p, pb::AffectPoint* out);
 
 void ReportToProto(const AnalysisReport& report, const std::string& clip_id,
-                   pb::EmotionReport* out);
+                   pb::AnalyzeEmotionResponse* out);
 
 // Output header for an edited clip in `raw`'s layout (skeleton, frame time,
 // frame count, humanoid overrides), echoing the input's clip id. With `bvh_text`
@@ -159,7 +159,7 @@ struct BundleInfo {
   std::string hash;  // FormatHash(Fnv1a64(bytes))
   int64_t bytes = 0;
 };
-void ModelInfoToProto(const Model& model, const BundleInfo& bundle, pb::ModelInfo* out);
+void ModelInfoToProto(const Model& model, const BundleInfo& bundle, pb::GetModelInfoResponse* out);
 
 }  // namespace circumplex::server
 

@@ -2,7 +2,7 @@
 // (FILE "-": read from stdin) to AnalyzeEmotion (header, then frame
 // batches) and prints where it sits in the circumplex: point, quadrant,
 // nearest word, cluster shares and a sampled timeline (JSON: the whole
-// EmotionReport). --plot draws it.
+// AnalyzeEmotionResponse). --plot draws it.
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -27,7 +27,7 @@ struct AnalyzeArgs {
   UploadFlags upload;
 };
 
-void PrintReport(const pb::EmotionReport& r, double step_s) {
+void PrintReport(const pb::AnalyzeEmotionResponse& r, double step_s) {
   std::printf("%s\n", r.clip_id().c_str());
   std::printf("  source     %d frames at %.3f Hz (%.2f s), %s units, body %.2f m\n",
               r.source_frames(), r.source_rate_hz(), r.duration_s(), r.unit_name().c_str(),
@@ -62,11 +62,11 @@ int RunAnalyze(const AnalyzeArgs& args, const ConnectionFlags& connection) {
   const auto requests = AnalyzeRequests(*upload, args.window_stride);
 
   auto channel = MakeChannel(connection);
-  auto stub = pb::Stylizer::NewStub(channel);
+  auto stub = pb::StylizerService::NewStub(channel);
   grpc::ClientContext context;
   const double deadline_s = DeadlineSeconds(connection, kDefaultDeadlineS);
   SetDeadline(&context, deadline_s);
-  pb::EmotionReport report;
+  pb::AnalyzeEmotionResponse report;
   const grpc::Status status = CallAnalyze(*stub, &context, requests, &report);
   if (!status.ok()) {
     return ReportRpcError("AnalyzeEmotion", status, channel.get(), connection, deadline_s);

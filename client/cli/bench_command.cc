@@ -79,9 +79,9 @@ struct CallRecord {
 // Broken AnalyzeEmotion streams built from a good one (header + >= 1 batch),
 // each one a mistake a client could make; the server must refuse each with
 // INVALID_ARGUMENT and keep serving.
-std::vector<std::vector<pb::AnalyzeRequest>> MalformedStreams(
-    const std::vector<pb::AnalyzeRequest>& good) {
-  std::vector<std::vector<pb::AnalyzeRequest>> bad;
+std::vector<std::vector<pb::AnalyzeEmotionRequest>> MalformedStreams(
+    const std::vector<pb::AnalyzeEmotionRequest>& good) {
+  std::vector<std::vector<pb::AnalyzeEmotionRequest>> bad;
   bad.emplace_back(good.begin() + 1, good.end());  // frames before any header
   bad.push_back(good);                             // a NaN channel value
   bad.back()[1].mutable_frames()->set_values(0, std::numeric_limits<double>::quiet_NaN());
@@ -93,7 +93,7 @@ std::vector<std::vector<pb::AnalyzeRequest>> MalformedStreams(
 }
 
 // Stylize, cancelled by the client `after` into the call (unless it is over).
-grpc::Status CallCancelledStylize(pb::Stylizer::Stub& stub, grpc::ClientContext* context,
+grpc::Status CallCancelledStylize(pb::StylizerService::Stub& stub, grpc::ClientContext* context,
                                   const std::vector<pb::StylizeRequest>& requests,
                                   std::chrono::microseconds after) {
   std::mutex mu;
@@ -142,8 +142,8 @@ std::string RpcName(const BenchArgs& args) {
 // Everything the client threads send, and how, built before the clock
 // starts so that the figures measure the server rather than the client.
 struct PreparedCalls {
-  std::vector<pb::AnalyzeRequest> analyze;
-  std::vector<std::vector<pb::AnalyzeRequest>> malformed;
+  std::vector<pb::AnalyzeEmotionRequest> analyze;
+  std::vector<std::vector<pb::AnalyzeEmotionRequest>> malformed;
   std::vector<pb::StylizeRequest> stylize;
   double deadline_s = 0.0;
   std::chrono::microseconds cancel_after{0};
@@ -203,10 +203,10 @@ bool OpenChannels(const BenchArgs& args, const ConnectionFlags& connection,
 // One call of `kind`, its reply discarded. Client thread `thread` sends the
 // broken streams in rotation, starting at its own index; *malformed_sent
 // counts how many it has sent so far.
-grpc::Status MakeCall(Kind kind, pb::Stylizer::Stub& stub, grpc::ClientContext* context,
+grpc::Status MakeCall(Kind kind, pb::StylizerService::Stub& stub, grpc::ClientContext* context,
                       const PreparedCalls& calls, int thread, size_t* malformed_sent) {
   if (kind == Kind::kAnalyze) {
-    pb::EmotionReport report;
+    pb::AnalyzeEmotionResponse report;
     return CallAnalyze(stub, context, calls.analyze, &report);
   }
   if (kind == Kind::kStylize) {
@@ -217,11 +217,11 @@ grpc::Status MakeCall(Kind kind, pb::Stylizer::Stub& stub, grpc::ClientContext* 
     return CallCancelledStylize(stub, context, calls.stylize, calls.cancel_after);
   }
   if (kind == Kind::kMalformed) {
-    pb::EmotionReport report;
+    pb::AnalyzeEmotionResponse report;
     const auto& broken = calls.malformed[(thread + (*malformed_sent)++) % calls.malformed.size()];
     return CallAnalyze(stub, context, broken, &report);
   }
-  pb::ModelInfo info;
+  pb::GetModelInfoResponse info;
   return CallGetModelInfo(stub, context, &info);
 }
 
@@ -230,7 +230,7 @@ grpc::Status MakeCall(Kind kind, pb::Stylizer::Stub& stub, grpc::ClientContext* 
 std::vector<CallRecord> RunClient(int thread, const std::shared_ptr<grpc::Channel>& channel,
                                   const std::vector<Kind>& kinds, const PreparedCalls& calls,
                                   Clock::time_point stop_at) {
-  auto stub = pb::Stylizer::NewStub(channel);
+  auto stub = pb::StylizerService::NewStub(channel);
   std::vector<CallRecord> mine;
   size_t malformed_sent = 0;
   for (size_t k = 0; Clock::now() < stop_at; ++k) {

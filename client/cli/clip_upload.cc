@@ -66,8 +66,9 @@ Result<ClipUpload> MakeClipUpload(RawBvh raw, const std::string& clip_id,
   return upload;
 }
 
-std::vector<pb::AnalyzeRequest> AnalyzeRequests(const ClipUpload& upload, int window_stride) {
-  std::vector<pb::AnalyzeRequest> requests(1 + upload.batches.size());
+std::vector<pb::AnalyzeEmotionRequest> AnalyzeRequests(const ClipUpload& upload,
+                                                       int window_stride) {
+  std::vector<pb::AnalyzeEmotionRequest> requests(1 + upload.batches.size());
   pb::AnalyzeHeader* header = requests[0].mutable_header();
   *header->mutable_clip() = upload.header;
   header->set_window_stride(window_stride);

@@ -49,7 +49,7 @@ Result<ClipUpload> LoadClipUpload(const std::string& path, const UploadFlags& fl
 Result<ClipUpload> MakeClipUpload(RawBvh raw, const std::string& clip_id, const UploadFlags& flags);
 
 // The request streams, built once (bench sends the same ones many times).
-std::vector<pb::AnalyzeRequest> AnalyzeRequests(const ClipUpload& upload, int window_stride);
+std::vector<pb::AnalyzeEmotionRequest> AnalyzeRequests(const ClipUpload& upload, int window_stride);
 std::vector<pb::StylizeRequest> StylizeRequests(const ClipUpload& upload,
                                                 const pb::StylizeHeader& options);
 

@@ -8,6 +8,10 @@
 #include <vector>
 
 #include <grpcpp/support/client_interceptor.h>
+#include <grpcpp/support/error_details.h>
+
+#include "google/rpc/error_details.pb.h"
+#include "google/rpc/status.pb.h"
 
 #include "client/cli/commands.h"
 
@@ -160,6 +164,39 @@ void SetDeadline(grpc::ClientContext* context, double deadline_s) {
                         std::chrono::microseconds(std::llround(deadline_s * 1e6)));
 }
 
+namespace {
+
+// " [QUEUE_FULL, retry after 0.2 s]", " [INVALID_FIELD: header.target_word]":
+// the server's google.rpc details in brief (empty without any), so a
+// script's log shows the stable reason beside the message.
+std::string DetailsSuffix(const grpc::Status& status) {
+  google::rpc::Status details;
+  if (status.error_details().empty() || !grpc::ExtractErrorDetails(status, &details).ok()) {
+    return "";
+  }
+  std::string reason;
+  std::vector<std::string> parts;
+  for (const google::protobuf::Any& any : details.details()) {
+    google::rpc::ErrorInfo info;
+    google::rpc::BadRequest bad;
+    google::rpc::RetryInfo retry;
+    if (any.UnpackTo(&info)) {
+      reason = info.reason();
+    } else if (any.UnpackTo(&bad)) {
+      for (const auto& v : bad.field_violations()) parts.push_back(v.field());
+    } else if (any.UnpackTo(&retry)) {
+      const double s = retry.retry_delay().seconds() + retry.retry_delay().nanos() * 1e-9;
+      parts.push_back("retry after " + Seconds(s) + " s");
+    }
+  }
+  if (reason.empty()) return "";
+  std::string out = " [" + reason;
+  for (size_t i = 0; i < parts.size(); ++i) out += (i == 0 ? ": " : ", ") + parts[i];
+  return out + "]";
+}
+
+}  // namespace
+
 int ReportRpcError(const std::string& rpc, const grpc::Status& status, grpc::Channel* channel,
                    const ConnectionFlags& flags, double deadline_s) {
   const std::string code = GrpcCodeName(status.error_code());
@@ -193,7 +230,7 @@ int ReportRpcError(const std::string& rpc, const grpc::Status& status, grpc::Cha
       break;
     default: line = "the server refused " + rpc + ": " + code + ": " + message;
   }
-  std::fprintf(stderr, "error: %s\n", line.c_str());
+  std::fprintf(stderr, "error: %s%s\n", line.c_str(), DetailsSuffix(status).c_str());
   return RpcExitCode(status.error_code());
 }
 

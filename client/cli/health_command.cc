@@ -41,7 +41,7 @@ int RunHealth(const std::string& service, const ConnectionFlags& connection) {
 }  // namespace
 
 void AddHealthCommand(CLI::App& app, const ConnectionFlags& connection) {
-  auto service = std::make_shared<std::string>("circumplex.v1.Stylizer");
+  auto service = std::make_shared<std::string>("circumplex.v1.StylizerService");
   CLI::App* cmd =
       app.add_subcommand("health", "Is the server serving? (grpc.health.v1; exit 0 when SERVING)");
   cmd->add_option("--service", *service, "Service to ask about (\"\": the whole server)")

@@ -18,7 +18,7 @@ std::string Join(const google::protobuf::RepeatedPtrField<std::string>& items) {
   return out;
 }
 
-void PrintInfo(const pb::ModelInfo& m) {
+void PrintInfo(const pb::GetModelInfoResponse& m) {
   std::printf("server     %s\n", m.server_version().c_str());
   std::printf("bundle     %s, %lld bytes, format %d, feature schema %d\n", m.bundle_hash().c_str(),
               static_cast<long long>(m.bundle_bytes()), m.bundle_format_version(),
@@ -29,7 +29,7 @@ void PrintInfo(const pb::ModelInfo& m) {
               t.window_frames());
   std::printf("  groups   %s\n", Join(t.groups()).c_str());
   std::printf("  labels   %s\n", Join(t.labels()).c_str());
-  for (const pb::EmotionCentreInfo& e : m.emotions()) {
+  for (const pb::EmotionCenterInfo& e : m.emotions()) {
     std::printf("  %-10s (%+.2f, %+.2f) from %d clips\n", e.label().c_str(), e.point().valence(),
                 e.point().arousal(), e.num_clips());
   }
@@ -58,11 +58,11 @@ void PrintInfo(const pb::ModelInfo& m) {
 
 int RunInfo(const ConnectionFlags& connection) {
   auto channel = MakeChannel(connection);
-  auto stub = pb::Stylizer::NewStub(channel);
+  auto stub = pb::StylizerService::NewStub(channel);
   grpc::ClientContext context;
   const double deadline_s = DeadlineSeconds(connection, kDefaultDeadlineS);
   SetDeadline(&context, deadline_s);
-  pb::ModelInfo info;
+  pb::GetModelInfoResponse info;
   const grpc::Status status = CallGetModelInfo(*stub, &context, &info);
   if (!status.ok()) {
     return ReportRpcError("GetModelInfo", status, channel.get(), connection, deadline_s);

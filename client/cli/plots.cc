@@ -8,7 +8,7 @@ namespace {
 
 AffectPoint FromProto(const pb::AffectPoint& p) { return {p.valence(), p.arousal()}; }
 
-std::vector<AffectPoint> Timeline(const pb::EmotionReport& report) {
+std::vector<AffectPoint> Timeline(const pb::AnalyzeEmotionResponse& report) {
   std::vector<AffectPoint> points;
   points.reserve(report.timeline_size());
   for (const pb::WindowEmotion& w : report.timeline()) points.push_back(FromProto(w.point()));
@@ -23,7 +23,8 @@ std::string Point(const pb::AffectPoint& p, const std::string& word) {
 
 }  // namespace
 
-plot::CircumplexPlot AnalysisPlot(const pb::EmotionReport& report, const std::string& title) {
+plot::CircumplexPlot AnalysisPlot(const pb::AnalyzeEmotionResponse& report,
+                                  const std::string& title) {
   plot::CircumplexPlot p;
   p.title = title;
   char sub[256];
@@ -45,8 +46,9 @@ plot::CircumplexPlot AnalysisPlot(const pb::EmotionReport& report, const std::st
 }
 
 plot::CircumplexPlot StylizePlot(const pb::StylizeSummary& summary,
-                                 const pb::EmotionReport* input_report,
-                                 const pb::EmotionReport* output_report, const std::string& title) {
+                                 const pb::AnalyzeEmotionResponse* input_report,
+                                 const pb::AnalyzeEmotionResponse* output_report,
+                                 const std::string& title) {
   plot::CircumplexPlot p;
   p.title = title;
   p.subtitle = "input " + Point(summary.input(), summary.input_word()) + "  \u2192  target " +

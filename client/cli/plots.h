@@ -12,13 +12,15 @@ namespace circumplex::cli {
 namespace pb = ::circumplex::v1;
 
 // The clip's point and its timeline.
-plot::CircumplexPlot AnalysisPlot(const pb::EmotionReport& report, const std::string& title);
+plot::CircumplexPlot AnalysisPlot(const pb::AnalyzeEmotionResponse& report,
+                                  const std::string& title);
 
 // Input, target and achieved points with the arrow; the input's timeline
 // (and the output's) when their reports are given.
 plot::CircumplexPlot StylizePlot(const pb::StylizeSummary& summary,
-                                 const pb::EmotionReport* input_report,
-                                 const pb::EmotionReport* output_report, const std::string& title);
+                                 const pb::AnalyzeEmotionResponse* input_report,
+                                 const pb::AnalyzeEmotionResponse* output_report,
+                                 const std::string& title);
 
 }  // namespace circumplex::cli
 

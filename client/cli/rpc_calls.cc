@@ -32,12 +32,12 @@ server::RequestLimits OutputLimits() {
 
 }  // namespace
 
-grpc::Status CallAnalyze(pb::Stylizer::Stub& stub, grpc::ClientContext* context,
-                         const std::vector<pb::AnalyzeRequest>& requests,
-                         pb::EmotionReport* report) {
-  std::unique_ptr<grpc::ClientWriter<pb::AnalyzeRequest>> writer =
+grpc::Status CallAnalyze(pb::StylizerService::Stub& stub, grpc::ClientContext* context,
+                         const std::vector<pb::AnalyzeEmotionRequest>& requests,
+                         pb::AnalyzeEmotionResponse* report) {
+  std::unique_ptr<grpc::ClientWriter<pb::AnalyzeEmotionRequest>> writer =
       stub.AnalyzeEmotion(context, report);
-  for (const pb::AnalyzeRequest& r : requests) {
+  for (const pb::AnalyzeEmotionRequest& r : requests) {
     // A failed write means the server already ended the call (a refusal);
     // Finish says why.
     if (!writer->Write(r)) break;
@@ -46,7 +46,7 @@ grpc::Status CallAnalyze(pb::Stylizer::Stub& stub, grpc::ClientContext* context,
   return writer->Finish();
 }
 
-grpc::Status CallStylize(pb::Stylizer::Stub& stub, grpc::ClientContext* context,
+grpc::Status CallStylize(pb::StylizerService::Stub& stub, grpc::ClientContext* context,
                          const std::vector<pb::StylizeRequest>& requests,
                          const std::function<void(const pb::Progress&)>& on_progress,
                          StylizeOutcome* outcome) {
@@ -98,9 +98,9 @@ grpc::Status CallStylize(pb::Stylizer::Stub& stub, grpc::ClientContext* context,
   return grpc::Status::OK;
 }
 
-grpc::Status CallGetModelInfo(pb::Stylizer::Stub& stub, grpc::ClientContext* context,
-                              pb::ModelInfo* info) {
-  return stub.GetModelInfo(context, pb::ModelInfoRequest(), info);
+grpc::Status CallGetModelInfo(pb::StylizerService::Stub& stub, grpc::ClientContext* context,
+                              pb::GetModelInfoResponse* info) {
+  return stub.GetModelInfo(context, pb::GetModelInfoRequest(), info);
 }
 
 grpc::Status CallHealthCheck(const std::shared_ptr<grpc::Channel>& channel,

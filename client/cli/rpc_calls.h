@@ -23,9 +23,9 @@ namespace circumplex::cli {
 
 namespace pb = ::circumplex::v1;
 
-grpc::Status CallAnalyze(pb::Stylizer::Stub& stub, grpc::ClientContext* context,
-                         const std::vector<pb::AnalyzeRequest>& requests,
-                         pb::EmotionReport* report);
+grpc::Status CallAnalyze(pb::StylizerService::Stub& stub, grpc::ClientContext* context,
+                         const std::vector<pb::AnalyzeEmotionRequest>& requests,
+                         pb::AnalyzeEmotionResponse* report);
 
 struct StylizeOutcome {
   pb::StylizeSummary summary;
@@ -35,13 +35,13 @@ struct StylizeOutcome {
 };
 
 // `on_progress` (may be empty) sees every Progress message.
-grpc::Status CallStylize(pb::Stylizer::Stub& stub, grpc::ClientContext* context,
+grpc::Status CallStylize(pb::StylizerService::Stub& stub, grpc::ClientContext* context,
                          const std::vector<pb::StylizeRequest>& requests,
                          const std::function<void(const pb::Progress&)>& on_progress,
                          StylizeOutcome* outcome);
 
-grpc::Status CallGetModelInfo(pb::Stylizer::Stub& stub, grpc::ClientContext* context,
-                              pb::ModelInfo* info);
+grpc::Status CallGetModelInfo(pb::StylizerService::Stub& stub, grpc::ClientContext* context,
+                              pb::GetModelInfoResponse* info);
 
 // grpc.health.v1.Health/Check for `service` ("" is the whole server). The
 // health proto is not shipped with Debian's gRPC, so its two one-field

@@ -126,8 +126,8 @@ void PrintSummary(std::FILE* out, const pb::StylizeSummary& s, const std::string
 }
 
 // AnalyzeEmotion of an upload, for the plot's timelines.
-grpc::Status Analyze(pb::Stylizer::Stub& stub, const ClipUpload& upload,
-                     const ConnectionFlags& connection, pb::EmotionReport* report) {
+grpc::Status Analyze(pb::StylizerService::Stub& stub, const ClipUpload& upload,
+                     const ConnectionFlags& connection, pb::AnalyzeEmotionResponse* report) {
   grpc::ClientContext context;
   SetDeadline(&context, DeadlineSeconds(connection, kAnalyzeDeadlineS));
   return CallAnalyze(stub, &context, AnalyzeRequests(upload, 1), report);
@@ -140,8 +140,8 @@ int RunStylize(const StylizeArgs& args, const ConnectionFlags& connection) {
   if (!upload.ok()) return ReportLocalError(upload.status());
 
   auto channel = MakeChannel(connection);
-  auto stub = pb::Stylizer::NewStub(channel);
-  pb::EmotionReport input_report;
+  auto stub = pb::StylizerService::NewStub(channel);
+  pb::AnalyzeEmotionResponse input_report;
   if (!args.plot.empty()) {
     const grpc::Status s = Analyze(*stub, *upload, connection, &input_report);
     if (!s.ok()) {
@@ -174,7 +174,7 @@ int RunStylize(const StylizeArgs& args, const ConnectionFlags& connection) {
     // file would see them.
     Result<ClipUpload> output_upload =
         MakeClipUpload(*outcome.output, "stylized " + upload->header.clip_id(), args.upload);
-    pb::EmotionReport output_report;
+    pb::AnalyzeEmotionResponse output_report;
     grpc::Status s = output_upload.ok() ? Analyze(*stub, *output_upload, connection, &output_report)
                                         : grpc::Status(grpc::StatusCode::INTERNAL,
                                                        output_upload.status().message());

@@ -3,7 +3,7 @@
 // the share of its windows in each pose cluster, and a per-window timeline of
 // points. Text output samples the timeline every --timeline-step seconds;
 // JSON carries every window, each clip as `circumplex analyze --json` prints
-// it (circumplex.v1.EmotionReport) plus its "file". Any source works
+// it (circumplex.v1.AnalyzeEmotionResponse) plus its "file". Any source works
 // (Bandai-Namco, CMU, ...).
 // Without --model the bundle defaults as model_flags.h's ResolveBundle says;
 // the one used is named (stderr for text, "bundle" in JSON).
@@ -45,12 +45,12 @@ struct AnalyzeArgs {
   bool json = false;
 };
 
-// The clip's entry in --json: the EmotionReport `circumplex analyze --json`
+// The clip's entry in --json: the AnalyzeEmotionResponse `circumplex analyze --json`
 // prints, filled by the conversion the server uses (wire/clip_codec.h) and
 // printed the same way, so one script reads both; then "file", the path as
 // given ("<stdin>"). The clip id is the file's name, as the client sends it.
 nlohmann::ordered_json ReportToJson(const std::string& file, const AnalysisReport& r) {
-  pb::EmotionReport message;
+  pb::AnalyzeEmotionResponse message;
   server::ReportToProto(r, file.substr(file.find_last_of('/') + 1), &message);
   nlohmann::ordered_json j = nlohmann::ordered_json::parse(client::ToJson(message));
   j["file"] = file;

@@ -1,5 +1,5 @@
 # circumplex-server replicas. Readiness asks grpc.health.v1 about the
-# circumplex.v1.Stylizer service (NOT_SERVING while the bundle loads and
+# circumplex.v1.StylizerService service (NOT_SERVING while the bundle loads and
 # while shutting down, so no calls are routed to a pod that cannot serve
 # them); liveness asks about the whole server (""), which stays SERVING
 # while it is up. Native gRPC probes need Kubernetes >= 1.24 (GA in 1.27).
@@ -60,7 +60,7 @@ spec:
           readinessProbe:
             grpc:
               port: 50051
-              service: circumplex.v1.Stylizer
+              service: circumplex.v1.StylizerService
             initialDelaySeconds: 2
             periodSeconds: 5
             timeoutSeconds: 3

@@ -135,7 +135,7 @@ void ToProto(const Model& model, pb::ModelBundle* b) {
   ToProto(model.global, b->mutable_global_model());
 
   for (const EmotionCentre& e : model.emotions) {
-    pb::EmotionCentre* p = b->add_emotions();
+    pb::EmotionCenter* p = b->add_emotions();
     p->set_label(e.label);
     p->set_valence(e.point.valence);
     p->set_arousal(e.point.arousal);
@@ -396,7 +396,7 @@ Status ReadClusterModels(const pb::ModelBundle& b, Model* model) {
   return ToModel(b.global_model(), &model->global).WithContext("global model");
 }
 
-Status ToModel(const pb::EmotionCentre& p, EmotionCentre* e) {
+Status ToModel(const pb::EmotionCenter& p, EmotionCentre* e) {
   e->label = p.label();
   e->point = {p.valence(), p.arousal()};
   CIRCUMPLEX_RETURN_IF_ERROR(CheckCount(p.num_clips(), "clip count", &e->num_clips));
@@ -487,7 +487,7 @@ Status ToModel(const pb::ModelBundle& b, Model* model) {
   CIRCUMPLEX_RETURN_IF_ERROR(ReadSchemaAndNormalization(b, model));
   CIRCUMPLEX_RETURN_IF_ERROR(ToModel(b.pose_clusters(), &model->clusters));
   CIRCUMPLEX_RETURN_IF_ERROR(ReadClusterModels(b, model));
-  for (const pb::EmotionCentre& p : b.emotions()) {
+  for (const pb::EmotionCenter& p : b.emotions()) {
     EmotionCentre e;
     CIRCUMPLEX_RETURN_IF_ERROR(ToModel(p, &e));
     model->emotions.push_back(std::move(e));

@@ -48,7 +48,7 @@ void ExpectSameAsOffline(const nlohmann::json& j, const AnalysisReport& r) {
   EXPECT_EQ(j["nearest_word"], r.nearest_word);
   EXPECT_EQ(j["quadrant_name"], QuadrantName(r.quadrant));
   EXPECT_EQ(j["source_frames"], r.source_frames);
-  EXPECT_EQ(j["analysed_frames"], r.analysed_frames);
+  EXPECT_EQ(j["analyzed_frames"], r.analysed_frames);
   ASSERT_EQ(j["cluster_occupancy"].size(), r.cluster_occupancy.size());
   for (size_t c = 0; c < r.cluster_occupancy.size(); ++c) {
     EXPECT_DOUBLE_EQ(j["cluster_occupancy"][c].get<double>(), r.cluster_occupancy[c]);
@@ -94,6 +94,10 @@ TEST_F(CliAnalyze, Validity_EachFailureIsOneLineWithItsReason) {
             std::string::npos)
       << joint.out;
   EXPECT_NE(joint.out.find("'Nope'"), std::string::npos) << joint.out;
+  // ...and the stable reason and field of the error details, at the end.
+  EXPECT_NE(joint.out.find(" [INVALID_FIELD: header.clip.humanoid_overrides[0].joint]\n"),
+            std::string::npos)
+      << joint.out;
   const auto stride = RunCommand(Client("analyze " + SampleClip() + " --window-stride 5000"));
   EXPECT_EQ(stride.exit_code, 1);
   EXPECT_NE(stride.out.find("INVALID_ARGUMENT: header.window_stride"), std::string::npos)

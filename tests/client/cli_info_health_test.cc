@@ -68,7 +68,7 @@ TEST_F(CliInfoHealth, InfoAsText) {
 TEST_F(CliInfoHealth, HealthSaysServing) {
   const auto r = RunCommand(Client("health"));
   EXPECT_EQ(r.exit_code, 0) << r.out;
-  EXPECT_EQ(r.out, "circumplex.v1.Stylizer SERVING\n");
+  EXPECT_EQ(r.out, "circumplex.v1.StylizerService SERVING\n");
   const auto whole = RunCommand(Client("health --service '' --json"));
   EXPECT_EQ(whole.exit_code, 0) << whole.out;
   const auto j = nlohmann::json::parse(whole.out);

@@ -1,5 +1,5 @@
 // `circumplex-offline analyze/stylize --json` print the schema `circumplex
-// ... --json` prints (circumplex.v1.EmotionReport / StylizeSummary in
+// ... --json` prints (circumplex.v1.AnalyzeEmotionResponse / StylizeSummary in
 // Protobuf's JSON mapping), checked against a real circumplex-server with
 // the same bundle on the same real clips: the online reply's keys and values
 // are all in the offline output (timings aside), which only adds its own

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """deploy/k8s/*.yaml parse and say what deploy/README.md promises: a
 Deployment whose readiness and liveness probes are native gRPC probes on the
-server's port (readiness on the circumplex.v1.Stylizer health service), a
+server's port (readiness on the circumplex.v1.StylizerService health service), a
 Service selecting its pods on that port, and a HorizontalPodAutoscaler
 scaling that Deployment. No cluster is needed (nor available): this checks
 the documents against each other, not against an API server.
@@ -68,7 +68,7 @@ class K8sManifests(unittest.TestCase):
             self.assertGreater(probe["periodSeconds"], probe["timeoutSeconds"])
         # Readiness follows the service's own status (NOT_SERVING while the
         # bundle loads or the server drains).
-        self.assertEqual(ready["grpc"]["service"], "circumplex.v1.Stylizer")
+        self.assertEqual(ready["grpc"]["service"], "circumplex.v1.StylizerService")
         # A pod must not be killed while it is loading: liveness waits longer
         # than readiness, or a startup probe guards it.
         self.assertTrue("startupProbe" in self.container or

@@ -135,7 +135,7 @@ struct Outcome {
 // `after_each(n)` runs after the n-th call finishes (1-based, any thread).
 std::vector<Outcome> RunCalls(const std::string& address, int total,
                               const std::function<void(int)>& after_each) {
-  pb::AnalyzeRequest request;
+  pb::AnalyzeEmotionRequest request;
   request.mutable_header()->mutable_clip()->set_bvh_text(
       testing::ReadWholeFile(testing::SampleClip()));
   request.mutable_header()->mutable_clip()->set_clip_id("nginx-test");
@@ -147,14 +147,14 @@ std::vector<Outcome> RunCalls(const std::string& address, int total,
     threads.emplace_back([&, i]() {
       grpc::ChannelArguments args;
       args.SetInt("circumplex.test_client", i);  // a connection per thread
-      auto stub = pb::Stylizer::NewStub(
+      auto stub = pb::StylizerService::NewStub(
           grpc::CreateCustomChannel(address, grpc::InsecureChannelCredentials(), args));
       while (started++ < total) {
         grpc::ClientContext context;
         context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(60));
         Outcome o;
         o.start = Clock::now();
-        pb::EmotionReport report;
+        pb::AnalyzeEmotionResponse report;
         auto writer = stub->AnalyzeEmotion(&context, &report);
         writer->Write(request);
         writer->WritesDone();
@@ -234,8 +234,9 @@ TEST_F(NginxBalancing, TwoHundredCallsAreSpreadOverBothServers) {
   EXPECT_EQ(a + b, 200);
   EXPECT_GE(a, 40);
   EXPECT_GE(b, 40);
-  EXPECT_EQ(testing::CountLines(nginx_->AccessLog(), {"/circumplex.v1.Stylizer/AnalyzeEmotion"}),
-            200);
+  EXPECT_EQ(
+      testing::CountLines(nginx_->AccessLog(), {"/circumplex.v1.StylizerService/AnalyzeEmotion"}),
+      200);
 }
 
 TEST_F(NginxBalancing, CallsKeepSucceedingWhenAServerIsKilledMidRun) {
@@ -331,7 +332,7 @@ TEST_F(NginxFlood, NoReplicaDiesUnderAFloodOfLargeUploads) {
   StartTopology(
       {"--max-inflight-bytes", std::to_string(charge + charge / 2), "--max-clip-seconds", "3600"});
   if (HasFatalFailure() || IsSkipped()) return;
-  std::vector<pb::AnalyzeRequest> requests(1);
+  std::vector<pb::AnalyzeEmotionRequest> requests(1);
   *requests[0].mutable_header()->mutable_clip() = testing::ClipHeaderFor(raw, "flood");
   for (pb::FrameBatch& b : testing::BatchesFor(raw, 2000)) {
     requests.emplace_back();
@@ -344,13 +345,13 @@ TEST_F(NginxFlood, NoReplicaDiesUnderAFloodOfLargeUploads) {
     threads.emplace_back([&, i] {
       grpc::ChannelArguments args;
       args.SetInt("circumplex.test_client", i);  // a connection per upload
-      auto stub = pb::Stylizer::NewStub(
+      auto stub = pb::StylizerService::NewStub(
           grpc::CreateCustomChannel(nginx_->address(), grpc::InsecureChannelCredentials(), args));
       grpc::ClientContext context;
       context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(120));
-      pb::EmotionReport report;
+      pb::AnalyzeEmotionResponse report;
       auto writer = stub->AnalyzeEmotion(&context, &report);
-      for (const pb::AnalyzeRequest& r : requests) {
+      for (const pb::AnalyzeEmotionRequest& r : requests) {
         if (!writer->Write(r)) break;
       }
       writer->WritesDone();

@@ -44,7 +44,7 @@ TEST(InteropReflection, NodeClientDiscoversTheServiceAndGetsTheEngineAnswer) {
 
   // Reflection showed the service and the standard ones beside it.
   const auto& services = j["services"];
-  for (const char* s : {"circumplex.v1.Stylizer", "grpc.health.v1.Health",
+  for (const char* s : {"circumplex.v1.StylizerService", "grpc.health.v1.Health",
                         "grpc.reflection.v1alpha.ServerReflection"}) {
     EXPECT_NE(std::find(services.begin(), services.end(), s), services.end()) << s;
   }

@@ -5,7 +5,7 @@
 //
 //   node reflection_client.js --server 127.0.0.1:PORT --bvh FILE.bvh
 //
-// It lists the services, fetches the descriptor of circumplex.v1.Stylizer,
+// It lists the services, fetches the descriptor of circumplex.v1.StylizerService,
 // builds a client from it (@grpc/proto-loader fromJSON), calls
 // GetModelInfo, AnalyzeEmotion with the whole file in the header's
 // bvh_text (no frame batches), and AnalyzeEmotion with a malformed file,
@@ -22,7 +22,7 @@ const grpc = require('@grpc/grpc-js');
 const protoLoader = require('@grpc/proto-loader');
 const { Client: ReflectionClient } = require('grpc-reflection-js');
 
-const SERVICE = 'circumplex.v1.Stylizer';
+const SERVICE = 'circumplex.v1.StylizerService';
 const DEADLINE_MS = 60000;
 
 function fail(message) {
@@ -90,7 +90,7 @@ async function main() {
   const definition = protoLoader.fromJSON(root.toJSON(), {
     keepCase: true, longs: String, enums: String, defaults: true, oneofs: true,
   });
-  const Stylizer = grpc.loadPackageDefinition(definition).circumplex.v1.Stylizer;
+  const Stylizer = grpc.loadPackageDefinition(definition).circumplex.v1.StylizerService;
   if (typeof Stylizer !== 'function') fail(`no client constructor for ${SERVICE}`);
   const methods = Object.keys(Stylizer.service);
   for (const m of ['AnalyzeEmotion', 'Stylize', 'GetModelInfo']) {

@@ -27,7 +27,7 @@ AnalysisReport Offline(const RawBvh& raw, int window_stride = 1) {
 
 // Exact equality: the server builds the very clip LoadBvhClip does and runs
 // the same code on the same model.
-void ExpectSameReport(const pb::EmotionReport& got, const AnalysisReport& want) {
+void ExpectSameReport(const pb::AnalyzeEmotionResponse& got, const AnalysisReport& want) {
   EXPECT_EQ(got.point().valence(), want.point.valence);
   EXPECT_EQ(got.point().arousal(), want.point.arousal);
   EXPECT_EQ(static_cast<int>(got.quadrant()), static_cast<int>(want.quadrant));
@@ -44,7 +44,7 @@ void ExpectSameReport(const pb::EmotionReport& got, const AnalysisReport& want) 
     EXPECT_EQ(got.timeline(w).cluster(), want.timeline[w].cluster);
   }
   EXPECT_EQ(got.source_frames(), want.source_frames);
-  EXPECT_EQ(got.analysed_frames(), want.analysed_frames);
+  EXPECT_EQ(got.analyzed_frames(), want.analysed_frames);
   EXPECT_EQ(got.unit_name(), want.body.unit_name);
   EXPECT_EQ(got.body_height_m(), want.body.height_m);
 }
@@ -76,7 +76,7 @@ TEST_F(AnalyzeTest, RealClipOverManyBatchesEqualsOfflineEngine) {
 TEST_F(AnalyzeTest, TheClientsRequestIdComesBackInTheTrailers) {
   CIRCUMPLEX_REQUIRE_DATA();
   const RawBvh raw = LoadRaw(BandaiClip("dataset-1_bow_active_001.bvh"));
-  const std::vector<pb::AnalyzeRequest> requests = AnalyzeRequestsFor(raw, 64);
+  const std::vector<pb::AnalyzeEmotionRequest> requests = AnalyzeRequestsFor(raw, 64);
   struct Case {
     std::string key, value, want;
   };
@@ -86,9 +86,9 @@ TEST_F(AnalyzeTest, TheClientsRequestIdComesBackInTheTrailers) {
              "4bf92f3577b34da6a3ce929d0e0e4736"}}) {
     grpc::ClientContext context;
     context.AddMetadata(c.key, c.value);
-    pb::EmotionReport report;
+    pb::AnalyzeEmotionResponse report;
     auto writer = stub_->AnalyzeEmotion(&context, &report);
-    for (const pb::AnalyzeRequest& r : requests) ASSERT_TRUE(writer->Write(r));
+    for (const pb::AnalyzeEmotionRequest& r : requests) ASSERT_TRUE(writer->Write(r));
     writer->WritesDone();
     const grpc::Status status = writer->Finish();
     ASSERT_TRUE(status.ok()) << status.error_message();
@@ -114,7 +114,7 @@ TEST_F(AnalyzeTest, BatchSizeDoesNotMatter) {
 TEST_F(AnalyzeTest, BvhTextHeaderEqualsFrameBatches) {
   CIRCUMPLEX_REQUIRE_DATA();
   const std::string path = BandaiClip("dataset-1_bow_active_001.bvh");
-  std::vector<pb::AnalyzeRequest> text(1);
+  std::vector<pb::AnalyzeEmotionRequest> text(1);
   text[0].mutable_header()->mutable_clip()->set_bvh_text(ReadFileOrDie(path));
   text[0].mutable_header()->set_window_stride(3);
   const AnalyzeOutcome got = Analyze(*stub_, text);
@@ -210,7 +210,7 @@ TEST_F(AnalyzeTest, AnUploadingCallHoldsItsSlot) {
   auto stub = MakeStub(server->port());
   const auto requests = AnalyzeRequestsFor(LoadRaw(BandaiClip("dataset-1_bow_active_001.bvh")), 32);
   grpc::ClientContext first_context;
-  pb::EmotionReport first_report;
+  pb::AnalyzeEmotionResponse first_report;
   auto first = stub->AnalyzeEmotion(&first_context, &first_report);
   ASSERT_TRUE(first->Write(requests[0]));
   ASSERT_TRUE(first->Write(requests[1]));
@@ -232,23 +232,23 @@ TEST(AnalyzeUnavailable, BeforeTheModelIsLoaded) {
   auto server = StartServer(TestOptions(), /*with_model=*/false);
   ASSERT_NE(server, nullptr);
   auto stub = MakeStub(server->port());
-  std::vector<pb::AnalyzeRequest> none(1);
+  std::vector<pb::AnalyzeEmotionRequest> none(1);
   const AnalyzeOutcome got = Analyze(*stub, none);
   EXPECT_EQ(got.status.error_code(), grpc::StatusCode::UNAVAILABLE);
   EXPECT_NE(got.status.error_message().find("loading its model bundle"), std::string::npos);
   EXPECT_EQ(DecodeErrorDetails(got.status).reason, "MODEL_LOADING");
   EXPECT_DOUBLE_EQ(DecodeErrorDetails(got.status).retry_delay_s, 1.0);
   grpc::ClientContext context;
-  pb::ModelInfo info;
-  const grpc::Status model_info = stub->GetModelInfo(&context, pb::ModelInfoRequest(), &info);
+  pb::GetModelInfoResponse info;
+  const grpc::Status model_info = stub->GetModelInfo(&context, pb::GetModelInfoRequest(), &info);
   EXPECT_EQ(model_info.error_code(), grpc::StatusCode::UNAVAILABLE);
   EXPECT_EQ(DecodeErrorDetails(model_info).reason, "MODEL_LOADING");
 }
 
 TEST_F(AnalyzeTest, ModelInfoReportsBundleWordsAndLimits) {
   grpc::ClientContext context;
-  pb::ModelInfo info;
-  const grpc::Status status = stub_->GetModelInfo(&context, pb::ModelInfoRequest(), &info);
+  pb::GetModelInfoResponse info;
+  const grpc::Status status = stub_->GetModelInfo(&context, pb::GetModelInfoRequest(), &info);
   ASSERT_TRUE(status.ok()) << status.error_message();
   EXPECT_EQ(info.emotion_words_size(), 28);
   EXPECT_EQ(info.feature_schema_version(), TestModel()->feature_schema_version);
@@ -272,8 +272,8 @@ TEST(ServerBundle, LoadsARealBundleFileAndRefusesAMissingOne) {
   ASSERT_TRUE(server.ok()) << server.status().ToString();
   auto stub = MakeStub((*server)->port());
   grpc::ClientContext context;
-  pb::ModelInfo info;
-  ASSERT_TRUE(stub->GetModelInfo(&context, pb::ModelInfoRequest(), &info).ok());
+  pb::GetModelInfoResponse info;
+  ASSERT_TRUE(stub->GetModelInfo(&context, pb::GetModelInfoRequest(), &info).ok());
   EXPECT_EQ(info.bundle_hash().rfind("fnv1a64:", 0), 0u) << info.bundle_hash();
   EXPECT_GT(info.bundle_bytes(), 0);
 

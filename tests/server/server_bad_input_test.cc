@@ -17,7 +17,7 @@
 namespace circumplex::testing {
 namespace {
 
-using Requests = std::vector<pb::AnalyzeRequest>;
+using Requests = std::vector<pb::AnalyzeEmotionRequest>;
 using StylizeRequests = std::vector<pb::StylizeRequest>;
 
 struct BadCase {
@@ -72,7 +72,7 @@ void AddHeaderCases(CaseList& c) {
   c.add("empty stream", kInvalid, "ended without a header",
         [](const RawBvh&) { return Requests{}; });
   c.add("frames before header", kInvalid,
-        "first message must be the header (AnalyzeRequest.header), got frames",
+        "first message must be the header (AnalyzeEmotionRequest.header), got frames",
         [](const RawBvh& raw) {
           auto r = AnalyzeRequestsFor(raw, 16);
           r.erase(r.begin());
@@ -253,7 +253,8 @@ void AddFrameCases(CaseList& c) {
   });
   c.add("message with nothing after header", kInvalid, "neither header nor frames",
         [](const RawBvh& raw) {
-          return Edit(raw, [](Requests& r) { r.insert(r.begin() + 1, pb::AnalyzeRequest()); });
+          return Edit(raw,
+                      [](Requests& r) { r.insert(r.begin() + 1, pb::AnalyzeEmotionRequest()); });
         });
   c.add("oversize message", kExhausted, "", [](const RawBvh& raw) {
     // One batch of about 5 MiB, over the 4 MiB receive limit.
@@ -462,7 +463,7 @@ TEST(BadInput, ClientCancelMidUploadEndsOnlyThatCall) {
   const Requests requests = AnalyzeRequestsFor(raw, 16);
   {
     grpc::ClientContext context;
-    pb::EmotionReport report;
+    pb::AnalyzeEmotionResponse report;
     auto writer = stub->AnalyzeEmotion(&context, &report);
     ASSERT_TRUE(writer->Write(requests[0]));
     ASSERT_TRUE(writer->Write(requests[1]));

@@ -91,8 +91,8 @@ TEST(ServerBinary, ServesOnPortZeroLogsJsonAndExitsCleanly) {
 
   auto stub = MakeStub(port);
   grpc::ClientContext context;
-  pb::ModelInfo info;
-  ASSERT_TRUE(stub->GetModelInfo(&context, pb::ModelInfoRequest(), &info).ok());
+  pb::GetModelInfoResponse info;
+  ASSERT_TRUE(stub->GetModelInfo(&context, pb::GetModelInfoRequest(), &info).ok());
   EXPECT_EQ(info.limits().workers(), 1);  // from the environment
   EXPECT_EQ(info.limits().queue_length(), 3);
   const RawBvh raw = LoadRaw(BandaiClip("dataset-1_bow_active_001.bvh"));

@@ -69,10 +69,10 @@ TEST(Health, NotServingUntilTheModelIsLoaded) {
   auto server = StartServer(TestOptions(), /*with_model=*/false);
   ASSERT_NE(server, nullptr);
   EXPECT_EQ(HealthStatus(server->port(), ""), 2);
-  EXPECT_EQ(HealthStatus(server->port(), "circumplex.v1.Stylizer"), 2);
+  EXPECT_EQ(HealthStatus(server->port(), "circumplex.v1.StylizerService"), 2);
   server->SetModel(TestModel(), server::BundleInfo{});
   EXPECT_EQ(HealthStatus(server->port(), ""), 1);
-  EXPECT_EQ(HealthStatus(server->port(), "circumplex.v1.Stylizer"), 1);
+  EXPECT_EQ(HealthStatus(server->port(), "circumplex.v1.StylizerService"), 1);
 }
 
 TEST(Reflection, ListsAndDescribesTheServiceWithoutProtoFiles) {
@@ -80,10 +80,10 @@ TEST(Reflection, ListsAndDescribesTheServiceWithoutProtoFiles) {
   ASSERT_NE(server, nullptr);
   // ServerReflectionRequest { string list_services = 7; }
   const std::string list = Reflect(server->port(), StringField(7, "*"));
-  EXPECT_NE(list.find("circumplex.v1.Stylizer"), std::string::npos);
+  EXPECT_NE(list.find("circumplex.v1.StylizerService"), std::string::npos);
   EXPECT_NE(list.find("grpc.health.v1.Health"), std::string::npos);
   // ServerReflectionRequest { string file_containing_symbol = 4; }
-  const std::string file = Reflect(server->port(), StringField(4, "circumplex.v1.Stylizer"));
+  const std::string file = Reflect(server->port(), StringField(4, "circumplex.v1.StylizerService"));
   EXPECT_NE(file.find("circumplex/v1/stylizer.proto"), std::string::npos);
   EXPECT_NE(file.find("AnalyzeEmotion"), std::string::npos);
   EXPECT_NE(file.find("StylizeResponse"), std::string::npos);

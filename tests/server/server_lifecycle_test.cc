@@ -34,11 +34,11 @@ void ReplaceFile(const std::string& path, const std::string& bytes) {
   std::rename((path + ".tmp").c_str(), path.c_str());
 }
 
-std::string BundleHash(pb::Stylizer::Stub& stub) {
+std::string BundleHash(pb::StylizerService::Stub& stub) {
   grpc::ClientContext context;
   context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
-  pb::ModelInfo info;
-  const grpc::Status status = stub.GetModelInfo(&context, pb::ModelInfoRequest(), &info);
+  pb::GetModelInfoResponse info;
+  const grpc::Status status = stub.GetModelInfo(&context, pb::GetModelInfoRequest(), &info);
   return status.ok() ? info.bundle_hash() : "error: " + status.error_message();
 }
 
@@ -76,12 +76,12 @@ TEST_F(ServerLifecycle, SigtermDrainsTheCallInFlightThenExitsZero) {
   auto child = Start({"--shutdown-grace-ms", "30000"});
   ASSERT_NE(child, nullptr);
   auto channel = Connect(child->port());
-  auto stub = pb::Stylizer::NewStub(channel);
+  auto stub = pb::StylizerService::NewStub(channel);
   const RawBvh raw = LoadRaw(BandaiClip("dataset-1_bow_active_001.bvh"));
   const auto requests = AnalyzeRequestsFor(raw, 16, "in-flight");
   grpc::ClientContext context;
   context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(120));
-  pb::EmotionReport report;
+  pb::AnalyzeEmotionResponse report;
   auto writer = stub->AnalyzeEmotion(&context, &report);
   const size_t half = requests.size() / 2;
   for (size_t i = 0; i < half; ++i) ASSERT_TRUE(writer->Write(requests[i]));
@@ -124,7 +124,7 @@ TEST_F(ServerLifecycle, PastTheGraceTheCallIsCancelledAndTheExitIsStillZero) {
   auto stub = MakeStub(child->port());
   grpc::ClientContext context;
   context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(120));
-  pb::EmotionReport report;
+  pb::AnalyzeEmotionResponse report;
   auto writer = stub->AnalyzeEmotion(&context, &report);  // opens, never finishes
   ASSERT_EQ(ProbeHealth(Connect(child->port()), server::ServiceName()), 1);
   const auto start = std::chrono::steady_clock::now();

@@ -27,7 +27,7 @@ TEST(ServerLimits, AnalyzeStreamThatSendsNothingIsClosed) {
   auto stub = MakeStub(server->port());
   grpc::ClientContext context;
   context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(60));
-  pb::EmotionReport report;
+  pb::AnalyzeEmotionResponse report;
   const auto start = std::chrono::steady_clock::now();
   auto writer = stub->AnalyzeEmotion(&context, &report);
   const grpc::Status status = writer->Finish();  // no message, no half-close
@@ -48,7 +48,7 @@ TEST(ServerLimits, StalledUploadIsClosedAndItsWorkerPlaceFreed) {
   const auto requests = AnalyzeRequestsFor(raw, 32);
   grpc::ClientContext context;
   context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(60));
-  pb::EmotionReport report;
+  pb::AnalyzeEmotionResponse report;
   auto writer = stub->AnalyzeEmotion(&context, &report);
   ASSERT_TRUE(writer->Write(requests[0]));  // the header claims a place
   ASSERT_TRUE(writer->Write(requests[1]));
@@ -83,7 +83,7 @@ TEST(ServerLimits, SteadyUploadLongerThanTheIdleLimitSucceeds) {
   ASSERT_GE(requests.size(), 8u);
   grpc::ClientContext context;
   context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(120));
-  pb::EmotionReport report;
+  pb::AnalyzeEmotionResponse report;
   auto writer = stub->AnalyzeEmotion(&context, &report);
   for (const auto& r : requests) {
     ASSERT_TRUE(writer->Write(r));
@@ -100,7 +100,7 @@ TEST(ServerLimits, ZeroIdleTimeoutMeansNoLimit) {
   auto stub = MakeStub(server->port());
   grpc::ClientContext context;
   context.set_deadline(std::chrono::system_clock::now() + std::chrono::milliseconds(800));
-  pb::EmotionReport report;
+  pb::AnalyzeEmotionResponse report;
   auto writer = stub->AnalyzeEmotion(&context, &report);
   // Only the client's deadline ends it.
   EXPECT_EQ(writer->Finish().error_code(), grpc::StatusCode::DEADLINE_EXCEEDED);
@@ -112,21 +112,21 @@ TEST(ServerLimits, OneConnectionCannotOpenMoreThanMaxConcurrentStreams) {
   auto server = StartServer(o);
   ASSERT_NE(server, nullptr);
   auto channel = Connect(server->port());
-  auto stub = pb::Stylizer::NewStub(channel);
+  auto stub = pb::StylizerService::NewStub(channel);
   // Stream 1 stays open (nothing sent, no half-close).
   grpc::ClientContext held;
-  pb::EmotionReport held_report;
+  pb::AnalyzeEmotionResponse held_report;
   auto holder = stub->AnalyzeEmotion(&held, &held_report);
   // Let stream 1 reach the server before asking for a second.
   ASSERT_TRUE(
       channel->WaitForConnected(std::chrono::system_clock::now() + std::chrono::seconds(10)));
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
 
-  auto info = [](pb::Stylizer::Stub& s, std::chrono::milliseconds timeout) {
+  auto info = [](pb::StylizerService::Stub& s, std::chrono::milliseconds timeout) {
     grpc::ClientContext context;
     context.set_deadline(std::chrono::system_clock::now() + timeout);
-    pb::ModelInfo reply;
-    return s.GetModelInfo(&context, pb::ModelInfoRequest(), &reply);
+    pb::GetModelInfoResponse reply;
+    return s.GetModelInfo(&context, pb::GetModelInfoRequest(), &reply);
   };
   // A second stream on the same connection waits for a free one.
   EXPECT_EQ(info(*stub, std::chrono::milliseconds(1000)).error_code(),
@@ -134,7 +134,7 @@ TEST(ServerLimits, OneConnectionCannotOpenMoreThanMaxConcurrentStreams) {
   // Another connection is not affected.
   grpc::ChannelArguments args;
   args.SetInt("circumplex.test_second_connection", 1);
-  auto other = pb::Stylizer::NewStub(grpc::CreateCustomChannel(
+  auto other = pb::StylizerService::NewStub(grpc::CreateCustomChannel(
       "127.0.0.1:" + std::to_string(server->port()), grpc::InsecureChannelCredentials(), args));
   EXPECT_TRUE(info(*other, std::chrono::seconds(10)).ok());
   // Once stream 1 ends, the connection takes a new one.

@@ -119,7 +119,7 @@ int64_t HeapSettledUnder(const testing::ServerChild& child, int64_t bound) {
 // clients' connections would be), while another thread probes health.
 // Every call either matches `alone` or is refused for the budget.
 FloodResult Flood(const testing::ServerChild& child, const std::shared_ptr<grpc::Channel>& channel,
-                  const std::vector<pb::AnalyzeRequest>& requests,
+                  const std::vector<pb::AnalyzeEmotionRequest>& requests,
                   const testing::AnalyzeOutcome& alone) {
   FloodResult r;
   r.start = SettledResident(child.pid());
@@ -142,7 +142,7 @@ FloodResult Flood(const testing::ServerChild& child, const std::shared_ptr<grpc:
       // from sharing one), closed when the upload ends.
       grpc::ChannelArguments args;
       args.SetInt("circumplex.test_upload", i);
-      auto own = pb::Stylizer::NewStub(
+      auto own = pb::StylizerService::NewStub(
           grpc::CreateCustomChannel(child.address(), grpc::InsecureChannelCredentials(), args));
       outcomes[i] = testing::Analyze(*own, requests, std::chrono::seconds(300));
     });
@@ -191,8 +191,8 @@ TEST(MemoryBudget, AFloodOfLargeUploadsIsRefusedPastTheBudget) {
       {}, &error);
   ASSERT_NE(child, nullptr) << error;
   auto channel = testing::Connect(child->port());
-  auto stub = pb::Stylizer::NewStub(channel);
-  const std::vector<pb::AnalyzeRequest> requests = testing::AnalyzeRequestsFor(raw, 2000);
+  auto stub = pb::StylizerService::NewStub(channel);
+  const std::vector<pb::AnalyzeEmotionRequest> requests = testing::AnalyzeRequestsFor(raw, 2000);
   const testing::AnalyzeOutcome alone = testing::Analyze(*stub, requests);
   ASSERT_TRUE(alone.status.ok()) << alone.status.error_message();
 

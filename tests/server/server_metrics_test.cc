@@ -37,8 +37,8 @@ TEST(ServerMetrics, ScrapeCountsTheCallsMadeAndDescribesTheBundle) {
   ASSERT_EQ(Analyze(*stub, bad).status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
   for (int i = 0; i < 3; ++i) {
     grpc::ClientContext context;
-    pb::ModelInfo info;
-    ASSERT_TRUE(stub->GetModelInfo(&context, pb::ModelInfoRequest(), &info).ok());
+    pb::GetModelInfoResponse info;
+    ASSERT_TRUE(stub->GetModelInfo(&context, pb::GetModelInfoRequest(), &info).ok());
   }
   pb::StylizeHeader header;
   header.set_target_word("happy");

@@ -51,7 +51,7 @@ TEST(ServerReload, BadBundleIsRefusedGoodOneSwappedCallsInFlightKeepTheirModel) 
   const auto requests = AnalyzeRequestsFor(raw, 32);
   grpc::ClientContext context;
   context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(120));
-  pb::EmotionReport in_flight;
+  pb::AnalyzeEmotionResponse in_flight;
   auto writer = stub->AnalyzeEmotion(&context, &in_flight);
   ASSERT_TRUE(writer->Write(requests[0]));
   ASSERT_TRUE(writer->Write(requests[1]));
@@ -71,8 +71,8 @@ TEST(ServerReload, BadBundleIsRefusedGoodOneSwappedCallsInFlightKeepTheirModel) 
   EXPECT_EQ(in_flight.point().arousal(), reference.report.point().arousal());
   // New calls use the new bundle.
   grpc::ClientContext info_context;
-  pb::ModelInfo info;
-  ASSERT_TRUE(stub->GetModelInfo(&info_context, pb::ModelInfoRequest(), &info).ok());
+  pb::GetModelInfoResponse info;
+  ASSERT_TRUE(stub->GetModelInfo(&info_context, pb::GetModelInfoRequest(), &info).ok());
   EXPECT_EQ(info.bundle_hash(), HashOf(tiny));
 
   std::string status_line;

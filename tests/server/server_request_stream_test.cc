@@ -56,7 +56,7 @@ Status RunSeed(const Seed& seed, int* frames) {
 Status RunNamedSeed(const std::string& name, int* frames) {
   const Seed seed = ReadSeed(name);
   return seed.stylize ? RunSeed<server::StylizeUpload, pb::StylizeRequest>(seed, frames)
-                      : RunSeed<server::AnalyzeUpload, pb::AnalyzeRequest>(seed, frames);
+                      : RunSeed<server::AnalyzeUpload, pb::AnalyzeEmotionRequest>(seed, frames);
 }
 
 TEST(RequestStream, ValidSeedsGiveTheirClips) {

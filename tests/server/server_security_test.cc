@@ -70,12 +70,12 @@ class ServerSecurity : public ::testing::Test {
 
   static grpc::Status ModelInfo(const std::shared_ptr<grpc::Channel>& channel,
                                 const std::string& authorization = "") {
-    auto stub = pb::Stylizer::NewStub(channel);
+    auto stub = pb::StylizerService::NewStub(channel);
     grpc::ClientContext context;
     context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
     if (!authorization.empty()) context.AddMetadata("authorization", authorization);
-    pb::ModelInfo info;
-    return stub->GetModelInfo(&context, pb::ModelInfoRequest(), &info);
+    pb::GetModelInfoResponse info;
+    return stub->GetModelInfo(&context, pb::GetModelInfoRequest(), &info);
   }
 
   static std::string* dir_;
@@ -90,7 +90,7 @@ TEST_F(ServerSecurity, TlsServesClientsThatTrustItsCaAndNothingElse) {
   EXPECT_TRUE(ModelInfo(TlsChannel(server->port(), "ca", "")).ok());
   // A real clip over TLS, split into batches, as over plaintext.
   CIRCUMPLEX_REQUIRE_DATA();
-  auto stub = pb::Stylizer::NewStub(TlsChannel(server->port(), "ca", ""));
+  auto stub = pb::StylizerService::NewStub(TlsChannel(server->port(), "ca", ""));
   const RawBvh raw = LoadRaw(BandaiClip("dataset-1_bow_active_001.bvh"));
   const AnalyzeOutcome analyzed = Analyze(*stub, AnalyzeRequestsFor(raw, 16, "bow"));
   EXPECT_TRUE(analyzed.status.ok()) << analyzed.status.error_message();
@@ -136,12 +136,12 @@ TEST_F(ServerSecurity, BearerTokenGuardsEveryStylizerMethodButNotHealth) {
 
   // The streaming methods refuse before reading a message.
   CIRCUMPLEX_REQUIRE_DATA();
-  auto stub = pb::Stylizer::NewStub(channel);
+  auto stub = pb::StylizerService::NewStub(channel);
   const RawBvh raw = LoadRaw(BandaiClip("dataset-1_bow_active_001.bvh"));
   {
     grpc::ClientContext context;
     context.AddMetadata("authorization", "Bearer tok-guess");
-    pb::EmotionReport report;
+    pb::AnalyzeEmotionResponse report;
     auto writer = stub->AnalyzeEmotion(&context, &report);
     for (const auto& r : AnalyzeRequestsFor(raw, 32)) {
       if (!writer->Write(r)) break;
@@ -161,7 +161,7 @@ TEST_F(ServerSecurity, BearerTokenGuardsEveryStylizerMethodButNotHealth) {
   {
     grpc::ClientContext context;
     context.AddMetadata("authorization", std::string("Bearer ") + kToken);
-    pb::EmotionReport report;
+    pb::AnalyzeEmotionResponse report;
     auto writer = stub->AnalyzeEmotion(&context, &report);
     for (const auto& r : AnalyzeRequestsFor(raw, 32)) writer->Write(r);
     writer->WritesDone();
@@ -231,11 +231,14 @@ TEST_F(ServerSecurity, TheCircumplexClientSpeaksTlsClientCertificatesAndTokens) 
   EXPECT_NE(wrong_token.out.find("not valid"), std::string::npos) << wrong_token.out;
 
   const auto intruder = RunCommand(base + bad_cert + " --token-file " + Path("token"));
-  EXPECT_EQ(intruder.exit_code, 2) << intruder.out;
+  // gRPC reports a refused certificate or plain text to a TLS port as
+  // UNAVAILABLE, which the client cannot tell from a server that is down:
+  // both exit 75 (retryable).
+  EXPECT_EQ(intruder.exit_code, 75) << intruder.out;
   const auto plaintext =
       RunCommand(cli + " info --server 127.0.0.1:" + std::to_string(server->port()) +
                  " --token-file " + Path("token"));
-  EXPECT_EQ(plaintext.exit_code, 2) << plaintext.out;
+  EXPECT_EQ(plaintext.exit_code, 75) << plaintext.out;
 
   // Health needs the certificate (mTLS) but no token.
   const auto health =

@@ -81,8 +81,8 @@ inline std::shared_ptr<grpc::Channel> Connect(int port) {
                                    grpc::InsecureChannelCredentials(), args);
 }
 
-inline std::unique_ptr<pb::Stylizer::Stub> MakeStub(int port) {
-  return pb::Stylizer::NewStub(Connect(port));
+inline std::unique_ptr<pb::StylizerService::Stub> MakeStub(int port) {
+  return pb::StylizerService::NewStub(Connect(port));
 }
 
 // A test with its own in-process server (StartServer(): TestOptions(), the
@@ -95,12 +95,12 @@ class ServerStubTest : public ::testing::Test {
     stub_ = MakeStub(server_->port());
   }
   std::unique_ptr<Server> server_;
-  std::unique_ptr<pb::Stylizer::Stub> stub_;
+  std::unique_ptr<pb::StylizerService::Stub> stub_;
 };
 
-inline std::vector<pb::AnalyzeRequest> AnalyzeRequestsFor(const RawBvh& raw, int frames_per_batch,
-                                                          const std::string& clip_id = "clip") {
-  std::vector<pb::AnalyzeRequest> out(1);
+inline std::vector<pb::AnalyzeEmotionRequest> AnalyzeRequestsFor(
+    const RawBvh& raw, int frames_per_batch, const std::string& clip_id = "clip") {
+  std::vector<pb::AnalyzeEmotionRequest> out(1);
   *out[0].mutable_header()->mutable_clip() = ClipHeaderFor(raw, clip_id);
   for (pb::FrameBatch& b : BatchesFor(raw, frames_per_batch)) {
     out.emplace_back();
@@ -111,20 +111,20 @@ inline std::vector<pb::AnalyzeRequest> AnalyzeRequestsFor(const RawBvh& raw, int
 
 struct AnalyzeOutcome {
   grpc::Status status;
-  pb::EmotionReport report;
+  pb::AnalyzeEmotionResponse report;
   std::string request_id;  // trailing metadata
 };
 
 // Sends every request (stopping early if the server has already answered),
 // half-closes and waits for the reply.
-inline AnalyzeOutcome Analyze(pb::Stylizer::Stub& stub,
-                              const std::vector<pb::AnalyzeRequest>& requests,
+inline AnalyzeOutcome Analyze(pb::StylizerService::Stub& stub,
+                              const std::vector<pb::AnalyzeEmotionRequest>& requests,
                               std::chrono::milliseconds timeout = std::chrono::seconds(120)) {
   AnalyzeOutcome out;
   grpc::ClientContext context;
   context.set_deadline(std::chrono::system_clock::now() + timeout);
   auto writer = stub.AnalyzeEmotion(&context, &out.report);
-  for (const pb::AnalyzeRequest& r : requests) {
+  for (const pb::AnalyzeEmotionRequest& r : requests) {
     if (!writer->Write(r)) break;
   }
   writer->WritesDone();
@@ -156,7 +156,7 @@ inline std::vector<pb::StylizeRequest> StylizeRequestsFor(const RawBvh& raw, int
   return out;
 }
 
-inline StylizeOutcome RunStylize(pb::Stylizer::Stub& stub,
+inline StylizeOutcome RunStylize(pb::StylizerService::Stub& stub,
                                  const std::vector<pb::StylizeRequest>& requests,
                                  grpc::ClientContext* context) {
   StylizeOutcome out;

@@ -229,7 +229,7 @@ TEST(ReportToProto, CarriesEveryField) {
   r.timeline.push_back(WindowPrediction{0.5, AffectPoint{0.1, 0.2}, 1});
   r.source_frames = 30;
   r.body.unit_name = "cm";
-  pb::EmotionReport out;
+  pb::AnalyzeEmotionResponse out;
   ReportToProto(r, "id", &out);
   EXPECT_EQ(out.quadrant(), pb::QUADRANT_MILD_PLEASANT);
   EXPECT_EQ(out.quadrant_name(), "mild-pleasant");

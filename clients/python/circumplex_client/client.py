@@ -112,7 +112,7 @@ class Client:
             self._channel = grpc.secure_channel(address, credentials, options=options)
         else:
             self._channel = grpc.insecure_channel(address, options=options)
-        self._stub = pb_grpc.StylizerStub(self._channel)
+        self._stub = pb_grpc.StylizerServiceStub(self._channel)
         # Plain metadata rather than grpc call credentials: those refuse
         # insecure channels, and the server accepts a token on both.
         self._metadata: List[Tuple[str, str]] = []
@@ -135,16 +135,16 @@ class Client:
 
     # -- calls --------------------------------------------------------------
 
-    def model_info(self, *, deadline_s: Optional[float] = None) -> pb.ModelInfo:
+    def model_info(self, *, deadline_s: Optional[float] = None) -> pb.GetModelInfoResponse:
         """The bundle, emotion words and the limits the server enforces."""
         return self._call(lambda timeout: self._stub.GetModelInfo(
-            pb.ModelInfoRequest(), timeout=timeout, metadata=self._metadata), deadline_s)
+            pb.GetModelInfoRequest(), timeout=timeout, metadata=self._metadata), deadline_s)
 
     def analyze(self, paths: Union[PathLike, BvhClip, Iterable[Union[PathLike, BvhClip]]], *,
                 window_stride: int = 0, frames_per_batch: Optional[int] = None,
                 overrides: Optional[Mapping[str, str]] = None,
-                deadline_s: Optional[float] = None) -> List[pb.EmotionReport]:
-        """One EmotionReport per file (one call each, in order). Each file is
+                deadline_s: Optional[float] = None) -> List[pb.AnalyzeEmotionResponse]:
+        """One AnalyzeEmotionResponse per file (one call each, in order). Each file is
         read and checked before its call; a BvhError names file and line."""
         if isinstance(paths, (str, os.PathLike, BvhClip)):
             paths = [paths]
@@ -158,10 +158,10 @@ class Client:
             header = pb.AnalyzeHeader(clip=_clip_header(clip, clip_id, overrides),
                                       window_stride=window_stride)
 
-            def requests() -> Iterator[pb.AnalyzeRequest]:
-                yield pb.AnalyzeRequest(header=header)
+            def requests() -> Iterator[pb.AnalyzeEmotionRequest]:
+                yield pb.AnalyzeEmotionRequest(header=header)
                 for batch in frame_batches(clip, frames_per_batch):
-                    yield pb.AnalyzeRequest(frames=batch)
+                    yield pb.AnalyzeEmotionRequest(frames=batch)
 
             reports.append(self._call(lambda timeout: self._stub.AnalyzeEmotion(
                 requests(), timeout=timeout, metadata=self._metadata), deadline_s))
@@ -258,7 +258,7 @@ class Client:
 
 
 def analyze(paths: Union[PathLike, Iterable[PathLike]], *,
-            server: Union[str, Client] = DEFAULT_SERVER, **kwargs: Any) -> List[pb.EmotionReport]:
+            server: Union[str, Client] = DEFAULT_SERVER, **kwargs: Any) -> List[pb.AnalyzeEmotionResponse]:
     """Client.analyze on `server` (an address, or a Client to reuse)."""
     if isinstance(server, Client):
         return server.analyze(paths, **kwargs)

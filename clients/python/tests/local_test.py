@@ -237,7 +237,7 @@ class RetryPolicyTest(unittest.TestCase):
                 client.stylize(SAMPLE, to="sad", no_such_field=1)
 
 
-class FakeStylizer(stylizer_pb2_grpc.StylizerServicer):
+class FakeStylizer(stylizer_pb2_grpc.StylizerServiceServicer):
     """Refuses the first `refusals` AnalyzeEmotion calls as the server does
     when full (QUEUE_FULL with a RetryInfo, in grpc-status-details-bin),
     then answers with the frame count it received."""
@@ -245,11 +245,11 @@ class FakeStylizer(stylizer_pb2_grpc.StylizerServicer):
     def __init__(self, refusals: int) -> None:
         self.refusals = refusals
         self.calls = 0
-        self.requests: List[cc.pb.AnalyzeRequest] = []
+        self.requests: List[cc.pb.AnalyzeEmotionRequest] = []
         self.metadata: List[tuple] = []
 
-    def AnalyzeEmotion(self, request_iterator: Iterator[cc.pb.AnalyzeRequest],
-                       context: grpc.ServicerContext) -> cc.pb.EmotionReport:
+    def AnalyzeEmotion(self, request_iterator: Iterator[cc.pb.AnalyzeEmotionRequest],
+                       context: grpc.ServicerContext) -> cc.pb.AnalyzeEmotionResponse:
         self.calls += 1
         self.metadata = list(context.invocation_metadata())
         self.requests = list(request_iterator)
@@ -262,14 +262,14 @@ class FakeStylizer(stylizer_pb2_grpc.StylizerServicer):
             context.abort(grpc.StatusCode.RESOURCE_EXHAUSTED, "busy")
         frames = sum(len(r.frames.values) for r in self.requests[1:]) // sum(
             len(j.channels) for j in header.clip.skeleton.joints)
-        return cc.pb.EmotionReport(clip_id=header.clip.clip_id, source_frames=frames)
+        return cc.pb.AnalyzeEmotionResponse(clip_id=header.clip.clip_id, source_frames=frames)
 
 
 class FakeServerTest(unittest.TestCase):
 
     def serve(self, servicer: FakeStylizer) -> str:
         server = grpc.server(futures.ThreadPoolExecutor(max_workers=2))
-        stylizer_pb2_grpc.add_StylizerServicer_to_server(servicer, server)
+        stylizer_pb2_grpc.add_StylizerServiceServicer_to_server(servicer, server)
         port = server.add_insecure_port("127.0.0.1:0")
         server.start()
         self.addCleanup(server.stop, None)

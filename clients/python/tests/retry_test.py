@@ -49,7 +49,7 @@ class QueueFullTest(ServerTest):
             options = [("grpc.max_receive_message_length", 64 << 20)]
             with grpc.insecure_channel(self.server.address, options=options) as channel:
                 try:
-                    responses = stylizer_pb2_grpc.StylizerStub(channel).Stylize(requests(),
+                    responses = stylizer_pb2_grpc.StylizerServiceStub(channel).Stylize(requests(),
                                                                                 timeout=120)
                     outcome.extend(r.summary for r in responses if r.HasField("summary"))
                 except grpc.RpcError as e:
