@@ -28,6 +28,9 @@ class RefusedCall final : public Reactor {
     record_.method = method;
     record_.code = status.error_code();
     record_.message = status.error_message();
+    if (status.error_code() == grpc::StatusCode::UNAUTHENTICATED) {
+      record_.reason = ErrorReasonName(ErrorReason::kUnauthenticated);
+    }
     AddRequestIdTrailers(context, record_.id);
     this->Finish(std::move(status));
   }

@@ -99,7 +99,10 @@ nlohmann::ordered_json RequestFields(const RequestRecord& r) {
   j["queue_ms"] = nlohmann::ordered_json::parse(ms);
   std::snprintf(ms, sizeof(ms), "%.3f", r.duration_ms);
   j["duration_ms"] = nlohmann::ordered_json::parse(ms);
-  if (r.code != grpc::StatusCode::OK) j["message"] = r.message;
+  if (r.code != grpc::StatusCode::OK) {
+    if (!r.reason.empty()) j["reason"] = r.reason;
+    j["message"] = r.message;
+  }
   return j;
 }
 

@@ -49,6 +49,7 @@ struct RequestRecord {
   int frames_out = 0;  // frames sent (Stylize)
   grpc::StatusCode code = grpc::StatusCode::OK;
   std::string message;     // the status message sent, when not OK
+  std::string reason;      // its ErrorInfo reason ("QUEUE_FULL"), when not OK
   double queue_ms = 0;     // waiting for a worker
   double duration_ms = 0;  // from the call's start to its status
   // (stage, seconds) for the metrics: "queue", "analysis", Stylize's stages.

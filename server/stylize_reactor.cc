@@ -257,6 +257,7 @@ void StylizeReactor::FinishWith(const Status& status) {
   const grpc::Status grpc_status = ToGrpcStatus(status);
   record_.code = grpc_status.error_code();
   record_.message = grpc_status.error_message();
+  if (!status.ok()) record_.reason = ErrorReasonName(ReasonFor(status));
   AddRequestIdTrailers(context_, record_.id);
   Finish(grpc_status);
 }

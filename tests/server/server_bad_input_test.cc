@@ -6,6 +6,7 @@
 #include <limits>
 #include <map>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -452,6 +453,68 @@ TEST(BadInput, EachEndsItsCallWithCodeAndMessage) {
   const AnalyzeOutcome good = Analyze(*stub, AnalyzeRequestsFor(raw, 16));
   EXPECT_TRUE(good.status.ok()) << good.status.error_message();
   EXPECT_EQ(WaitForIdlePool(*server, std::chrono::seconds(5)).count() >= 0, true);
+}
+
+// Refusals the table above cannot reach with its server: text over the
+// BVH text limit, a clip larger than the whole in-flight budget (both
+// permanent, OUT_OF_RANGE), and a client over its share (transient).
+TEST(BadInput, OverLimitsArePermanentAndAFullShareIsRetryable) {
+  CIRCUMPLEX_REQUIRE_DATA();
+  const RawBvh raw = LoadRaw(BandaiClip("dataset-1_bow_active_001.bvh"));
+  {
+    Server::Options options = TestOptions();
+    options.limits.max_bvh_text_bytes = 4096;
+    auto server = StartServer(options);
+    ASSERT_NE(server, nullptr);
+    Requests r(1);
+    r[0].mutable_header()->mutable_clip()->set_bvh_text(FormatBvh(raw));
+    const grpc::Status s = Analyze(*MakeStub(server->port()), r).status;
+    EXPECT_EQ(s.error_code(), StatusCode::OUT_OF_RANGE) << s.error_message();
+    const ErrorDetails d = DecodeErrorDetails(s);
+    EXPECT_EQ(d.reason, "BVH_TEXT_TOO_LARGE");
+    EXPECT_EQ(d.fields, std::vector<std::string>{"header.clip.bvh_text"});
+    EXPECT_LT(d.retry_delay_s, 0);
+  }
+  {
+    Server::Options options = TestOptions();
+    options.max_inflight_bytes = int64_t{1} << 20;  // less than any call's 1 MiB base charge
+    auto server = StartServer(options);
+    ASSERT_NE(server, nullptr);
+    const grpc::Status s = Analyze(*MakeStub(server->port()), AnalyzeRequestsFor(raw, 16)).status;
+    EXPECT_EQ(s.error_code(), StatusCode::OUT_OF_RANGE) << s.error_message();
+    const ErrorDetails d = DecodeErrorDetails(s);
+    EXPECT_EQ(d.reason, "CLIP_TOO_LARGE");
+    EXPECT_LT(d.retry_delay_s, 0);
+  }
+  {
+    // One worker and one queue place; a client may hold half: one call.
+    Server::Options options = TestOptions();
+    options.workers = 1;
+    options.queue_length = 1;
+    options.max_client_share = 0.5;
+    auto server = StartServer(options);
+    ASSERT_NE(server, nullptr);
+    auto stub = MakeStub(server->port());
+    const Requests requests = AnalyzeRequestsFor(raw, 16);
+    grpc::ClientContext holder_context;
+    pb::AnalyzeEmotionResponse holder_report;
+    auto holder = stub->AnalyzeEmotion(&holder_context, &holder_report);
+    ASSERT_TRUE(holder->Write(requests[0]));  // holds its lease from the header on
+    ASSERT_TRUE(holder->Write(requests[1]));
+    grpc::Status s;
+    for (int tries = 0; tries < 100; ++tries) {  // until the holder's header is admitted
+      s = Analyze(*stub, requests).status;
+      if (!s.ok()) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    EXPECT_EQ(s.error_code(), StatusCode::RESOURCE_EXHAUSTED) << s.error_message();
+    const ErrorDetails d = DecodeErrorDetails(s);
+    EXPECT_EQ(d.reason, "CLIENT_SHARE_FULL") << s.error_message();
+    EXPECT_DOUBLE_EQ(d.retry_delay_s, 0.5);
+    for (size_t i = 2; i < requests.size(); ++i) ASSERT_TRUE(holder->Write(requests[i]));
+    holder->WritesDone();
+    EXPECT_TRUE(holder->Finish().ok());
+  }
 }
 
 TEST(BadInput, ClientCancelMidUploadEndsOnlyThatCall) {

@@ -128,6 +128,7 @@ TEST(ServerBinary, ServesOnPortZeroLogsJsonAndExitsCleanly) {
       if (j["status"] == "INVALID_ARGUMENT") {
         ++bad_requests;
         EXPECT_NE(j["message"].get<std::string>().find("first_frame is 5"), std::string::npos);
+        EXPECT_EQ(j["reason"], "BAD_STREAM") << entry;  // what an alert can group by
       }
     }
   }
