@@ -77,6 +77,10 @@ TEST(InteropReflection, NodeClientDiscoversTheServiceAndGetsTheEngineAnswer) {
   EXPECT_EQ(j["refusal"]["domain"], "circumplex.v1") << j["refusal"];
   EXPECT_EQ(j["refusal"]["fields"], nlohmann::json::array({"header.clip.bvh_text"}))
       << j["refusal"];
+  EXPECT_EQ(j["bad_option"]["code"], 3) << j["bad_option"];
+  EXPECT_EQ(j["bad_option"]["reason"], "INVALID_FIELD") << j["bad_option"];
+  EXPECT_EQ(j["bad_option"]["fields"], nlohmann::json::array({"header.window_stride"}))
+      << j["bad_option"];
 }
 
 }  // namespace

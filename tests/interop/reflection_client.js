@@ -69,11 +69,13 @@ function unary(client, method, request) {
 }
 
 // A client-streaming call with one message: the header carrying bvh_text.
-function analyzeText(client, clipId, bvhText) {
+function analyzeText(client, clipId, bvhText, windowStride = 1) {
   return new Promise((resolve, reject) => {
     const call = client.AnalyzeEmotion({ deadline: deadline() }, (err, reply) =>
       err ? reject(err) : resolve(reply));
-    call.write({ header: { clip: { clip_id: clipId, bvh_text: bvhText }, window_stride: 1 } });
+    call.write({
+      header: { clip: { clip_id: clipId, bvh_text: bvhText }, window_stride: windowStride },
+    });
     call.end();
   });
 }
@@ -132,6 +134,20 @@ async function main() {
   const errorInfo = errorDetails.details.find((d) => d.type === 'google.rpc.ErrorInfo');
   if (!errorInfo) fail(`no ErrorInfo in ${JSON.stringify(errorDetails)}`);
   const badRequest = errorDetails.details.find((d) => d.type === 'google.rpc.BadRequest');
+  const fieldsOf = (bad) => (bad ? (bad.field_violations || bad.fieldViolations).map((v) => v.field)
+    : []);
+
+  // 5. A good file with an option out of range: INVALID_FIELD naming it.
+  let badOption = null;
+  try {
+    await analyzeText(client, clipId, text, 5000);
+  } catch (err) {
+    badOption = err;
+  }
+  if (badOption === null) fail('window_stride 5000 was accepted');
+  const optionDetails = await decodeErrorDetails(reflection, badOption);
+  const optionInfo = optionDetails.details.find((d) => d.type === 'google.rpc.ErrorInfo');
+  const optionBad = optionDetails.details.find((d) => d.type === 'google.rpc.BadRequest');
 
   client.close();
   process.stdout.write(JSON.stringify({
@@ -157,8 +173,12 @@ async function main() {
       status_code: errorDetails.code,
       reason: errorInfo.reason,
       domain: errorInfo.domain,
-      fields: badRequest
-        ? (badRequest.field_violations || badRequest.fieldViolations).map((v) => v.field) : [],
+      fields: fieldsOf(badRequest),
+    },
+    bad_option: {
+      code: badOption.code,
+      reason: optionInfo ? optionInfo.reason : '',
+      fields: fieldsOf(optionBad),
     },
   }) + '\n');
   process.exit(0);
