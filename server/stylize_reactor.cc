@@ -120,8 +120,11 @@ Status StylizeReactor::RunEngine() {
     return ClientStatusForEngineError(result.status(), cancel_,
                                       std::chrono::steady_clock::now() >= deadline_);
   }
-  // On the input's Euler branch, so unchanged joints keep their values.
-  output_raw_.emplace(ClipToRawBvh(result->clip, &input_->raw));
+  // On the input's Euler branch, so unchanged joints keep their values (and
+  // a partial edit's unedited ones are the input's, bit for bit).
+  CIRCUMPLEX_ASSIGN_OR_RETURN(RawBvh output,
+                              EditedRawBvh(result->clip, input_->raw, options_.engine.region));
+  output_raw_.emplace(std::move(output));
   if (options_.return_bvh_text) {
     output_text_ = FormatBvh(*output_raw_);
     const size_t limit = env_.options->max_message_bytes;

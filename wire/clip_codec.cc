@@ -407,6 +407,22 @@ Result<StylizeRequestOptions> StylizeOptionsFromProto(const pb::StylizeHeader& h
   RangeFromProto(header.torso_range(), &o.torso_range);
   RangeFromProto(header.hand_range(), &o.hand_range);
   RangeFromProto(header.tempo_range(), &o.tempo_range);
+  if (header.has_region()) {
+    const pb::EditRegion& r = header.region();
+    o.region.start_s = r.start_s();
+    o.region.end_s = r.end_s();
+    o.region.blend_in_s = r.blend_in_s();
+    o.region.blend_out_s = r.blend_out_s();
+    for (int i = 0; i < r.body_parts_size(); ++i) {
+      const int v = r.body_parts(i);
+      if (v < pb::BODY_REGION_UPPER || v > pb::BODY_REGION_ROOT) {
+        return InvalidArgumentError(Index("header.region.body_parts", i) + " is " +
+                                    std::to_string(v) +
+                                    "; expected BODY_REGION_UPPER .. BODY_REGION_ROOT (1..5)");
+      }
+      o.region.Add(static_cast<BodyRegion>(v - 1));
+    }
+  }
   if (header.output_frames_per_batch() < 0) {
     return InvalidArgumentError(
         "header.output_frames_per_batch must be >= 0 (0: server's "

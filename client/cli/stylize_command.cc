@@ -21,6 +21,7 @@
 #include "client/cli/rpc_calls.h"
 #include "client/common/bvh_stdio.h"
 #include "client/common/coefficient_range_flags.h"
+#include "client/common/edit_region_flags.h"
 
 namespace circumplex::cli {
 namespace {
@@ -44,6 +45,7 @@ struct StylizeArgs {
   bool no_guidance = false;
   bool no_cue_guard = false;
   client::CoefficientRangeFlags ranges;
+  client::EditRegionFlags region;
   bool no_pin_feet = false;
   bool no_progress = false;
   std::string plot;
@@ -95,6 +97,18 @@ Result<pb::StylizeHeader> BuildOptions(const StylizeArgs& args) {
   range(args.ranges.torso, h.mutable_torso_range());
   range(args.ranges.hand, h.mutable_hand_range());
   range(args.ranges.tempo, h.mutable_tempo_range());
+  CIRCUMPLEX_ASSIGN_OR_RETURN(const EditRegion region, client::EditRegionFromFlags(args.region));
+  if (!region.IsWhole()) {
+    pb::EditRegion* r = h.mutable_region();
+    r->set_start_s(region.start_s);
+    r->set_end_s(region.end_s);
+    r->set_blend_in_s(region.blend_in_s);
+    r->set_blend_out_s(region.blend_out_s);
+    for (int i = 0; i < kNumBodyRegions; ++i) {
+      if (region.Has(static_cast<BodyRegion>(i)))
+        r->add_body_parts(static_cast<pb::BodyRegion>(i + 1));
+    }
+  }
   return h;
 }
 
@@ -236,6 +250,7 @@ void AddStylizeCommand(CLI::App& app, const ConnectionFlags& connection) {
                 "Let the analyser alone steer: no tempo or speed direction from the requested "
                 "arousal, no pass rejected for moving a cue the wrong way");
   client::AddCoefficientRangeFlags(cmd, &args->ranges);
+  client::AddEditRegionFlags(cmd, &args->region);
   cmd->add_flag("--no-pin-feet", args->no_pin_feet, "Let feet move where they touch the ground");
   cmd->add_flag("--no-progress", args->no_progress, "No progress bar");
   cmd->add_option("--plot", args->plot,

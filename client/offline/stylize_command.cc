@@ -27,6 +27,7 @@
 #include "circumplex/v1/stylizer.pb.h"
 #include "client/common/bvh_stdio.h"
 #include "client/common/coefficient_range_flags.h"
+#include "client/common/edit_region_flags.h"
 #include "client/common/proto_json.h"
 #include "client/offline/commands.h"
 #include "client/offline/model_flags.h"
@@ -51,6 +52,7 @@ struct StylizeArgs {
   bool json = false;
   StylizeOptions options;
   client::CoefficientRangeFlags ranges;
+  client::EditRegionFlags region;
 };
 
 // The --*-range flags given, into the options (checked with the rest in
@@ -83,6 +85,11 @@ std::string StylizeFlag(std::string_view field) {
       {"hand_range.max", "--hand-range MAX"},
       {"tempo_range.min", "--tempo-range MIN"},
       {"tempo_range.max", "--tempo-range MAX"},
+      {"region.start_s", "--range START"},
+      {"region.end_s", "--range END"},
+      {"region.blend_in_s", "--blend IN"},
+      {"region.blend_out_s", "--blend OUT"},
+      {"region.body_parts", "--parts"},
   };
   const auto it = kFlags.find(field);
   return it != kFlags.end() ? std::string(it->second) : "StylizeOptions." + std::string(field);
@@ -137,6 +144,7 @@ nlohmann::ordered_json SummaryJson(const StylizeResult& r, const std::string& ta
 Status RunStylize(StylizeArgs& args) {
   CIRCUMPLEX_ASSIGN_OR_RETURN(args.options.target, Target(args));
   ApplyRanges(args.ranges, &args.options);
+  CIRCUMPLEX_ASSIGN_OR_RETURN(args.options.region, client::EditRegionFromFlags(args.region));
   CIRCUMPLEX_RETURN_IF_ERROR(args.options.Validate(StylizeFlag));
   CIRCUMPLEX_ASSIGN_OR_RETURN(const BundleChoice bundle, ResolveBundle(args.model));
   CIRCUMPLEX_ASSIGN_OR_RETURN(const std::shared_ptr<const Model> model, LoadBundle(bundle.path));
@@ -154,7 +162,8 @@ Status RunStylize(StylizeArgs& args) {
   const StylizeResult& r = *result;
   // The input's file is the Euler hint, so unedited joints keep their exact
   // values and edited ones stay on the input's branch.
-  CIRCUMPLEX_RETURN_IF_ERROR(client::WriteBvhOutput(args.output, ClipToRawBvh(r.clip, &raw)));
+  CIRCUMPLEX_ASSIGN_OR_RETURN(const RawBvh edited, EditedRawBvh(r.clip, raw, args.options.region));
+  CIRCUMPLEX_RETURN_IF_ERROR(client::WriteBvhOutput(args.output, edited));
 
   const StylizeTimings& t = r.timings;
   const StylizeDiagnostics& d = r.diagnostics;
@@ -243,6 +252,7 @@ void AddStylizeCommand(CLI::App& app) {
       "Let the analyser alone steer: no tempo or speed direction from the requested "
       "arousal, no pass rejected for moving a cue the wrong way");
   client::AddCoefficientRangeFlags(cmd, &args->ranges);
+  client::AddEditRegionFlags(cmd, &args->region);
   cmd->add_option("--map", args->map_file, "Humanoid map overrides: lines 'left_hand = JointName'");
   cmd->add_flag("--json", args->json, "Print JSON instead of text");
   SetCommandHelpFooter(cmd, "stylize walk.bvh --to sad -o walk_sad.bvh");

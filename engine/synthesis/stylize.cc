@@ -172,6 +172,8 @@ Status StylizeOptions::Validate(const OptionNamer& name) const {
   }
   CIRCUMPLEX_RETURN_IF_ERROR(
       CheckIn(field("max_solver_iterations"), max_solver_iterations, kSolverIterationsLimits));
+  CIRCUMPLEX_RETURN_IF_ERROR(
+      region.Validate([&field](std::string_view f) { return field("region." + std::string(f)); }));
   return Status::Ok();
 }
 
@@ -877,10 +879,13 @@ Status RunPasses(const Model& model, const RcmFunctions& rcm, const Clip& clip, 
 
 }  // namespace
 
-Result<StylizeResult> Stylize(const Model& model, const Clip& clip, const StylizeOptions& options,
+Result<StylizeResult> Stylize(const Model& model, const Clip& clip, const StylizeOptions& requested,
                               const StylizeControl& caller) {
   const Clock::time_point start = Clock::now();
-  CIRCUMPLEX_RETURN_IF_ERROR(options.Validate());
+  CIRCUMPLEX_RETURN_IF_ERROR(requested.Validate());
+  // A partial edit blends into the input frame by frame: the input's timing.
+  StylizeOptions options = requested;
+  if (!options.region.IsWhole()) options.edit_tempo = false;
   CIRCUMPLEX_RETURN_IF_ERROR(caller.stop.Check("stylize"));
   // Progress never goes back, also when a second loop runs.
   StylizeControl control = caller;
@@ -926,6 +931,13 @@ Result<StylizeResult> Stylize(const Model& model, const Clip& clip, const Styliz
     }
   }
   StylizeResult& best = *loop.best;
+  if (!options.region.IsWhole()) {
+    CIRCUMPLEX_ASSIGN_OR_RETURN(const HumanoidMap map, MapHumanoid(clip.skeleton()));
+    CIRCUMPLEX_ASSIGN_OR_RETURN(best.clip, BlendEdit(clip, best.clip, map, options.region));
+    // What the user gets is the blend: it is what the achieved point says.
+    CIRCUMPLEX_ASSIGN_OR_RETURN(const Analysis blended, Analyse(model, best.clip, extraction));
+    best.achieved = blended.prediction.point;
+  }
   best.input = input_point;
   best.input_duration_s = clip.duration_s();
   best.output_duration_s = best.clip.duration_s();

@@ -29,6 +29,7 @@
 #include "engine/model/model.h"
 #include "engine/motion/clip.h"
 #include "engine/motion/humanoid.h"
+#include "engine/synthesis/edit_region.h"
 #include "engine/synthesis/option_limits.h"
 #include "engine/synthesis/rules.h"
 
@@ -92,6 +93,10 @@ struct StylizeOptions {
   // analyser steers the loop; the cues keep it honest on clips the
   // analyser misreads.
   bool cue_guard = true;
+  // Where the edit applies (edit_region.h): the whole clip by default. A
+  // partial region turns the tempo rule off (the output keeps the input's
+  // timing) and reports the analysis of the blended output as achieved.
+  EditRegion region;
 
   // Checks every option against its limits. An error names the option as
   // `name` maps its field ("strength", "pelvis_range.min", "target"): the

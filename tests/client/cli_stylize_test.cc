@@ -118,6 +118,70 @@ TEST_F(CliStylize, OnePassKeepingTheTempoEqualsTheOfflineEngine) {
       << pass_flag.out;
 }
 
+// A partial edit (issue 12): both CLIs write the same file, which is the
+// input bit for bit outside the time range and on the joints outside the
+// body parts; bad regions are refused naming the flag or the field.
+TEST_F(CliStylize, APartialEditKeepsTheInputOutsideItsRegionOnBothClis) {
+  const std::string online = ::testing::TempDir() + "/cli_partial_online.bvh";
+  const std::string offline = ::testing::TempDir() + "/cli_partial_offline.bvh";
+  const std::string region = " --to sad --range 2 5 --blend 0.5 0.5 --parts arms,head";
+  const auto r = RunCommand(Client("stylize " + SampleClip() + region + " -o " + online));
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const auto o = RunCommand(testing::OfflineTool() + " stylize " + SampleClip() + region +
+                            " --model " + testing::TestBundlePath() + " -o " + offline);
+  ASSERT_EQ(o.exit_code, 0) << o.out;
+  EXPECT_TRUE(testing::ReadFileOrDie(online) == testing::ReadFileOrDie(offline))
+      << "the server's partial edit differs from the offline engine's";
+
+  const auto in = ReadBvhFile(SampleClip());
+  const auto got = ReadBvhFile(online);
+  ASSERT_TRUE(in.ok() && got.ok());
+  ASSERT_EQ(got->num_frames, in->num_frames) << "a partial edit keeps the timing";
+  const Skeleton& s = in->skeleton;
+  const size_t row = static_cast<size_t>(s.num_channels());
+  // The arm and head joints' channels (CMU names), as [first, last) spans.
+  std::vector<bool> edited_channel(row, false);
+  size_t c = 0;
+  for (int j = 0; j < s.num_joints(); ++j) {
+    const std::string& name = s.name(j);
+    const bool arm_or_head =
+        name.find("Shoulder") != std::string::npos || name.find("Elbow") != std::string::npos ||
+        name.find("Wrist") != std::string::npos || name.find("hand") != std::string::npos ||
+        name.find("Finger") != std::string::npos || name.find("Thumb") != std::string::npos ||
+        name == "Neck" || name == "Head";
+    for (size_t k = 0; k < s.joint(j).channels.size(); ++k) edited_channel[c++] = arm_or_head;
+  }
+  int changed = 0;
+  for (int f = 0; f < in->num_frames; ++f) {
+    const double t = f * in->frame_time_s;
+    for (size_t k = 0; k < row; ++k) {
+      const double a = in->values[f * row + k], b = got->values[f * row + k];
+      if (t < 2.0 - 1e-9 || t > 5.0 + 1e-9 || !edited_channel[k]) {
+        ASSERT_EQ(a, b) << "frame " << f << " channel " << k;
+      } else {
+        changed += a != b;
+      }
+    }
+  }
+  EXPECT_GT(changed, 1000);
+
+  const auto part =
+      RunCommand(Client("stylize " + SampleClip() + " --to sad --parts tail -o " + online + ".x"));
+  EXPECT_EQ(part.exit_code, 1);
+  EXPECT_NE(part.out.find("--parts: 'tail' is not a body part"), std::string::npos) << part.out;
+  const auto backwards =
+      RunCommand(Client("stylize " + SampleClip() + " --to sad --range 3 2 -o " + online + ".x"));
+  EXPECT_EQ(backwards.exit_code, 1);
+  EXPECT_NE(backwards.out.find("header.region.end_s must be after start_s"), std::string::npos)
+      << backwards.out;
+  const auto offline_backwards = RunCommand(testing::OfflineTool() + " stylize " + SampleClip() +
+                                            " --to sad --range 3 2 --model " +
+                                            testing::TestBundlePath() + " -o " + offline + ".x");
+  EXPECT_EQ(offline_backwards.exit_code, 1);
+  EXPECT_NE(offline_backwards.out.find("--range END must be after start_s"), std::string::npos)
+      << offline_backwards.out;
+}
+
 TEST_F(CliStylize, CoefficientRangesReachTheEngineAndBadOnesAreNamed) {
   StylizeOptions options;
   options.max_passes = 1;

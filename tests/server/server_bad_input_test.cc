@@ -305,6 +305,24 @@ void AddStylizeCases(CaseList& c) {
                 [](pb::StylizeHeader& h) { h.set_pass_tolerance(-0.5); });
   c.add_stylize("stylize output batch", "output_frames_per_batch must be >= 0",
                 [](pb::StylizeHeader& h) { h.set_output_frames_per_batch(-1); });
+  c.add_stylize("stylize region backwards", "header.region.end_s must be after start_s (3 s)",
+                [](pb::StylizeHeader& h) {
+                  h.mutable_region()->set_start_s(3);
+                  h.mutable_region()->set_end_s(2);
+                });
+  c.add_stylize("stylize region blends", "header.region.blend_in_s + blend_out_s (1.2 s)",
+                [](pb::StylizeHeader& h) {
+                  h.mutable_region()->set_end_s(1);
+                  h.mutable_region()->set_blend_in_s(0.6);
+                  h.mutable_region()->set_blend_out_s(0.6);
+                });
+  c.add_stylize("stylize region NaN start", "header.region.start_s must be finite",
+                [](pb::StylizeHeader& h) { h.mutable_region()->set_start_s(std::nan("")); });
+  c.add_stylize("stylize region unknown part", "header.region.body_parts[1] is 9",
+                [](pb::StylizeHeader& h) {
+                  h.mutable_region()->add_body_parts(pb::BODY_REGION_ARMS);
+                  h.mutable_region()->add_body_parts(static_cast<pb::BodyRegion>(9));
+                });
 }
 
 // The google.rpc details each case must carry: the ErrorInfo reason and the
@@ -370,6 +388,10 @@ const std::map<std::string, Expected>& ExpectedDetails() {
       {"stylize passes", {"INVALID_FIELD", "header.max_passes"}},
       {"stylize pass tolerance", {"INVALID_FIELD", "header.pass_tolerance"}},
       {"stylize output batch", {"INVALID_FIELD", "header.output_frames_per_batch"}},
+      {"stylize region backwards", {"INVALID_FIELD", "header.region.end_s"}},
+      {"stylize region blends", {"INVALID_FIELD", "header.region.blend_in_s"}},
+      {"stylize region NaN start", {"INVALID_FIELD", "header.region.start_s"}},
+      {"stylize region unknown part", {"INVALID_FIELD", "header.region.body_parts[1]"}},
   };
   return *table;
 }
