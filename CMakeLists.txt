@@ -92,6 +92,7 @@ if(CIRCUMPLEX_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 add_subdirectory(clients/python)  # after enable_testing(): it registers its tests
+add_subdirectory(clients/blender)  # after clients/python: its tests use the client
 if(CIRCUMPLEX_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
