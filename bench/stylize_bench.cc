@@ -113,6 +113,36 @@ BENCHMARK(BM_Stylize)
     ->Unit(benchmark::kMillisecond)
     ->Complexity(benchmark::oN);
 
+// Issue 12's emotion curve: one pass on the 680-frame clip towards a single
+// target (arg 0: happy) or a 3-key curve over its 22.6 s (arg 1: neutral,
+// happy, angry); each keyframe then computes its own desired shift. Budget:
+// the curve costs at most 10% more.
+void BM_StylizeCurve(benchmark::State& state) {
+  const Model* model = BenchModel();
+  std::optional<Clip> clip = BenchClip(680);
+  if (model == nullptr || !clip) {
+    state.SkipWithError("models/default.bundle or the shared data is missing");
+    return;
+  }
+  StylizeOptions options;
+  options.max_passes = 1;
+  options.target = WordPoint(*FindWord("happy"));
+  if (state.range(0) == 1) {
+    options.curve.keys = {{0.0, AffectPoint{}},
+                          {11.0, WordPoint(*FindWord("happy"))},
+                          {22.0, WordPoint(*FindWord("angry"))}};
+  }
+  for (auto _ : state) {
+    Result<StylizeResult> r = Stylize(*model, *clip, options);
+    if (!r.ok()) {
+      state.SkipWithError(r.status().ToString().c_str());
+      return;
+    }
+    benchmark::DoNotOptimize(r->achieved);
+  }
+}
+BENCHMARK(BM_StylizeCurve)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
 }  // namespace
 }  // namespace circumplex
 

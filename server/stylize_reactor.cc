@@ -140,7 +140,8 @@ Status StylizeReactor::RunEngine() {
   frames_per_batch_ =
       OutputFramesPerBatch(output_raw_->skeleton.num_channels(), options_.output_frames_per_batch,
                            env_.options->max_message_bytes);
-  SummaryToProto(*result, clip_id_, options_.target_word, queue_s_, &summary_);
+  SummaryToProto(*result, clip_id_, options_.target_word, queue_s_, options_.engine.curve,
+                 &summary_);
   const StylizeTimings& t = result->timings;
   record_.stages.insert(record_.stages.end(), {{"analysis", t.analysis_s},
                                                {"rules", t.rules_s},

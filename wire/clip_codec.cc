@@ -344,6 +344,57 @@ void RangeFromProto(const pb::CoefficientRange& range, Interval<double>* out) {
   if (range.has_max()) out->max = range.max();
 }
 
+// "header.target_word 'x' is not an emotion word; one of: ..." for `field`.
+Status UnknownWord(const std::string& field, const std::string& word) {
+  std::string known;
+  for (const EmotionWord& w : EmotionWords())
+    known += std::string(known.empty() ? "" : ", ") + w.name;
+  return InvalidArgumentError(field + " '" + word.substr(0, 64) +
+                              "' is not an emotion word; one of: " + known);
+}
+
+// The curve's keys, each checked and named by its request field; the
+// engine's EmotionCurve::Validate then finds nothing left to refuse.
+Result<EmotionCurve> CurveFromProto(const pb::EmotionCurve& curve) {
+  const std::string keys = "header.target_curve.keys";
+  if (curve.keys_size() == 0) return InvalidArgumentError(keys + " is empty; give 1 to 64 keys");
+  if (curve.keys_size() > kMaxCurveKeys) {
+    return InvalidArgumentError(keys + " has " + std::to_string(curve.keys_size()) +
+                                " keys, more than " + std::to_string(kMaxCurveKeys));
+  }
+  EmotionCurve out;
+  for (int i = 0; i < curve.keys_size(); ++i) {
+    const pb::EmotionCurveKey& k = curve.keys(i);
+    const std::string where = Index(keys, i);
+    if (!std::isfinite(k.time_s()) || k.time_s() < 0) {
+      return InvalidArgumentError(where + ".time_s must be finite and >= 0, got " +
+                                  Num(k.time_s()));
+    }
+    if (i > 0 && !(k.time_s() > curve.keys(i - 1).time_s())) {
+      return InvalidArgumentError(where + ".time_s must be after the previous key's (" +
+                                  Num(curve.keys(i - 1).time_s()) + " s), got " + Num(k.time_s()));
+    }
+    AffectPoint point;
+    switch (k.value_case()) {
+      case pb::EmotionCurveKey::VALUE_NOT_SET:
+        return InvalidArgumentError(where + ": set point or word");
+      case pb::EmotionCurveKey::kPoint:
+        point = AffectPoint{k.point().valence(), k.point().arousal()};
+        if (!std::isfinite(point.valence) || !std::isfinite(point.arousal) ||
+            Radius(point) > 1.0 + 1e-9) {
+          return InvalidArgumentError(where + ".point must lie in the unit disk, got (" +
+                                      Num(point.valence) + ", " + Num(point.arousal) + ")");
+        }
+        break;
+      case pb::EmotionCurveKey::kWord:
+        if (!CurveWordPoint(k.word(), &point)) return UnknownWord(where + ".word", k.word());
+        break;
+    }
+    out.keys.push_back(CurveKey{k.time_s(), point});
+  }
+  return out;
+}
+
 // Server policy caps (StylizeOptionsFromProto).
 constexpr Interval<int> kKeyframeStridePolicy{1, 30};
 constexpr Interval<int> kSolverIterationsPolicy{1, 200};
@@ -355,7 +406,11 @@ Result<StylizeRequestOptions> StylizeOptionsFromProto(const pb::StylizeHeader& h
   StylizeOptions& o = out.engine;
   switch (header.target_case()) {
     case pb::StylizeHeader::TARGET_NOT_SET:
-      return InvalidArgumentError("header: set target_point or target_word");
+      return InvalidArgumentError("header: set target_point, target_word or target_curve");
+    case pb::StylizeHeader::kTargetCurve: {
+      CIRCUMPLEX_ASSIGN_OR_RETURN(o.curve, CurveFromProto(header.target_curve()));
+      break;
+    }
     case pb::StylizeHeader::kTargetPoint: {
       const pb::AffectPoint& p = header.target_point();
       CIRCUMPLEX_RETURN_IF_ERROR(CheckIn("header.target_point.valence", p.valence(), {-1.0, 1.0}));
@@ -370,13 +425,7 @@ Result<StylizeRequestOptions> StylizeOptionsFromProto(const pb::StylizeHeader& h
     }
     case pb::StylizeHeader::kTargetWord: {
       const EmotionWord* word = FindWord(header.target_word());
-      if (word == nullptr) {
-        std::string known;
-        for (const EmotionWord& w : EmotionWords())
-          known += std::string(known.empty() ? "" : ", ") + w.name;
-        return InvalidArgumentError("header.target_word '" + header.target_word().substr(0, 64) +
-                                    "' is not an emotion word; one of: " + known);
-      }
+      if (word == nullptr) return UnknownWord("header.target_word", header.target_word());
       o.target = WordPoint(*word);
       out.target_word = word->name;
       break;
@@ -526,7 +575,8 @@ int OutputFramesPerBatch(int num_channels, int requested, size_t max_message_byt
 }
 
 void SummaryToProto(const StylizeResult& result, const std::string& clip_id,
-                    const std::string& target_word, double queue_s, pb::StylizeSummary* out) {
+                    const std::string& target_word, double queue_s, const EmotionCurve& curve,
+                    pb::StylizeSummary* out) {
   out->Clear();
   out->set_clip_id(clip_id);
   PointToProto(result.input, out->mutable_input());
@@ -553,6 +603,20 @@ void SummaryToProto(const StylizeResult& result, const std::string& clip_id,
   out->set_guided_passes(result.diagnostics.guided_passes);
   out->set_cue_rejected_passes(result.diagnostics.cue_rejected_passes);
   out->set_reversed_cue(result.diagnostics.reversed_cue);
+  for (const CurveKey& k : curve.keys) {
+    pb::EmotionCurveKey* key = out->add_asked_curve();
+    key->set_time_s(EmotionCurve::OutputTime(k.time_s, result.diagnostics.tempo));
+    PointToProto(k.point, key->mutable_point());
+  }
+  // A window every third of a second (10 at 30 Hz): enough to draw.
+  constexpr size_t kTimelineStride = 10;
+  for (size_t w = 0; w < result.achieved_timeline.size(); w += kTimelineStride) {
+    const WindowPrediction& p = result.achieved_timeline[w];
+    pb::WindowEmotion* e = out->add_achieved_timeline();
+    e->set_time_s(p.time_s);
+    PointToProto(p.point, e->mutable_point());
+    e->set_cluster(p.cluster);
+  }
 }
 
 namespace {

@@ -150,8 +150,10 @@ void FramesToProto(const RawBvh& raw, int first, int count, pb::FrameBatch* out)
 constexpr size_t kOutputBatchBytes = size_t{1} << 20;
 int OutputFramesPerBatch(int num_channels, int requested, size_t max_message_bytes);
 
+// `curve`: the request's target curve (empty: none), reported in output time.
 void SummaryToProto(const StylizeResult& result, const std::string& clip_id,
-                    const std::string& target_word, double queue_s, pb::StylizeSummary* out);
+                    const std::string& target_word, double queue_s, const EmotionCurve& curve,
+                    pb::StylizeSummary* out);
 
 // The bundle's own description for GetModelInfo (limits are the caller's).
 struct BundleInfo {

@@ -21,6 +21,7 @@
 #include "client/cli/rpc_calls.h"
 #include "client/common/bvh_stdio.h"
 #include "client/common/coefficient_range_flags.h"
+#include "client/common/curve_flags.h"
 #include "client/common/edit_region_flags.h"
 
 namespace circumplex::cli {
@@ -46,6 +47,7 @@ struct StylizeArgs {
   bool no_cue_guard = false;
   client::CoefficientRangeFlags ranges;
   client::EditRegionFlags region;
+  client::CurveFlags curve;
   bool no_pin_feet = false;
   bool no_progress = false;
   std::string plot;
@@ -66,10 +68,27 @@ const char* StageName(pb::Stage stage) {
 Result<pb::StylizeHeader> BuildOptions(const StylizeArgs& args) {
   pb::StylizeHeader h;
   const bool has_point = !std::isnan(args.valence) || !std::isnan(args.arousal);
-  if (args.word.empty() == !has_point) {
+  CIRCUMPLEX_ASSIGN_OR_RETURN(const std::vector<client::CurveKeyFlag> curve,
+                              client::CurveKeysFromFlags(args.curve));
+  if (!curve.empty()) {
+    if (!args.word.empty() || has_point) {
+      return InvalidArgumentError(
+          "give the target as --to, --valence/--arousal or a curve, not several");
+    }
+    // The server checks the keys and names them (header.target_curve.keys[i]).
+    for (const client::CurveKeyFlag& k : curve) {
+      pb::EmotionCurveKey* key = h.mutable_target_curve()->add_keys();
+      key->set_time_s(k.time_s);
+      if (k.point) {
+        key->mutable_point()->set_valence(k.point->valence);
+        key->mutable_point()->set_arousal(k.point->arousal);
+      } else {
+        key->set_word(k.word);
+      }
+    }
+  } else if (args.word.empty() == !has_point) {
     return InvalidArgumentError("give the target as --to WORD or as --valence V --arousal A");
-  }
-  if (has_point) {
+  } else if (has_point) {
     if (std::isnan(args.valence) || std::isnan(args.arousal)) {
       return InvalidArgumentError("--valence and --arousal go together");
     }
@@ -251,6 +270,7 @@ void AddStylizeCommand(CLI::App& app, const ConnectionFlags& connection) {
                 "arousal, no pass rejected for moving a cue the wrong way");
   client::AddCoefficientRangeFlags(cmd, &args->ranges);
   client::AddEditRegionFlags(cmd, &args->region);
+  client::AddCurveFlags(cmd, &args->curve);
   cmd->add_flag("--no-pin-feet", args->no_pin_feet, "Let feet move where they touch the ground");
   cmd->add_flag("--no-progress", args->no_progress, "No progress bar");
   cmd->add_option("--plot", args->plot,

@@ -27,6 +27,7 @@
 #include "circumplex/v1/stylizer.pb.h"
 #include "client/common/bvh_stdio.h"
 #include "client/common/coefficient_range_flags.h"
+#include "client/common/curve_flags.h"
 #include "client/common/edit_region_flags.h"
 #include "client/common/proto_json.h"
 #include "client/offline/commands.h"
@@ -53,6 +54,7 @@ struct StylizeArgs {
   StylizeOptions options;
   client::CoefficientRangeFlags ranges;
   client::EditRegionFlags region;
+  client::CurveFlags curve;
 };
 
 // The --*-range flags given, into the options (checked with the rest in
@@ -90,14 +92,43 @@ std::string StylizeFlag(std::string_view field) {
       {"region.blend_in_s", "--blend IN"},
       {"region.blend_out_s", "--blend OUT"},
       {"region.body_parts", "--parts"},
+      {"curve", "the curve"},
   };
   const auto it = kFlags.find(field);
   return it != kFlags.end() ? std::string(it->second) : "StylizeOptions." + std::string(field);
 }
 
+// --curve / --curve-file into the engine's curve (words resolved here; the
+// times and points are checked by StylizeOptions::Validate).
+Result<EmotionCurve> Curve(const StylizeArgs& args) {
+  CIRCUMPLEX_ASSIGN_OR_RETURN(const std::vector<client::CurveKeyFlag> keys,
+                              client::CurveKeysFromFlags(args.curve));
+  EmotionCurve curve;
+  for (size_t i = 0; i < keys.size(); ++i) {
+    AffectPoint point;
+    if (keys[i].point) {
+      point = *keys[i].point;
+    } else if (!CurveWordPoint(keys[i].word, &point)) {
+      return InvalidArgumentError("curve key " + std::to_string(i + 1) +
+                                  ": unknown emotion word '" + keys[i].word.substr(0, 64) +
+                                  "' (an emotion word or neutral)");
+    }
+    curve.keys.push_back(CurveKey{keys[i].time_s, point});
+  }
+  return curve;
+}
+
 Result<AffectPoint> Target(const StylizeArgs& args) {
   const bool by_word = !args.word.empty();
   const bool by_point = args.valence.has_value() || args.arousal.has_value();
+  if (!args.options.curve.empty()) {
+    if (by_word || by_point) {
+      return InvalidArgumentError(
+          "give the target as --to, --valence/--arousal or a curve, "
+          "not several");
+    }
+    return AffectPoint{};  // Stylize aims at the curve
+  }
   if (by_word == by_point) {
     return InvalidArgumentError(
         "give the target either as --to WORD or as --valence V --arousal A");
@@ -124,11 +155,11 @@ Result<AffectPoint> Target(const StylizeArgs& args) {
 // only this tool knows: the bundle, the files, the distances to the target,
 // the output's frames and rate, and the passes rejected as unnatural.
 nlohmann::ordered_json SummaryJson(const StylizeResult& r, const std::string& target_word,
-                                   const std::string& bundle, const std::string& input,
-                                   const std::string& output) {
+                                   const EmotionCurve& curve, const std::string& bundle,
+                                   const std::string& input, const std::string& output) {
   pb::StylizeSummary message;
   server::SummaryToProto(r, input.substr(input.find_last_of('/') + 1), target_word,
-                         /*queue_s=*/0.0, &message);
+                         /*queue_s=*/0.0, curve, &message);
   nlohmann::ordered_json j = nlohmann::ordered_json::parse(client::ToJson(message));
   j["bundle"] = bundle;
   j["input_file"] = input;
@@ -142,6 +173,7 @@ nlohmann::ordered_json SummaryJson(const StylizeResult& r, const std::string& ta
 }
 
 Status RunStylize(StylizeArgs& args) {
+  CIRCUMPLEX_ASSIGN_OR_RETURN(args.options.curve, Curve(args));
   CIRCUMPLEX_ASSIGN_OR_RETURN(args.options.target, Target(args));
   ApplyRanges(args.ranges, &args.options);
   CIRCUMPLEX_ASSIGN_OR_RETURN(args.options.region, client::EditRegionFromFlags(args.region));
@@ -171,7 +203,8 @@ Status RunStylize(StylizeArgs& args) {
     // The word as the engine spells it (Target found it), as the server
     // echoes it.
     const std::string word = args.word.empty() ? "" : FindWord(args.word)->name;
-    std::cout << SummaryJson(r, word, bundle.path, input, output).dump(2) << "\n";
+    std::cout << SummaryJson(r, word, args.options.curve, bundle.path, input, output).dump(2)
+              << "\n";
     return Status::Ok();
   }
   // stdout, unless it carries the BVH.
@@ -253,6 +286,7 @@ void AddStylizeCommand(CLI::App& app) {
       "arousal, no pass rejected for moving a cue the wrong way");
   client::AddCoefficientRangeFlags(cmd, &args->ranges);
   client::AddEditRegionFlags(cmd, &args->region);
+  client::AddCurveFlags(cmd, &args->curve);
   cmd->add_option("--map", args->map_file, "Humanoid map overrides: lines 'left_hand = JointName'");
   cmd->add_flag("--json", args->json, "Print JSON instead of text");
   SetCommandHelpFooter(cmd, "stylize walk.bvh --to sad -o walk_sad.bvh");

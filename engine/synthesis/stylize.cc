@@ -174,6 +174,7 @@ Status StylizeOptions::Validate(const OptionNamer& name) const {
       CheckIn(field("max_solver_iterations"), max_solver_iterations, kSolverIterationsLimits));
   CIRCUMPLEX_RETURN_IF_ERROR(
       region.Validate([&field](std::string_view f) { return field("region." + std::string(f)); }));
+  CIRCUMPLEX_RETURN_IF_ERROR(curve.Validate(name));
   return Status::Ok();
 }
 
@@ -282,6 +283,7 @@ struct PassContext {
   // ChooseTargets: the keyframes and each one's rule problem.
   std::vector<Keyframe> keyframes;
   std::vector<RuleKeyframe> targets;
+  std::vector<AffectPoint> keyframe_targets;  // the point each keyframe aims at
   // SolveRules: g1..g3 per keyframe.
   std::vector<KeyframeCoefficients> coefficients;
   // SolveKeyframeIk: the rig (LockFeet uses it too) and each keyframe's change.
@@ -342,15 +344,23 @@ void ChooseTargets(PassContext* p) {
   std::vector<Eigen::VectorXd> cluster_means;
   if (p->steering.exemplar_guided) cluster_means = ClusterMeans(model, p->input);
   p->targets.resize(p->keyframes.size());
+  p->keyframe_targets.resize(p->keyframes.size());
+  const EmotionCurve& curve = p->options.curve;
   for (size_t k = 0; k < p->keyframes.size(); ++k) {
     const int w = p->keyframes[k].window;
     const int cluster = prediction.windows[w].cluster;
+    // With a curve every keyframe has its own target, so no shift is shared.
+    const AffectPoint target = curve.empty()
+                                   ? p->options.target
+                                   : curve.At(p->keyframes[k].frame * p->clip30->frame_time_s());
+    p->keyframe_targets[k] = target;
+    if (!curve.empty()) shifts[cluster].reset();
     if (!shifts[cluster]) {
-      Eigen::VectorXd shift = p->rcm.Shift(cluster, EditOrigin(prediction), p->options.target);
+      Eigen::VectorXd shift = p->rcm.Shift(cluster, EditOrigin(prediction), target);
       if (p->steering.exemplar_guided) {
         const ClusterModel& cm = model.ModelForCluster(cluster);
         const std::optional<Eigen::VectorXd> guided =
-            ExemplarShift(cm, model.options.predictor, cluster_means[cluster], p->options.target);
+            ExemplarShift(cm, model.options.predictor, cluster_means[cluster], target);
         if (guided) {
           for (int column : cm.selection.selected) shift[column] = (*guided)[column];
         }
@@ -578,6 +588,7 @@ Status InterpolateAndLockFeet(const PassContext& p, StylizeResult* result) {
 Status ValidateOutput(const PassContext& p, StylizeResult* result, Analysis* output) {
   CIRCUMPLEX_ASSIGN_OR_RETURN(*output, Analyse(p.model, result->clip, p.extraction));
   result->achieved = output->prediction.point;
+  result->achieved_timeline = output->prediction.windows;
   return Status::Ok();
 }
 
@@ -603,8 +614,9 @@ Result<StylizeResult> StylizePass(const Model& model, const RcmFunctions& rcm, c
                               Clip::Create(clip.skeleton(), clip.frame_time_s(), 0, {}, {}));
   StylizeResult result{std::move(no_frames), input.prediction.point, options.target,
                        AffectPoint{},        clip.duration_s(),      0.0,
-                       StylizeTimings{},     StylizeDiagnostics{}};
+                       StylizeTimings{},     StylizeDiagnostics{},   {}};
   result.diagnostics.keyframes = static_cast<int>(p.keyframes.size());
+  result.diagnostics.keyframe_targets = p.keyframe_targets;
   const Clock::time_point analysed = Clock::now();
   result.timings.analysis_s = Seconds(start, analysed);
 
@@ -744,6 +756,8 @@ StylizeOptions PassOptions(const StylizeOptions& edit_options,
   for (double t : pass_tempos) tempo_so_far *= t;
   pass_options.tempo_range.min = std::min(1.0, edit_options.tempo_range.min / tempo_so_far);
   pass_options.tempo_range.max = std::max(1.0, edit_options.tempo_range.max / tempo_so_far);
+  // A later pass edits the warped output: its seconds are input seconds / tempo.
+  pass_options.curve.input_seconds_per_second = tempo_so_far;
   return pass_options;
 }
 
@@ -886,6 +900,7 @@ Result<StylizeResult> Stylize(const Model& model, const Clip& clip, const Styliz
   // A partial edit blends into the input frame by frame: the input's timing.
   StylizeOptions options = requested;
   if (!options.region.IsWhole()) options.edit_tempo = false;
+  if (!options.curve.empty()) options.target = options.curve.Mean(clip.duration_s());
   CIRCUMPLEX_RETURN_IF_ERROR(caller.stop.Check("stylize"));
   // Progress never goes back, also when a second loop runs.
   StylizeControl control = caller;
@@ -935,8 +950,9 @@ Result<StylizeResult> Stylize(const Model& model, const Clip& clip, const Styliz
     CIRCUMPLEX_ASSIGN_OR_RETURN(const HumanoidMap map, MapHumanoid(clip.skeleton()));
     CIRCUMPLEX_ASSIGN_OR_RETURN(best.clip, BlendEdit(clip, best.clip, map, options.region));
     // What the user gets is the blend: it is what the achieved point says.
-    CIRCUMPLEX_ASSIGN_OR_RETURN(const Analysis blended, Analyse(model, best.clip, extraction));
+    CIRCUMPLEX_ASSIGN_OR_RETURN(Analysis blended, Analyse(model, best.clip, extraction));
     best.achieved = blended.prediction.point;
+    best.achieved_timeline = std::move(blended.prediction.windows);
   }
   best.input = input_point;
   best.input_duration_s = clip.duration_s();

@@ -25,11 +25,13 @@
 #include "engine/common/interval.h"
 #include "engine/common/status.h"
 #include "engine/common/stop_token.h"
+#include "engine/model/clip_analysis.h"
 #include "engine/model/emotion_space.h"
 #include "engine/model/model.h"
 #include "engine/motion/clip.h"
 #include "engine/motion/humanoid.h"
 #include "engine/synthesis/edit_region.h"
+#include "engine/synthesis/emotion_curve.h"
 #include "engine/synthesis/option_limits.h"
 #include "engine/synthesis/rules.h"
 
@@ -97,6 +99,10 @@ struct StylizeOptions {
   // partial region turns the tempo rule off (the output keeps the input's
   // timing) and reports the analysis of the blended output as achieved.
   EditRegion region;
+  // A target that changes along the clip (emotion_curve.h); when it has
+  // keys it replaces `target`: each keyframe aims at the curve at its input
+  // time, and the loop and the guards at the curve's mean.
+  EmotionCurve curve;
 
   // Checks every option against its limits. An error names the option as
   // `name` maps its field ("strength", "pelvis_range.min", "target"): the
@@ -148,6 +154,9 @@ struct StylizeDiagnostics {
   // Set when the returned pass (the first, always kept) moved a cue
   // against the request: which, and how far (ReversedCue).
   std::string reversed_cue;
+  // The point each keyframe of the returned pass was solved towards (the
+  // target, or the curve at the keyframe's input time).
+  std::vector<AffectPoint> keyframe_targets;
 };
 
 struct StylizeResult {
@@ -159,6 +168,9 @@ struct StylizeResult {
   double output_duration_s = 0;
   StylizeTimings timings;
   StylizeDiagnostics diagnostics;
+  // The output's analysis windows (centre time in output seconds, point):
+  // the achieved timeline, to set beside a curve.
+  std::vector<WindowPrediction> achieved_timeline;
 };
 
 // `model` must be valid (bundle loading validates it).

@@ -182,6 +182,51 @@ TEST_F(CliStylize, APartialEditKeepsTheInputOutsideItsRegionOnBothClis) {
       << offline_backwards.out;
 }
 
+// An emotion curve (issue 12): the same edit on both CLIs, inline or from a
+// CSV file; the summary has the keys in output time and the achieved
+// timeline; a bad file line is named.
+TEST_F(CliStylize, AnEmotionCurveReachesTheEngineFromBothClis) {
+  const std::string dir = ::testing::TempDir();
+  const std::string csv = dir + "/cli_curve.csv";
+  std::ofstream(csv) << "time_s,emotion\n# from calm to angry to sad\n0,neutral\n2.5,angry\n"
+                        "6,-0.6,-0.5\n";
+  const auto online = RunCommand(Client("stylize --json " + SampleClip() + " --curve-file " + csv +
+                                        " -o " + dir + "/cli_curve_online.bvh"));
+  ASSERT_EQ(online.exit_code, 0) << online.out;
+  const auto offline =
+      RunCommand(testing::OfflineTool() + " stylize " + SampleClip() +
+                 " --curve 0:neutral,2.5:angry,6:-0.6:-0.5 --model " + testing::TestBundlePath() +
+                 " -o " + dir + "/cli_curve_offline.bvh");
+  ASSERT_EQ(offline.exit_code, 0) << offline.out;
+  EXPECT_TRUE(testing::ReadFileOrDie(dir + "/cli_curve_online.bvh") ==
+              testing::ReadFileOrDie(dir + "/cli_curve_offline.bvh"))
+      << "the server's curve edit differs from the offline engine's";
+  const auto j = nlohmann::json::parse(online.out);
+  const double tempo = j["tempo"].get<double>();
+  ASSERT_EQ(j["asked_curve"].size(), 3u) << j.dump(2);
+  EXPECT_DOUBLE_EQ(j["asked_curve"][1]["time_s"].get<double>(), 2.5 / tempo);
+  EXPECT_DOUBLE_EQ(j["asked_curve"][2]["point"]["valence"].get<double>(), -0.6);
+  EXPECT_GT(j["achieved_timeline"].size(), 10u);
+  EXPECT_LE(j["achieved_timeline"].back()["time_s"].get<double>(),
+            j["output_duration_s"].get<double>());
+
+  std::ofstream(csv) << "0,neutral\n2.5;angry\n";
+  const auto bad_line = RunCommand(
+      Client("stylize " + SampleClip() + " --curve-file " + csv + " -o " + dir + "/never.bvh"));
+  EXPECT_EQ(bad_line.exit_code, 1);
+  EXPECT_NE(bad_line.out.find(csv + ":2: "), std::string::npos) << bad_line.out;
+  const auto both = RunCommand(
+      Client("stylize " + SampleClip() + " --to sad --curve 0:sad -o " + dir + "/never.bvh"));
+  EXPECT_EQ(both.exit_code, 1);
+  EXPECT_NE(both.out.find("not several"), std::string::npos) << both.out;
+  const auto backwards = RunCommand(
+      Client("stylize " + SampleClip() + " --curve 2:sad,1:angry -o " + dir + "/never.bvh"));
+  EXPECT_EQ(backwards.exit_code, 1);
+  EXPECT_NE(backwards.out.find("header.target_curve.keys[1].time_s must be after"),
+            std::string::npos)
+      << backwards.out;
+}
+
 TEST_F(CliStylize, CoefficientRangesReachTheEngineAndBadOnesAreNamed) {
   StylizeOptions options;
   options.max_passes = 1;

@@ -282,7 +282,7 @@ void AddFrameCases(CaseList& c) {
 
 // Stylize header options.
 void AddStylizeCases(CaseList& c) {
-  c.add_stylize("stylize without target", "set target_point or target_word",
+  c.add_stylize("stylize without target", "set target_point, target_word or target_curve",
                 [](pb::StylizeHeader& h) { h.clear_target_word(); });
   c.add_stylize("stylize unknown word", "'ecstatic' is not an emotion word; one of: ",
                 [](pb::StylizeHeader& h) { h.set_target_word("ecstatic"); });
@@ -305,6 +305,30 @@ void AddStylizeCases(CaseList& c) {
                 [](pb::StylizeHeader& h) { h.set_pass_tolerance(-0.5); });
   c.add_stylize("stylize output batch", "output_frames_per_batch must be >= 0",
                 [](pb::StylizeHeader& h) { h.set_output_frames_per_batch(-1); });
+  const auto key = [](pb::StylizeHeader& h, double t) {
+    h.clear_target_word();
+    pb::EmotionCurveKey* k = h.mutable_target_curve()->add_keys();
+    k->set_time_s(t);
+    return k;
+  };
+  c.add_stylize("stylize curve without keys", "header.target_curve.keys is empty",
+                [](pb::StylizeHeader& h) { h.mutable_target_curve(); });
+  c.add_stylize("stylize curve backwards",
+                "header.target_curve.keys[1].time_s must be after the previous key's (2 s)",
+                [key](pb::StylizeHeader& h) {
+                  key(h, 2)->set_word("sad");
+                  key(h, 1)->set_word("angry");
+                });
+  c.add_stylize("stylize curve unknown word",
+                "header.target_curve.keys[0].word 'ecstatic' is not an emotion word",
+                [key](pb::StylizeHeader& h) { key(h, 0)->set_word("ecstatic"); });
+  c.add_stylize("stylize curve point outside", "header.target_curve.keys[1].point must lie",
+                [key](pb::StylizeHeader& h) {
+                  key(h, 0)->set_word("neutral");
+                  key(h, 3)->mutable_point()->set_valence(1.5);
+                });
+  c.add_stylize("stylize curve key without value", "header.target_curve.keys[0]: set point",
+                [key](pb::StylizeHeader& h) { key(h, 0); });
   c.add_stylize("stylize region backwards", "header.region.end_s must be after start_s (3 s)",
                 [](pb::StylizeHeader& h) {
                   h.mutable_region()->set_start_s(3);
@@ -388,6 +412,11 @@ const std::map<std::string, Expected>& ExpectedDetails() {
       {"stylize passes", {"INVALID_FIELD", "header.max_passes"}},
       {"stylize pass tolerance", {"INVALID_FIELD", "header.pass_tolerance"}},
       {"stylize output batch", {"INVALID_FIELD", "header.output_frames_per_batch"}},
+      {"stylize curve without keys", {"INVALID_FIELD", "header.target_curve.keys"}},
+      {"stylize curve backwards", {"INVALID_FIELD", "header.target_curve.keys[1].time_s"}},
+      {"stylize curve unknown word", {"INVALID_FIELD", "header.target_curve.keys[0].word"}},
+      {"stylize curve point outside", {"INVALID_FIELD", "header.target_curve.keys[1].point"}},
+      {"stylize curve key without value", {"INVALID_FIELD", "header.target_curve.keys[0]"}},
       {"stylize region backwards", {"INVALID_FIELD", "header.region.end_s"}},
       {"stylize region blends", {"INVALID_FIELD", "header.region.blend_in_s"}},
       {"stylize region NaN start", {"INVALID_FIELD", "header.region.start_s"}},
