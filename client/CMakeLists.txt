@@ -45,7 +45,8 @@ add_library(circumplex_plot plot/svg_plot.cc)
 target_include_directories(circumplex_plot PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(circumplex_plot PUBLIC circumplex_model)
 
-# circumplex: the gRPC client (analyze, stylize, info, health, bench). The
+# circumplex: the gRPC client (analyze, stylize, info, health, bench; analyze
+# and stylize also run batches of files, cli/batch.h). The
 # proto <-> engine conversion and the gRPC code names are the wire library
 # both ends share (circumplex_wire: wire/clip_codec.h, wire/grpc_code_names.h),
 # linked rather than repeated, so client and server encode clips the same
@@ -62,6 +63,7 @@ add_executable(circumplex
   cli/info_command.cc
   cli/health_command.cc
   cli/bench_command.cc
+  cli/batch.cc
 )
 target_link_libraries(circumplex PRIVATE circumplex_client_common circumplex_wire circumplex_plot
                       circumplex_grpc_proto CLI11::CLI11 nlohmann_json::nlohmann_json

@@ -3,10 +3,14 @@
 // batches) and prints where it sits in the circumplex: point, quadrant,
 // nearest word, cluster shares and a sampled timeline (JSON: the whole
 // AnalyzeEmotionResponse). --plot draws it.
+//
+// Many files or a folder (or --out-dir) make a batch: client/cli/batch.h.
 #include <cstdio>
 #include <memory>
 #include <string>
+#include <vector>
 
+#include "client/cli/batch.h"
 #include "client/cli/clip_upload.h"
 #include "client/cli/commands.h"
 #include "client/cli/plots.h"
@@ -20,11 +24,13 @@ namespace {
 constexpr double kDefaultDeadlineS = 120.0;
 
 struct AnalyzeArgs {
+  std::vector<std::string> files;  // one file, or a batch
   std::string file;
   int window_stride = 1;
   double timeline_step_s = 0.5;
   std::string plot;
   UploadFlags upload;
+  BatchFlags batch;
 };
 
 void PrintReport(const pb::AnalyzeEmotionResponse& r, double step_s) {
@@ -85,13 +91,25 @@ int RunAnalyze(const AnalyzeArgs& args, const ConnectionFlags& connection) {
   return kExitOk;
 }
 
+int RunAnalyzeBatch(const AnalyzeArgs& args, const ConnectionFlags& connection) {
+  BatchCall call;
+  call.kind = BatchKind::kAnalyze;
+  call.window_stride = args.window_stride;
+  call.upload = args.upload;
+  call.deadline_s = DeadlineSeconds(connection, kDefaultDeadlineS);
+  call.progress = !args.batch.no_progress;
+  return RunBatch(args.files, call, args.batch, connection);
+}
+
 }  // namespace
 
 void AddAnalyzeCommand(CLI::App& app, const ConnectionFlags& connection) {
   auto args = std::make_shared<AnalyzeArgs>();
   CLI::App* cmd = app.add_subcommand(
       "analyze", "Where a clip's motion sits in the circumplex (AnalyzeEmotion)");
-  cmd->add_option("file", args->file, "BVH file ('-': read stdin)")->required();
+  cmd->add_option("file", args->files,
+                  "BVH file ('-': read stdin), or several files or folders: a batch")
+      ->required();
   cmd->add_option("--window-stride", args->window_stride,
                   "30 Hz frames between timeline windows, 1..1000")
       ->capture_default_str();
@@ -100,8 +118,17 @@ void AddAnalyzeCommand(CLI::App& app, const ConnectionFlags& connection) {
       ->capture_default_str();
   cmd->add_option("--plot", args->plot, "Also draw the circumplex into this SVG file");
   AddUploadFlags(cmd, &args->upload);
+  AddBatchFlags(cmd, &args->batch, BatchKind::kAnalyze);
   SetCommandHelpFooter(cmd, "analyze walk.bvh --plot walk.svg");
-  cmd->callback([args, &connection]() { SetExitCode(RunAnalyze(*args, connection)); });
+  cmd->callback([args, &connection]() {
+    if (IsBatch(args->files, args->batch)) {
+      if (!args->plot.empty()) throw CLI::ValidationError("--plot", "draws one clip, not a batch");
+      SetExitCode(RunAnalyzeBatch(*args, connection));
+      return;
+    }
+    args->file = args->files[0];
+    SetExitCode(RunAnalyze(*args, connection));
+  });
 }
 
 }  // namespace circumplex::cli

@@ -197,8 +197,26 @@ std::string DetailsSuffix(const grpc::Status& status) {
 
 }  // namespace
 
-int ReportRpcError(const std::string& rpc, const grpc::Status& status, grpc::Channel* channel,
-                   const ConnectionFlags& flags, double deadline_s) {
+RpcErrorDetails DecodeErrorDetails(const grpc::Status& status) {
+  RpcErrorDetails out;
+  google::rpc::Status details;
+  if (status.error_details().empty() || !grpc::ExtractErrorDetails(status, &details).ok()) {
+    return out;
+  }
+  for (const google::protobuf::Any& any : details.details()) {
+    google::rpc::ErrorInfo info;
+    google::rpc::RetryInfo retry;
+    if (any.UnpackTo(&info)) {
+      out.reason = info.reason();
+    } else if (any.UnpackTo(&retry)) {
+      out.retry_delay_s = retry.retry_delay().seconds() + retry.retry_delay().nanos() * 1e-9;
+    }
+  }
+  return out;
+}
+
+std::string RpcErrorLine(const std::string& rpc, const grpc::Status& status, grpc::Channel* channel,
+                         const ConnectionFlags& flags, double deadline_s) {
   const std::string code = GrpcCodeName(status.error_code());
   const std::string message = OneLine(status.error_message());
   const bool connected = channel != nullptr && channel->GetState(false) == GRPC_CHANNEL_READY;
@@ -230,7 +248,13 @@ int ReportRpcError(const std::string& rpc, const grpc::Status& status, grpc::Cha
       break;
     default: line = "the server refused " + rpc + ": " + code + ": " + message;
   }
-  std::fprintf(stderr, "error: %s%s\n", line.c_str(), DetailsSuffix(status).c_str());
+  return line + DetailsSuffix(status);
+}
+
+int ReportRpcError(const std::string& rpc, const grpc::Status& status, grpc::Channel* channel,
+                   const ConnectionFlags& flags, double deadline_s) {
+  std::fprintf(stderr, "error: %s\n",
+               RpcErrorLine(rpc, status, channel, flags, deadline_s).c_str());
   return RpcExitCode(status.error_code());
 }
 

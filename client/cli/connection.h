@@ -72,8 +72,21 @@ using server::GrpcCodeName;
 // a refusal.
 int ReportRpcError(const std::string& rpc, const grpc::Status& status, grpc::Channel* channel,
                    const ConnectionFlags& flags, double deadline_s);
+// The line ReportRpcError prints, without "error: " and the newline (a
+// batch puts it in its table instead).
+std::string RpcErrorLine(const std::string& rpc, const grpc::Status& status, grpc::Channel* channel,
+                         const ConnectionFlags& flags, double deadline_s);
 // "error: <message>" for local problems (bad file, bad flags, cannot write).
 int ReportLocalError(const Status& status);
+
+// What a program acts on in a failure's google.rpc details (the
+// "grpc-status-details-bin" trailer): the ErrorInfo reason ("QUEUE_FULL";
+// empty without details) and the RetryInfo delay (negative without one).
+struct RpcErrorDetails {
+  std::string reason;
+  double retry_delay_s = -1.0;
+};
+RpcErrorDetails DecodeErrorDetails(const grpc::Status& status);
 
 // JSON of a reply: proto field names, zero values included (shared with
 // circumplex-offline, which prints the same messages).

@@ -9,11 +9,15 @@
 // stdout; stdout then carries the BVH alone (the summary and the progress
 // bar go to stderr), and --json, which would print there too, is refused as
 // a usage error rather than mixed into the clip.
+//
+// Many files or a folder (or --out-dir) make a batch: client/cli/batch.h.
 #include <cmath>
 #include <cstdio>
 #include <memory>
 #include <string>
+#include <vector>
 
+#include "client/cli/batch.h"
 #include "client/cli/clip_upload.h"
 #include "client/cli/commands.h"
 #include "client/cli/plots.h"
@@ -32,6 +36,7 @@ constexpr double kDefaultDeadlineS = 600.0;
 constexpr double kAnalyzeDeadlineS = 120.0;
 
 struct StylizeArgs {
+  std::vector<std::string> files;  // one file, or a batch
   std::string file;
   std::string output;
   std::string word;
@@ -52,6 +57,7 @@ struct StylizeArgs {
   bool no_progress = false;
   std::string plot;
   UploadFlags upload;
+  BatchFlags batch;
 };
 
 const char* StageName(pb::Stage stage) {
@@ -236,16 +242,30 @@ int RunStylize(const StylizeArgs& args, const ConnectionFlags& connection) {
   return kExitOk;
 }
 
+int RunStylizeBatch(const StylizeArgs& args, const ConnectionFlags& connection) {
+  Result<pb::StylizeHeader> options = BuildOptions(args);
+  if (!options.ok()) return ReportLocalError(options.status());
+  BatchCall call;
+  call.kind = BatchKind::kStylize;
+  call.stylize = *options;
+  call.upload = args.upload;
+  call.deadline_s = DeadlineSeconds(connection, kDefaultDeadlineS);
+  call.progress = !args.no_progress;
+  return RunBatch(args.files, call, args.batch, connection);
+}
+
 }  // namespace
 
 void AddStylizeCommand(CLI::App& app, const ConnectionFlags& connection) {
   auto args = std::make_shared<StylizeArgs>();
   CLI::App* cmd =
       app.add_subcommand("stylize", "Re-perform a clip towards another emotion (Stylize)");
-  cmd->add_option("file", args->file, "BVH file ('-': read stdin)")->required();
-  cmd->add_option("-o,--output", args->output,
-                  "Where to write the edited BVH ('-': stdout; the summary then goes to stderr)")
+  cmd->add_option("file", args->files,
+                  "BVH file ('-': read stdin), or several files or folders: a batch")
       ->required();
+  cmd->add_option("-o,--output", args->output,
+                  "Where to write the edited BVH ('-': stdout; the summary then goes to stderr); "
+                  "required for one file");
   cmd->add_option("--to", args->word, "Target emotion word (happy, sad, calm, ...; see info)");
   cmd->add_option("--valence", args->valence, "Target valence, -1 (unpleasant) .. +1 (pleasant)");
   cmd->add_option("--arousal", args->arousal, "Target arousal, -1 (mild) .. +1 (intense)");
@@ -276,8 +296,19 @@ void AddStylizeCommand(CLI::App& app, const ConnectionFlags& connection) {
   cmd->add_option("--plot", args->plot,
                   "Also draw input, target and achieved on the circumplex into this SVG");
   AddUploadFlags(cmd, &args->upload);
+  AddBatchFlags(cmd, &args->batch, BatchKind::kStylize);
   SetCommandHelpFooter(cmd, "stylize walk.bvh --to sad -o walk_sad.bvh");
   cmd->callback([args, &connection]() {
+    if (IsBatch(args->files, args->batch)) {
+      if (!args->output.empty()) {
+        throw CLI::ValidationError("--output", "names one output; a batch writes into --out-dir");
+      }
+      if (!args->plot.empty()) throw CLI::ValidationError("--plot", "draws one clip, not a batch");
+      SetExitCode(RunStylizeBatch(*args, connection));
+      return;
+    }
+    if (args->output.empty()) throw CLI::RequiredError("--output");
+    args->file = args->files[0];
     // Checked before anything is read or sent: a usage error (exit 2).
     if (connection.json && client::IsStdio(args->output)) {
       throw CLI::ValidationError(

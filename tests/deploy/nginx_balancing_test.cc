@@ -13,6 +13,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <mutex>
@@ -21,6 +22,7 @@
 #include <vector>
 
 #include <grpcpp/grpcpp.h>
+#include <nlohmann/json.hpp>
 
 #include "circumplex/v1/stylizer.grpc.pb.h"
 #include "server/inflight_budget.h"
@@ -305,6 +307,99 @@ TEST_F(NginxBalancing, CallsKeepSucceedingWhenAServerIsKilledMidRun) {
       "after fail_timeout: %d more calls, %d refused connections retried on the "
       "survivor, all OK\n",
       more_calls, testing::CountLines(log, {"Connection refused"}));
+}
+
+// Issue 12's whole libraries through the topology: `circumplex stylize` of
+// a folder of 40 clips (the sample clip under 40 names) with -j 4 through
+// nginx, one replica SIGKILLed once 10 outputs are written. The calls in
+// flight on it fail (502: UNAVAILABLE, or a reset stream once the reply
+// had begun) and the batch sends them again, so all 40 arrive and the
+// summary says so.
+TEST_F(NginxBalancing, ABatchOfFortyClipsCompletesWhenAServerIsKilledMidBatch) {
+  namespace fs = std::filesystem;
+  constexpr int kClips = 40, kKillAfter = 10;
+  const std::string lib = testing::MakeTempDir("nginx_batch_lib");
+  const std::string out = testing::UniqueTempPath("nginx_batch_out");
+  for (int i = 0; i < kClips; ++i) {
+    char name[32];
+    std::snprintf(name, sizeof(name), "/clip_%02d.bvh", i);
+    fs::create_symlink(testing::SampleClip(), lib + name);
+  }
+  auto written = [&]() {
+    int n = 0;
+    std::error_code ec;
+    for (fs::directory_iterator it(out, ec); !ec && it != fs::directory_iterator();
+         it.increment(ec)) {
+      const std::string name = it->path().filename().string();
+      n += name[0] != '.' && it->path().extension() == ".bvh" ? 1 : 0;
+    }
+    return n;
+  };
+  const std::string table = out + ".json";
+  std::string error;
+  const Clock::time_point start = Clock::now();
+  auto client = ChildProcess::Start(
+      {"/bin/sh", "-c",
+       testing::ClientTool() + " stylize --json -j 4 --passes 1 --to sad " + lib + " --out-dir " +
+           out + " --server " + nginx_->address() + " > " + table},
+      out + ".stderr", &error);
+  ASSERT_NE(client, nullptr) << error;
+  int at_kill = -1;
+  int b_before_kill = 0;
+  const Clock::time_point give_up = start + std::chrono::seconds(60);
+  while (client->Running() && Clock::now() < give_up) {
+    if (at_kill < 0 && written() >= kKillAfter) {
+      servers_[1]->Kill(SIGKILL);
+      at_kill = written();
+      b_before_kill = testing::CountLines(servers_[1]->Stderr(), {"method=Stylize", "status=OK"});
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  client->WaitExit(std::chrono::seconds(60));                      // reaps it, if not yet
+  const int exit_code = client->Running() ? -1 : client->Kill(0);  // the code, once reaped
+  const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  ASSERT_EQ(exit_code, 0) << testing::ReadWholeFile(table) << client->Stderr();
+  ASSERT_GE(at_kill, kKillAfter) << "the batch ended before the kill";
+  EXPECT_LT(at_kill, kClips) << "the kill came after the last file";
+
+  const nlohmann::json j = nlohmann::json::parse(testing::ReadWholeFile(table));
+  const nlohmann::json& summary = j["summary"];
+  EXPECT_EQ(summary["files"], kClips);
+  EXPECT_EQ(summary["ok"], kClips);
+  EXPECT_EQ(summary["failed"], 0);
+  EXPECT_EQ(summary["retryable"], 0);
+  EXPECT_EQ(summary["skipped"], 0);
+  EXPECT_EQ(summary["exit_code"], 0);
+  ASSERT_EQ(j["files"].size(), static_cast<size_t>(kClips));
+  int retried = 0;
+  for (const nlohmann::json& row : j["files"]) {
+    EXPECT_EQ(row["result"], "ok") << row;
+    EXPECT_TRUE(row["after"].is_object()) << row;
+    retried += row["attempts"].get<int>() > 1 ? 1 : 0;
+  }
+  // Every output is there, whole (a clip the BVH reader takes), and no
+  // temporary file is left.
+  EXPECT_EQ(written(), kClips);
+  int entries = 0;
+  for (const auto& e : fs::directory_iterator(out)) {
+    ++entries;
+    const auto clip = ReadBvhFile(e.path().string());
+    EXPECT_TRUE(clip.ok()) << e.path() << ": " << clip.status().ToString();
+  }
+  EXPECT_EQ(entries, kClips);
+  // Both replicas served part of the batch; the survivor did the rest.
+  int a = 0;
+  for (int tries = 0; tries < 50 && a + b_before_kill < kClips; ++tries) {
+    if (tries > 0) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    a = testing::CountLines(servers_[0]->Stderr(), {"method=Stylize", "status=OK"});
+  }
+  std::printf(
+      "batch of %d clips through nginx in %.1f s: replica B killed with %d outputs written "
+      "(it had served %d), %d files needed a retry, replica A served %d\n",
+      kClips, seconds, at_kill, b_before_kill, retried, a);
+  EXPECT_GE(b_before_kill, 1);
+  EXPECT_GE(a + b_before_kill, kClips);
+  EXPECT_TRUE(servers_[0]->Running());
 }
 
 // Issue 16's flood through the topology: 24 concurrent uploads of a large
