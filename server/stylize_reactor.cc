@@ -141,7 +141,7 @@ Status StylizeReactor::RunEngine() {
       OutputFramesPerBatch(output_raw_->skeleton.num_channels(), options_.output_frames_per_batch,
                            env_.options->max_message_bytes);
   SummaryToProto(*result, clip_id_, options_.target_word, queue_s_, options_.engine.curve,
-                 &summary_);
+                 env_.model->model->feature_names, &summary_);
   const StylizeTimings& t = result->timings;
   record_.stages.insert(record_.stages.end(), {{"analysis", t.analysis_s},
                                                {"rules", t.rules_s},

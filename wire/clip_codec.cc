@@ -576,7 +576,7 @@ int OutputFramesPerBatch(int num_channels, int requested, size_t max_message_byt
 
 void SummaryToProto(const StylizeResult& result, const std::string& clip_id,
                     const std::string& target_word, double queue_s, const EmotionCurve& curve,
-                    pb::StylizeSummary* out) {
+                    const std::vector<std::string>& feature_names, pb::StylizeSummary* out) {
   out->Clear();
   out->set_clip_id(clip_id);
   PointToProto(result.input, out->mutable_input());
@@ -607,6 +607,23 @@ void SummaryToProto(const StylizeResult& result, const std::string& clip_id,
     pb::EmotionCurveKey* key = out->add_asked_curve();
     key->set_time_s(EmotionCurve::OutputTime(k.time_s, result.diagnostics.tempo));
     PointToProto(k.point, key->mutable_point());
+  }
+  const auto spread = [](const CoefficientSpread& s, pb::CoefficientSpread* out) {
+    out->set_min(s.min);
+    out->set_mean(s.mean);
+    out->set_max(s.max);
+  };
+  spread(result.diagnostics.pelvis, out->mutable_pelvis());
+  spread(result.diagnostics.torso, out->mutable_torso());
+  spread(result.diagnostics.left_hand, out->mutable_left_hand());
+  spread(result.diagnostics.right_hand, out->mutable_right_hand());
+  for (const FeatureChange& c : result.diagnostics.feature_changes) {
+    pb::FeatureChange* f = out->add_feature_changes();
+    f->set_feature(c.feature < static_cast<int>(feature_names.size())
+                       ? feature_names[c.feature]
+                       : "feature " + std::to_string(c.feature));
+    f->set_desired(c.desired);
+    f->set_achieved(c.achieved);
   }
   // A window every third of a second (10 at 30 Hz): enough to draw.
   constexpr size_t kTimelineStride = 10;

@@ -27,6 +27,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "circumplex/v1/stylizer.pb.h"
 #include "engine/common/status.h"
@@ -150,10 +151,12 @@ void FramesToProto(const RawBvh& raw, int first, int count, pb::FrameBatch* out)
 constexpr size_t kOutputBatchBytes = size_t{1} << 20;
 int OutputFramesPerBatch(int num_channels, int requested, size_t max_message_bytes);
 
-// `curve`: the request's target curve (empty: none), reported in output time.
+// `curve`: the request's target curve (empty: none), reported in output
+// time; `feature_names`: the model's (Model::feature_names), to name the
+// feature changes.
 void SummaryToProto(const StylizeResult& result, const std::string& clip_id,
                     const std::string& target_word, double queue_s, const EmotionCurve& curve,
-                    pb::StylizeSummary* out);
+                    const std::vector<std::string>& feature_names, pb::StylizeSummary* out);
 
 // The bundle's own description for GetModelInfo (limits are the caller's).
 struct BundleInfo {

@@ -27,6 +27,7 @@
 #include "client/common/coefficient_range_flags.h"
 #include "client/common/curve_flags.h"
 #include "client/common/edit_region_flags.h"
+#include "client/common/explanation_text.h"
 
 namespace circumplex::cli {
 namespace {
@@ -155,6 +156,7 @@ void PrintSummary(std::FILE* out, const pb::StylizeSummary& s, const std::string
   std::fprintf(out, "  distance   to target %.3f -> %.3f\n", before, after);
   std::fprintf(out, "  duration   %.2f s -> %.2f s (tempo %.2f, %d pass%s)\n", s.input_duration_s(),
                s.output_duration_s(), s.tempo(), s.passes(), s.passes() == 1 ? "" : "es");
+  std::fputs(client::ExplanationText(s, "  ").c_str(), out);
   const pb::StageSeconds& t = s.seconds();
   std::fprintf(out,
                "  seconds    analysis %.2f, rules %.2f, ik %.2f, interpolation %.2f, "

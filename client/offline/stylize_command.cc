@@ -29,6 +29,7 @@
 #include "client/common/coefficient_range_flags.h"
 #include "client/common/curve_flags.h"
 #include "client/common/edit_region_flags.h"
+#include "client/common/explanation_text.h"
 #include "client/common/proto_json.h"
 #include "client/offline/commands.h"
 #include "client/offline/model_flags.h"
@@ -155,11 +156,12 @@ Result<AffectPoint> Target(const StylizeArgs& args) {
 // only this tool knows: the bundle, the files, the distances to the target,
 // the output's frames and rate, and the passes rejected as unnatural.
 nlohmann::ordered_json SummaryJson(const StylizeResult& r, const std::string& target_word,
-                                   const EmotionCurve& curve, const std::string& bundle,
-                                   const std::string& input, const std::string& output) {
+                                   const EmotionCurve& curve, const Model& model,
+                                   const std::string& bundle, const std::string& input,
+                                   const std::string& output) {
   pb::StylizeSummary message;
   server::SummaryToProto(r, input.substr(input.find_last_of('/') + 1), target_word,
-                         /*queue_s=*/0.0, curve, &message);
+                         /*queue_s=*/0.0, curve, model.feature_names, &message);
   nlohmann::ordered_json j = nlohmann::ordered_json::parse(client::ToJson(message));
   j["bundle"] = bundle;
   j["input_file"] = input;
@@ -203,8 +205,9 @@ Status RunStylize(StylizeArgs& args) {
     // The word as the engine spells it (Target found it), as the server
     // echoes it.
     const std::string word = args.word.empty() ? "" : FindWord(args.word)->name;
-    std::cout << SummaryJson(r, word, args.options.curve, bundle.path, input, output).dump(2)
-              << "\n";
+    std::cout
+        << SummaryJson(r, word, args.options.curve, *model, bundle.path, input, output).dump(2)
+        << "\n";
     return Status::Ok();
   }
   // stdout, unless it carries the BVH.
@@ -232,6 +235,11 @@ Status RunStylize(StylizeArgs& args) {
     std::fprintf(out, "cues       %d pass(es) rejected for moving a cue the wrong way%s%s\n",
                  d.cue_rejected_passes,
                  d.reversed_cue.empty() ? "" : "; returned pass: ", d.reversed_cue.c_str());
+  }
+  {
+    pb::StylizeSummary summary;
+    server::SummaryToProto(r, input, "", 0.0, args.options.curve, model->feature_names, &summary);
+    std::fputs(client::ExplanationText(summary, "").c_str(), out);
   }
   std::fprintf(out,
                "seconds    analysis %.3f  rules %.3f  ik %.3f  interpolation %.3f  validation "

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -397,6 +398,60 @@ void RecordRuleDiagnostics(const RuleStats& stats,
   diag->mean_pelvis = sum_pelvis / coefficients.size();
   diag->mean_torso = sum_torso / coefficients.size();
   diag->mean_hands = sum_hands / coefficients.size();
+  const auto spread = [&coefficients](auto value) {
+    CoefficientSpread s{std::numeric_limits<double>::infinity(), 0.0,
+                        -std::numeric_limits<double>::infinity()};
+    int n = 0;
+    for (const KeyframeCoefficients& c : coefficients) {
+      value(c, [&](double v) {
+        s.min = std::min(s.min, v);
+        s.max = std::max(s.max, v);
+        s.mean += v;
+        ++n;
+      });
+    }
+    if (n == 0) return CoefficientSpread{};
+    s.mean = std::clamp(s.mean / n, s.min, s.max);  // no rounding past the ends
+    return s;
+  };
+  diag->pelvis = spread([](const KeyframeCoefficients& c, auto add) { add(c.pelvis); });
+  diag->torso = spread([](const KeyframeCoefficients& c, auto add) { add(c.torso); });
+  diag->left_hand = spread([](const KeyframeCoefficients& c, auto add) {
+    for (int i = 0; i < 4; ++i) add(c.hands[i]);
+  });
+  diag->right_hand = spread([](const KeyframeCoefficients& c, auto add) {
+    for (int i = 4; i < 8; ++i) add(c.hands[i]);
+  });
+}
+
+// The mean of each column over the windows, normalized.
+Eigen::VectorXd NormalizedMean(const FeatureNormalization& normalization,
+                               const Eigen::MatrixXd& windows) {
+  return normalization.ApplyRow(windows.colwise().mean().transpose());
+}
+
+// The keyframes' selected features ranked by their mean desired change
+// (Stylize fills in what the returned output achieved).
+std::vector<FeatureChange> ExplainFeatures(const PassContext& p) {
+  const int n = kNumDerivedFeatures;
+  Eigen::VectorXd desired = Eigen::VectorXd::Zero(n);
+  Eigen::VectorXi count = Eigen::VectorXi::Zero(n);
+  for (const RuleKeyframe& t : p.targets) {
+    for (const int c : *t.selected) {
+      desired[c] += t.desired[c] - t.current[c];
+      ++count[c];
+    }
+  }
+  std::vector<FeatureChange> changes;
+  for (int c = 0; c < n; ++c) {
+    if (count[c] > 0) changes.push_back({c, desired[c] / count[c], 0.0});
+  }
+  std::stable_sort(changes.begin(), changes.end(),
+                   [](const FeatureChange& a, const FeatureChange& b) {
+                     return std::abs(a.desired) > std::abs(b.desired);
+                   });
+  if (changes.size() > static_cast<size_t>(kMaxFeatureChanges)) changes.resize(kMaxFeatureChanges);
+  return changes;
 }
 
 // Rules g1 -> g2 -> g3 per keyframe (warm-started from the previous
@@ -642,6 +697,9 @@ Result<StylizeResult> StylizePass(const Model& model, const RcmFunctions& rcm, c
   CIRCUMPLEX_RETURN_IF_ERROR(control.stop.Check("stylize"));
   progress(StylizeStage::kValidation, kStageStart[4]);
   CIRCUMPLEX_RETURN_IF_ERROR(ValidateOutput(p, &result, output));
+  result.diagnostics.feature_changes = ExplainFeatures(p);
+  result.output_feature_mean =
+      NormalizedMean(p.model.normalization, output->features.windows.values);
   const Clock::time_point end = Clock::now();
   result.timings.validation_s = Seconds(interpolated, end);
   result.timings.total_s = Seconds(start, end);
@@ -919,6 +977,8 @@ Result<StylizeResult> Stylize(const Model& model, const Clip& clip, const Styliz
   CIRCUMPLEX_ASSIGN_OR_RETURN(const RcmFunctions rcm, RcmFunctions::Fit(model));
   const double analysis_s = Seconds(start, Clock::now());
   const AffectPoint input_point = analysis.prediction.point;
+  const Eigen::VectorXd input_feature_mean =
+      NormalizedMean(model.normalization, analysis.features.windows.values);
   const double input_distance = Distance(input_point, options.target);
 
   // The paper's desired features (RCMF) first. When no pass of that loop
@@ -953,6 +1013,11 @@ Result<StylizeResult> Stylize(const Model& model, const Clip& clip, const Styliz
     CIRCUMPLEX_ASSIGN_OR_RETURN(Analysis blended, Analyse(model, best.clip, extraction));
     best.achieved = blended.prediction.point;
     best.achieved_timeline = std::move(blended.prediction.windows);
+    best.output_feature_mean = NormalizedMean(model.normalization, blended.features.windows.values);
+  }
+  // Achieved against the caller's input, whichever pass was returned.
+  for (FeatureChange& c : best.diagnostics.feature_changes) {
+    c.achieved = best.output_feature_mean[c.feature] - input_feature_mean[c.feature];
   }
   best.input = input_point;
   best.input_duration_s = clip.duration_s();

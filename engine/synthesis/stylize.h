@@ -127,6 +127,20 @@ struct StylizeTimings {
   double total_s = 0;
 };
 
+// A rule coefficient over the keyframes (1 is the identity).
+struct CoefficientSpread {
+  double min = 1.0, mean = 1.0, max = 1.0;
+};
+
+// One selected feature the rules aimed at: the mean desired change over
+// the keyframes aiming at it, and the change of the clip's mean that the
+// output achieved, both in normalized units (the training range is [0, 1]).
+struct FeatureChange {
+  int feature = 0;  // column, Model::feature_names order
+  double desired = 0.0;
+  double achieved = 0.0;
+};
+
 // What the rules and the IK did, for reports and tests.
 struct StylizeDiagnostics {
   int keyframes = 0;         // 30 Hz keyframes (every keyframe_stride-th frame and the last)
@@ -139,6 +153,12 @@ struct StylizeDiagnostics {
   std::vector<double> pass_tempos;
   // Means over keyframes of g1, g2 and the eight g3 coefficients.
   double mean_pelvis = 1.0, mean_torso = 1.0, mean_hands = 1.0;
+  // The same over keyframes, as min/mean/max: g1 (pelvis height), g2 (head
+  // over the torso), g3 per hand (its four coefficients together).
+  CoefficientSpread pelvis, torso, left_hand, right_hand;
+  // The selected features with the largest desired changes, most asked
+  // first (at most kMaxFeatureChanges), beside what the output achieved.
+  std::vector<FeatureChange> feature_changes;
   int rule_solves = 0, rule_iterations = 0;
   // Sum over solves of Ceres' cost (1/2 sum r^2) before and after.
   double rule_initial_cost = 0.0, rule_final_cost = 0.0;
@@ -159,6 +179,8 @@ struct StylizeDiagnostics {
   std::vector<AffectPoint> keyframe_targets;
 };
 
+constexpr int kMaxFeatureChanges = 8;
+
 struct StylizeResult {
   Clip clip;             // the edited clip, same skeleton and rate
   AffectPoint input;     // the input's analysed point
@@ -171,6 +193,9 @@ struct StylizeResult {
   // The output's analysis windows (centre time in output seconds, point):
   // the achieved timeline, to set beside a curve.
   std::vector<WindowPrediction> achieved_timeline;
+  // The output's mean features, normalized (what feature_changes' achieved
+  // values are measured from).
+  Eigen::VectorXd output_feature_mean;
 };
 
 // `model` must be valid (bundle loading validates it).

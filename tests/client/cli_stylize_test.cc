@@ -107,6 +107,11 @@ TEST_F(CliStylize, OnePassKeepingTheTempoEqualsTheOfflineEngine) {
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["passes"], 1);
   EXPECT_DOUBLE_EQ(j["tempo"].get<double>(), 1.0);
+  // The explanation: rule spreads and the features most asked for, named.
+  EXPECT_LE(j["pelvis"]["min"].get<double>(), j["pelvis"]["max"].get<double>());
+  EXPECT_DOUBLE_EQ(j["left_hand"]["mean"].get<double>(), offline.result.diagnostics.left_hand.mean);
+  ASSERT_FALSE(j["feature_changes"].empty()) << j.dump(2);
+  EXPECT_FALSE(j["feature_changes"][0]["feature"].get<std::string>().empty());
   EXPECT_DOUBLE_EQ(j["achieved"]["valence"].get<double>(), offline.result.achieved.valence);
   EXPECT_DOUBLE_EQ(j["achieved"]["arousal"].get<double>(), offline.result.achieved.arousal);
   EXPECT_TRUE(testing::ReadFileOrDie(out) == offline.bvh_text)

@@ -140,6 +140,42 @@ TEST_F(StylizeTest, HumanoidOverridesTravelWithTheClip) {
   EXPECT_EQ(kept.entries[1].second, "Paw_R");
 }
 
+// The explanation of an edit: each rule's spread over the keyframes, and
+// the features most asked for with what the output achieved, measured
+// against the caller's input whichever pass was returned.
+TEST_F(StylizeTest, TheDiagnosticsExplainWhatChanged) {
+  const Clip clip = Load(Bandai("walk_normal_002"));
+  StylizeOptions o;
+  o.target = WordPoint(*FindWord("excited"));
+  const Result<StylizeResult> r = Stylize(*model_, clip, o);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  const StylizeDiagnostics& d = r->diagnostics;
+  for (const CoefficientSpread& s : {d.pelvis, d.torso, d.left_hand, d.right_hand}) {
+    EXPECT_LE(s.min, s.mean);
+    EXPECT_LE(s.mean, s.max);
+  }
+  EXPECT_NEAR(d.pelvis.mean, d.mean_pelvis, 1e-12);
+  EXPECT_NEAR((d.left_hand.mean + d.right_hand.mean) / 2, d.mean_hands, 1e-12);
+  ASSERT_FALSE(d.feature_changes.empty());
+  ASSERT_LE(d.feature_changes.size(), static_cast<size_t>(kMaxFeatureChanges));
+  for (size_t i = 1; i < d.feature_changes.size(); ++i) {
+    EXPECT_GE(std::abs(d.feature_changes[i - 1].desired), std::abs(d.feature_changes[i].desired));
+  }
+  EXPECT_NE(d.feature_changes[0].desired, 0.0);
+  // Achieved: the output's mean normalized feature minus the input's.
+  const Result<ClipFeatures> in = ExtractClipFeatures(clip, {});
+  const Result<ClipFeatures> out = ExtractClipFeatures(r->clip, {});
+  ASSERT_TRUE(in.ok() && out.ok());
+  const Eigen::VectorXd in_mean =
+      model_->normalization.ApplyRow(in->windows.values.colwise().mean().transpose());
+  const Eigen::VectorXd out_mean =
+      model_->normalization.ApplyRow(out->windows.values.colwise().mean().transpose());
+  for (const FeatureChange& c : d.feature_changes) {
+    EXPECT_NEAR(c.achieved, out_mean[c.feature] - in_mean[c.feature], 1e-9)
+        << model_->feature_names[c.feature];
+  }
+}
+
 TEST_F(StylizeTest, StrengthZeroReturnsTheInput) {
   const Clip clip = Load(Bandai("walk_normal_002"));
   StylizeOptions o;

@@ -1,0 +1,43 @@
+// What an edit changed, as the text summaries of both stylize commands
+// print it (from the StylizeSummary both fill the same way):
+//   rules    pelvis 0.97 [0.94, 1.00]  torso 1.02 [1.00, 1.05]  ...
+//   features asked -> achieved: hand_speed_l +0.120 -> +0.080, ...
+// Coefficients are 1 for no change; feature changes are in normalized
+// units (the training range of a feature is [0, 1]).
+#ifndef CIRCUMPLEX_CLIENT_COMMON_EXPLANATION_TEXT_H_
+#define CIRCUMPLEX_CLIENT_COMMON_EXPLANATION_TEXT_H_
+
+#include <cstdio>
+#include <string>
+
+#include "circumplex/v1/stylizer.pb.h"
+
+namespace circumplex::client {
+
+// The rules line and the features line (the three most asked), each
+// starting with `indent` and ending in a newline.
+inline std::string ExplanationText(const circumplex::v1::StylizeSummary& s,
+                                   const std::string& indent) {
+  char buf[96];
+  const auto spread = [&buf](const char* name, const circumplex::v1::CoefficientSpread& c) {
+    std::snprintf(buf, sizeof(buf), "  %s %.2f [%.2f, %.2f]", name, c.mean(), c.min(), c.max());
+    return std::string(buf);
+  };
+  std::string out = indent + "rules    " + spread("pelvis", s.pelvis()) +
+                    spread("torso", s.torso()) + spread("left hand", s.left_hand()) +
+                    spread("right hand", s.right_hand()) + "\n";
+  if (s.feature_changes_size() > 0) {
+    out += indent + "features   asked -> achieved:";
+    for (int i = 0; i < s.feature_changes_size() && i < 3; ++i) {
+      const auto& f = s.feature_changes(i);
+      std::snprintf(buf, sizeof(buf), " %+.3f -> %+.3f", f.desired(), f.achieved());
+      out += std::string(i == 0 ? " " : ", ") + f.feature() + buf;
+    }
+    out += "\n";
+  }
+  return out;
+}
+
+}  // namespace circumplex::client
+
+#endif  // CIRCUMPLEX_CLIENT_COMMON_EXPLANATION_TEXT_H_
