@@ -24,6 +24,7 @@ add_executable(circumplex-offline
   offline/model_info_command.cc
   offline/features_command.cc
   offline/stylize_command.cc
+  offline/preview_command.cc
 )
 # circumplex_wire: analyze/stylize --json print the proto messages the
 # server replies with, filled by the same conversions (wire/clip_codec.h).
@@ -38,6 +39,41 @@ include(GNUInstallDirs)
 target_compile_definitions(circumplex-offline PRIVATE
   CIRCUMPLEX_SOURCE_BUNDLE="${PROJECT_SOURCE_DIR}/models/default.bundle"
   CIRCUMPLEX_INSTALLED_BUNDLE="${CMAKE_INSTALL_FULL_DATADIR}/circumplex/default.bundle")
+
+# The page of `circumplex-offline preview` (client/preview/README.md):
+# page.html with preview.js and three.js (pinned in preview/package-lock.json)
+# bundled in by esbuild, embedded as a generated source. npm ci installs them
+# into the build tree at build time (scripts/setup-node-modules), so
+# building needs npm, node and the npm registry; viewing the page needs no
+# network. Without npm or node, or with CIRCUMPLEX_PREVIEW_PAGE=OFF, the
+# command is still there and says it was built without its page.
+option(CIRCUMPLEX_PREVIEW_PAGE "Bundle three.js into circumplex-offline preview (needs npm)" ON)
+find_program(CIRCUMPLEX_NPM npm)
+find_program(CIRCUMPLEX_NODE node)
+if(CIRCUMPLEX_PREVIEW_PAGE AND CIRCUMPLEX_NPM AND CIRCUMPLEX_NODE)
+  set(preview_src "${CMAKE_CURRENT_SOURCE_DIR}/preview")
+  set(preview_out "${CMAKE_CURRENT_BINARY_DIR}/preview")
+  add_custom_command(
+    OUTPUT "${preview_out}/preview_page.cc"
+    COMMAND "${PROJECT_SOURCE_DIR}/scripts/setup-node-modules" "${preview_src}" "${preview_out}" preview
+    # Beside its node_modules, so esbuild resolves 'three' there.
+    COMMAND ${CMAKE_COMMAND} -E copy "${preview_src}/preview.js" "${preview_out}/preview.js"
+    COMMAND "${preview_out}/node_modules/.bin/esbuild" "${preview_out}/preview.js" --bundle --minify
+            --format=iife --target=es2020 --legal-comments=none --log-level=warning
+            "--outfile=${preview_out}/bundle.js"
+    COMMAND "${CIRCUMPLEX_NODE}" "${preview_src}/embed.mjs" "${preview_src}/page.html"
+            "${preview_out}/bundle.js" "${preview_out}/node_modules/three" "${preview_out}/preview_page.cc"
+    DEPENDS "${preview_src}/package.json" "${preview_src}/package-lock.json" "${preview_src}/preview.js"
+            "${preview_src}/page.html" "${preview_src}/embed.mjs"
+    COMMENT "Bundling three.js into the preview page"
+    VERBATIM)
+  target_sources(circumplex-offline PRIVATE "${preview_out}/preview_page.cc")
+  target_compile_definitions(circumplex-offline PRIVATE CIRCUMPLEX_HAVE_PREVIEW_PAGE=1)
+else()
+  message(STATUS "circumplex: circumplex-offline preview is built without its page (npm: "
+                 "${CIRCUMPLEX_NPM}, node: ${CIRCUMPLEX_NODE}, CIRCUMPLEX_PREVIEW_PAGE: "
+                 "${CIRCUMPLEX_PREVIEW_PAGE})")
+endif()
 
 # circumplex_plot: the circumplex drawn as SVG (pure C++, no gRPC), used by
 # `circumplex --plot` and unit-tested on its own.

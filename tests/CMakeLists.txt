@@ -84,6 +84,10 @@ if(TARGET offline_bundle_default_test)
   target_link_libraries(offline_bundle_default_test PRIVATE circumplex_model CLI11::CLI11
                         nlohmann_json::nlohmann_json circumplex_client_common)
 endif()
+# The preview page's Chromium test decodes its screenshots (png_image.h).
+if(TARGET offline_preview_test)
+  target_link_libraries(offline_preview_test PRIVATE ZLIB::ZLIB)
+endif()
 # "-" as a BVH path (client/common/bvh_stdio.h), tested in-process.
 if(TARGET bvh_stdio_test)
   target_link_libraries(bvh_stdio_test PRIVATE circumplex_client_common)

@@ -30,6 +30,8 @@ void AddModelInfoCommand(CLI::App& app);
 void AddFeaturesCommand(CLI::App& app);
 // Synthesis: stylize_command.cc.
 void AddStylizeCommand(CLI::App& app);
+// A browser page of a clip and its edit: preview_command.cc.
+void AddPreviewCommand(CLI::App& app);
 
 }  // namespace circumplex::offline
 

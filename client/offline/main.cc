@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
   circumplex::offline::AddModelInfoCommand(app);
   circumplex::offline::AddFeaturesCommand(app);
   circumplex::offline::AddStylizeCommand(app);
+  circumplex::offline::AddPreviewCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
