@@ -552,12 +552,13 @@ TEST(BadInput, OverLimitsArePermanentAndAFullShareIsRetryable) {
     auto holder = stub->AnalyzeEmotion(&holder_context, &holder_report);
     ASSERT_TRUE(holder->Write(requests[0]));  // holds its lease from the header on
     ASSERT_TRUE(holder->Write(requests[1]));
-    grpc::Status s;
-    for (int tries = 0; tries < 100; ++tries) {  // until the holder's header is admitted
-      s = Analyze(*stub, requests).status;
-      if (!s.ok()) break;
+    // Only once the server has admitted the holder (else a second call
+    // could take the share first and the holder be the one refused).
+    for (int tries = 0; tries < 1000 && server->budget().in_flight_bytes() == 0; ++tries) {
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
+    ASSERT_GT(server->budget().in_flight_bytes(), 0) << "the holder was never admitted";
+    const grpc::Status s = Analyze(*stub, requests).status;
     EXPECT_EQ(s.error_code(), StatusCode::RESOURCE_EXHAUSTED) << s.error_message();
     const ErrorDetails d = DecodeErrorDetails(s);
     EXPECT_EQ(d.reason, "CLIENT_SHARE_FULL") << s.error_message();
