@@ -11,14 +11,13 @@ default axes, "Update Scene FPS" on).
 
 from __future__ import annotations
 
-import builtins
-import contextlib
+import importlib.util
 import math
 import os
 import sys
 import unittest
 from pathlib import Path
-from typing import Dict, Iterator, List, NamedTuple, Optional, Sequence, Tuple
+from typing import Dict, List, NamedTuple, Optional, Sequence, Tuple
 
 import addon_utils
 import bpy
@@ -36,25 +35,22 @@ import support  # noqa: E402  (clients/python/tests/support.py)
 HEIGHT_TOLERANCE = 0.10
 
 
-@contextlib.contextmanager
-def open_without_universal_newlines() -> Iterator[None]:
-    """Debian's Blender 3.4 runs Python 3.11, whose open() refuses the 'U'
-    mode (ValueError: invalid mode: 'rU') that Blender 3.4's BVH importer
-    still asks for (io_anim_bvh/import_bvh.py: open(file_path, 'rU')).
-    While importing, open() drops the 'U': text mode reads every newline
-    convention anyway. (The add-on does the same, in its bvh_io.py.)"""
-    real_open = builtins.open
+def _load_addon_bvh_io():  # type: ignore[no-untyped-def]
+    """The add-on's bvh_io module, loaded from its file alone: the checks
+    share its one workaround (open_without_universal_newlines) without
+    importing the add-on package, which would register nothing here but
+    would pull in its client and operators."""
+    path = SOURCE_DIR / "clients" / "blender" / "circumplex_blender" / "bvh_io.py"
+    spec = importlib.util.spec_from_file_location("circumplex_blender_bvh_io", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)  # type: ignore[union-attr]
+    return module
 
-    def open_(file, mode="r", *args, **kwargs):  # type: ignore[no-untyped-def]
-        if isinstance(mode, str) and "U" in mode:
-            mode = mode.replace("U", "") or "r"
-        return real_open(file, mode, *args, **kwargs)
 
-    builtins.open = open_
-    try:
-        yield
-    finally:
-        builtins.open = real_open
+# Debian's Blender 3.4 runs Python 3.11, whose open() refuses the 'rU' mode
+# that Blender 3.4's BVH importer asks for; the add-on's bvh_io drops the
+# 'U' while importing, and the checks import through the same wrapper.
+open_without_universal_newlines = _load_addon_bvh_io().open_without_universal_newlines
 
 
 class BvhText(NamedTuple):

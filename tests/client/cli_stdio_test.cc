@@ -10,8 +10,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "engine/motion/bvh.h"
 #include "tests/client/server_process.h"
+#include "tests/client/stdout_bvh.h"
 #include "tests/support/run_command.h"
 #include "tests/support/test_data.h"
 
@@ -51,21 +51,12 @@ TEST_F(CliStdio, StylizePipesARealClipFromStdinToStdout) {
 
   // stdout is the BVH alone: it starts with the hierarchy and parses.
   const std::string bvh = testing::ReadWholeFile(out);
-  EXPECT_EQ(bvh.rfind("HIERARCHY\n", 0), 0u) << bvh.substr(0, 200);
-  const auto piped = ParseBvh(bvh, "stdout");
-  ASSERT_TRUE(piped.ok()) << piped.status().ToString();
-  const auto input = ReadBvhFile(clip);
-  ASSERT_TRUE(input.ok()) << input.status().ToString();
-  EXPECT_EQ(piped->skeleton.num_joints(), input->skeleton.num_joints());
-  EXPECT_EQ(piped->num_frames, input->num_frames);
-  EXPECT_DOUBLE_EQ(piped->frame_time_s, input->frame_time_s);
-  EXPECT_NE(piped->values, input->values) << "the clip came back unedited";
+  const int input_frames = testing::ExpectStdoutIsEditedCopyOf(bvh, clip);
 
   // The summary went to stderr and names stdin and stdout.
   EXPECT_NE(stderr_text.find("<stdin> -> tired"), std::string::npos) << stderr_text;
-  EXPECT_NE(
-      stderr_text.find("  wrote      <stdout> (" + std::to_string(input->num_frames) + " frames)"),
-      std::string::npos)
+  EXPECT_NE(stderr_text.find("  wrote      <stdout> (" + std::to_string(input_frames) + " frames)"),
+            std::string::npos)
       << stderr_text;
 
   // The same command with file paths writes the same bytes.

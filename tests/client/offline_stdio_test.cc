@@ -8,8 +8,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "engine/motion/bvh.h"
 #include "tests/client/offline_test_util.h"
+#include "tests/client/stdout_bvh.h"
 #include "tests/support/child_process.h"
 #include "tests/support/run_command.h"
 #include "tests/support/test_data.h"
@@ -41,14 +41,7 @@ TEST(OfflineStdio, StylizePipesARealClipFromStdinToStdout) {
   ASSERT_EQ(RunRedirected(flags + "- -o -", clip, out, err), 0) << testing::ReadWholeFile(err);
 
   const std::string bvh = testing::ReadWholeFile(out);
-  EXPECT_EQ(bvh.rfind("HIERARCHY\n", 0), 0u) << bvh.substr(0, 200);
-  const auto piped = ParseBvh(bvh, "stdout");
-  ASSERT_TRUE(piped.ok()) << piped.status().ToString();
-  const auto input = ReadBvhFile(clip);
-  ASSERT_TRUE(input.ok()) << input.status().ToString();
-  EXPECT_EQ(piped->skeleton.num_joints(), input->skeleton.num_joints());
-  EXPECT_EQ(piped->num_frames, input->num_frames);
-  EXPECT_NE(piped->values, input->values) << "the clip came back unedited";
+  testing::ExpectStdoutIsEditedCopyOf(bvh, clip);
 
   const std::string report = testing::ReadWholeFile(err);
   EXPECT_NE(report.find("input      <stdin>\n"), std::string::npos) << report;
