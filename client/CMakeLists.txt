@@ -1,15 +1,20 @@
 # circumplex_client_common: what both command-line tools share beyond the
 # engine: "-" as a BVH path (stdin/stdout, common/bvh_stdio.h), the --help
-# footers (common/help_footer.h) and --json of proto messages
-# (common/proto_json.h); the exit codes are a header (common/exit_codes.h).
+# footers (common/help_footer.h), --json of proto messages
+# (common/proto_json.h) and the stylize commands' --curve and
+# --range/--blend/--parts flags (common/curve_flags.h,
+# common/edit_region_flags.h); the exit codes are a header
+# (common/exit_codes.h).
 add_library(circumplex_client_common
   common/bvh_stdio.cc
+  common/curve_flags.cc
+  common/edit_region_flags.cc
   common/help_footer.cc
   common/proto_json.cc
 )
 target_include_directories(circumplex_client_common PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(circumplex_client_common PUBLIC circumplex_motion CLI11::CLI11
-                      protobuf::libprotobuf)
+target_link_libraries(circumplex_client_common PUBLIC circumplex_motion circumplex_model
+                      circumplex_synthesis CLI11::CLI11 protobuf::libprotobuf)
 
 # circumplex-offline: local inspect/train/evaluate/analyze/stylize.
 add_executable(circumplex-offline

@@ -88,10 +88,13 @@ endif()
 if(TARGET offline_preview_test)
   target_link_libraries(offline_preview_test PRIVATE ZLIB::ZLIB)
 endif()
-# "-" as a BVH path (client/common/bvh_stdio.h), tested in-process.
-if(TARGET bvh_stdio_test)
-  target_link_libraries(bvh_stdio_test PRIVATE circumplex_client_common)
-endif()
+# "-" as a BVH path (client/common/bvh_stdio.h) and the stylize commands'
+# curve and edit-region flags (client/common/*_flags.h), tested in-process.
+foreach(name bvh_stdio_test curve_flags_test edit_region_flags_test)
+  if(TARGET ${name})
+    target_link_libraries(${name} PRIVATE circumplex_client_common)
+  endif()
+endforeach()
 # The client's exit codes: the codes no test server sends on demand go
 # through ReportRpcError itself, so the test links the source that has it.
 if(TARGET cli_exit_codes_test)
