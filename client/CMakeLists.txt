@@ -34,7 +34,7 @@ add_executable(circumplex-offline
 # circumplex_wire: analyze/stylize --json print the proto messages the
 # server replies with, filled by the same conversions (wire/clip_codec.h).
 target_link_libraries(circumplex-offline PRIVATE circumplex_client_common circumplex_wire
-                      circumplex_motion circumplex_model CLI11::CLI11
+                      circumplex_motion circumplex_model circumplex_preview CLI11::CLI11
                       nlohmann_json::nlohmann_json circumplex_synthesis circumplex_build_info)
 # Where commands that take --model look when it is not given and
 # CIRCUMPLEX_BUNDLE is not set (client/offline/model_flags.h): the checkout
@@ -45,14 +45,21 @@ target_compile_definitions(circumplex-offline PRIVATE
   CIRCUMPLEX_SOURCE_BUNDLE="${PROJECT_SOURCE_DIR}/models/default.bundle"
   CIRCUMPLEX_INSTALLED_BUNDLE="${CMAKE_INSTALL_FULL_DATADIR}/circumplex/default.bundle")
 
-# The page of `circumplex-offline preview` (client/preview/README.md):
-# page.html with preview.js and three.js (pinned in preview/package-lock.json)
-# bundled in by esbuild, embedded as a generated source. npm ci installs them
-# into the build tree at build time (scripts/setup-node-modules), so
-# building needs npm, node and the npm registry; viewing the page needs no
-# network. Without npm or node, or with CIRCUMPLEX_PREVIEW_PAGE=OFF, the
-# command is still there and says it was built without its page.
-option(CIRCUMPLEX_PREVIEW_PAGE "Bundle three.js into circumplex-offline preview (needs npm)" ON)
+# circumplex_preview: the preview page of `circumplex-offline preview` and
+# `circumplex stylize --preview` (client/preview/preview_writer.h, README.md):
+# the page's data from what each command has, filled into page.html with
+# preview.js and three.js (pinned in preview/package-lock.json) bundled in by
+# esbuild, embedded as a generated source that belongs to this library. npm
+# ci installs them into the build tree at build time
+# (scripts/setup-node-modules), so building needs npm, node and the npm
+# registry; viewing the page needs no network. Without npm or node, or with
+# CIRCUMPLEX_PREVIEW_PAGE=OFF, both commands are still there and say they
+# were built without the page.
+add_library(circumplex_preview preview/preview_writer.cc)
+target_include_directories(circumplex_preview PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(circumplex_preview PUBLIC circumplex_model circumplex_motion
+                      PRIVATE circumplex_client_common nlohmann_json::nlohmann_json)
+option(CIRCUMPLEX_PREVIEW_PAGE "Bundle three.js into the preview page (needs npm)" ON)
 find_program(CIRCUMPLEX_NPM npm)
 find_program(CIRCUMPLEX_NODE node)
 if(CIRCUMPLEX_PREVIEW_PAGE AND CIRCUMPLEX_NPM AND CIRCUMPLEX_NODE)
@@ -72,10 +79,10 @@ if(CIRCUMPLEX_PREVIEW_PAGE AND CIRCUMPLEX_NPM AND CIRCUMPLEX_NODE)
             "${preview_src}/page.html" "${preview_src}/embed.mjs"
     COMMENT "Bundling three.js into the preview page"
     VERBATIM)
-  target_sources(circumplex-offline PRIVATE "${preview_out}/preview_page.cc")
-  target_compile_definitions(circumplex-offline PRIVATE CIRCUMPLEX_HAVE_PREVIEW_PAGE=1)
+  target_sources(circumplex_preview PRIVATE "${preview_out}/preview_page.cc")
+  target_compile_definitions(circumplex_preview PRIVATE CIRCUMPLEX_HAVE_PREVIEW_PAGE=1)
 else()
-  message(STATUS "circumplex: circumplex-offline preview is built without its page (npm: "
+  message(STATUS "circumplex: the preview page is not built in (npm: "
                  "${CIRCUMPLEX_NPM}, node: ${CIRCUMPLEX_NODE}, CIRCUMPLEX_PREVIEW_PAGE: "
                  "${CIRCUMPLEX_PREVIEW_PAGE})")
 endif()
@@ -99,6 +106,7 @@ add_executable(circumplex
   cli/rpc_calls.cc
   cli/progress_bar.cc
   cli/plots.cc
+  cli/stylize_preview.cc
   cli/analyze_command.cc
   cli/stylize_command.cc
   cli/info_command.cc
@@ -107,5 +115,5 @@ add_executable(circumplex
   cli/batch.cc
 )
 target_link_libraries(circumplex PRIVATE circumplex_client_common circumplex_wire circumplex_plot
-                      circumplex_grpc_proto CLI11::CLI11 nlohmann_json::nlohmann_json
+                      circumplex_preview circumplex_grpc_proto CLI11::CLI11 nlohmann_json::nlohmann_json
                       Threads::Threads circumplex_build_info)

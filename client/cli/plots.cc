@@ -15,6 +15,25 @@ std::vector<AffectPoint> Timeline(const pb::AnalyzeEmotionResponse& report) {
   return points;
 }
 
+std::vector<AffectPoint> AchievedTimeline(const pb::StylizeSummary& summary) {
+  std::vector<AffectPoint> points;
+  points.reserve(summary.achieved_timeline_size());
+  for (const pb::WindowEmotion& w : summary.achieved_timeline()) {
+    points.push_back(FromProto(w.point()));
+  }
+  return points;
+}
+
+// The summary gives the asked keys as points; a key without one (not sent
+// by this server) has nowhere to be drawn and is left out.
+std::vector<plot::CurveKeyMark> AskedCurve(const pb::StylizeSummary& summary) {
+  std::vector<plot::CurveKeyMark> keys;
+  for (const pb::EmotionCurveKey& k : summary.asked_curve()) {
+    if (k.has_point()) keys.push_back({FromProto(k.point()), CurveKeyTimeLabel(k.time_s())});
+  }
+  return keys;
+}
+
 std::string Point(const pb::AffectPoint& p, const std::string& word) {
   char buf[128];
   std::snprintf(buf, sizeof(buf), "(%+.2f, %+.2f) %s", p.valence(), p.arousal(), word.c_str());
@@ -45,21 +64,34 @@ plot::CircumplexPlot AnalysisPlot(const pb::AnalyzeEmotionResponse& report,
   return p;
 }
 
+std::string CurveKeyTimeLabel(double time_s) {
+  if (!std::isfinite(time_s)) return "";
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), "%.1f", time_s);
+  std::string text = buf;
+  if (text.size() > 2 && text.compare(text.size() - 2, 2, ".0") == 0) text.resize(text.size() - 2);
+  if (text == "-0") text = "0";
+  return text + "s";
+}
+
 plot::CircumplexPlot StylizePlot(const pb::StylizeSummary& summary,
                                  const pb::AnalyzeEmotionResponse* input_report,
-                                 const pb::AnalyzeEmotionResponse* output_report,
                                  const std::string& title) {
   plot::CircumplexPlot p;
   p.title = title;
-  p.subtitle = "input " + Point(summary.input(), summary.input_word()) + "  \u2192  target " +
-               Point(summary.target(), summary.target_word()) + "  \u2192  achieved " +
-               Point(summary.achieved(), summary.achieved_word());
+  p.asked_curve = AskedCurve(summary);
+  // With a curve, the summary's target is the curve's mean over time.
+  const bool curve = summary.asked_curve_size() > 0;
+  p.target_label = curve ? "curve mean" : "target";
+  p.subtitle = "input " + Point(summary.input(), summary.input_word()) + "  \u2192  " +
+               p.target_label + " " + Point(summary.target(), summary.target_word()) +
+               "  \u2192  achieved " + Point(summary.achieved(), summary.achieved_word());
   p.clip = FromProto(summary.input());
   p.clip_label = "input";
   p.target = FromProto(summary.target());
   p.achieved = FromProto(summary.achieved());
   if (input_report != nullptr) p.timeline = Timeline(*input_report);
-  if (output_report != nullptr) p.achieved_timeline = Timeline(*output_report);
+  p.achieved_timeline = AchievedTimeline(summary);
   p.highlight_words = {summary.target_word()};
   return p;
 }

@@ -15,12 +15,17 @@ namespace pb = ::circumplex::v1;
 plot::CircumplexPlot AnalysisPlot(const pb::AnalyzeEmotionResponse& report,
                                   const std::string& title);
 
-// Input, target and achieved points with the arrow; the input's timeline
-// (and the output's) when their reports are given.
+// Input, target and achieved points with the arrow; the output's timeline
+// and, for a curve, the keys asked for, both from the summary (the server's
+// analysis of the output, the same that gave the achieved point, so the
+// output needs no second AnalyzeEmotion); the input's timeline when its
+// report is given.
 plot::CircumplexPlot StylizePlot(const pb::StylizeSummary& summary,
                                  const pb::AnalyzeEmotionResponse* input_report,
-                                 const pb::AnalyzeEmotionResponse* output_report,
                                  const std::string& title);
+
+// A curve key's label: its time in seconds to a tenth, "0s", "2.5s".
+std::string CurveKeyTimeLabel(double time_s);
 
 }  // namespace circumplex::cli
 

@@ -1,9 +1,11 @@
-// `circumplex stylize FILE.bvh (--to WORD | --valence V --arousal A)
-//  -o OUT.bvh [--strength S] [--plot FILE.svg] [--json]`: streams the clip to
-// Stylize, shows the server's progress while it works, writes the edited
-// clip (the input's skeleton and channel layout) and prints the input,
-// target and achieved points. --plot also analyses the input and the output
-// (two AnalyzeEmotion calls) so the picture carries their timelines.
+// `circumplex stylize FILE.bvh (--to WORD | --valence V --arousal A | --curve
+//  ...) -o OUT.bvh [--strength S] [--plot FILE.svg] [--preview PAGE.html]
+//  [--json]`: streams the clip to Stylize, shows the server's progress while
+// it works, writes the edited clip (the input's skeleton and channel layout)
+// and prints the input, target and achieved points. --plot and --preview
+// also analyse the input (one AnalyzeEmotion call, before the edit) for its
+// timeline; the output's timeline and a curve's keys come with the Stylize
+// summary (client/cli/plots.h, client/cli/stylize_preview.h).
 //
 // FILE "-" reads the clip from stdin and `-o -` writes the edited clip to
 // stdout; stdout then carries the BVH alone (the summary and the progress
@@ -23,11 +25,13 @@
 #include "client/cli/plots.h"
 #include "client/cli/progress_bar.h"
 #include "client/cli/rpc_calls.h"
+#include "client/cli/stylize_preview.h"
 #include "client/common/bvh_stdio.h"
 #include "client/common/coefficient_range_flags.h"
 #include "client/common/curve_flags.h"
 #include "client/common/edit_region_flags.h"
 #include "client/common/explanation_text.h"
+#include "client/preview/preview_writer.h"
 
 namespace circumplex::cli {
 namespace {
@@ -57,6 +61,7 @@ struct StylizeArgs {
   bool no_pin_feet = false;
   bool no_progress = false;
   std::string plot;
+  std::string preview;
   UploadFlags upload;
   BatchFlags batch;
 };
@@ -166,7 +171,7 @@ void PrintSummary(std::FILE* out, const pb::StylizeSummary& s, const std::string
   std::fprintf(out, "  wrote      %s (%d frames)\n", output.c_str(), frames);
 }
 
-// AnalyzeEmotion of an upload, for the plot's timelines.
+// AnalyzeEmotion of an upload, for the input's timeline.
 grpc::Status Analyze(pb::StylizerService::Stub& stub, const ClipUpload& upload,
                      const ConnectionFlags& connection, pb::AnalyzeEmotionResponse* report) {
   grpc::ClientContext context;
@@ -177,13 +182,17 @@ grpc::Status Analyze(pb::StylizerService::Stub& stub, const ClipUpload& upload,
 int RunStylize(const StylizeArgs& args, const ConnectionFlags& connection) {
   Result<pb::StylizeHeader> options = BuildOptions(args);
   if (!options.ok()) return ReportLocalError(options.status());
+  // Before anything is read or sent: the page cannot be written.
+  if (!args.preview.empty() && !preview::PageBuiltIn()) {
+    return ReportLocalError(preview::PageUnavailable("this circumplex"));
+  }
   Result<ClipUpload> upload = LoadClipUpload(args.file, args.upload);
   if (!upload.ok()) return ReportLocalError(upload.status());
 
   auto channel = MakeChannel(connection);
   auto stub = pb::StylizerService::NewStub(channel);
   pb::AnalyzeEmotionResponse input_report;
-  if (!args.plot.empty()) {
+  if (!args.plot.empty() || !args.preview.empty()) {
     const grpc::Status s = Analyze(*stub, *upload, connection, &input_report);
     if (!s.ok()) {
       return ReportRpcError("AnalyzeEmotion", s, channel.get(), connection,
@@ -211,27 +220,27 @@ int RunStylize(const StylizeArgs& args, const ConnectionFlags& connection) {
   const Status wrote = client::WriteBvhOutput(args.output, *outcome.output);
   if (!wrote.ok()) return ReportLocalError(wrote);
   if (!args.plot.empty()) {
-    // Re-analysed from the BVH values written, as a later `analyze` of the
-    // file would see them.
-    Result<ClipUpload> output_upload =
-        MakeClipUpload(*outcome.output, "stylized " + upload->header.clip_id(), args.upload);
-    pb::AnalyzeEmotionResponse output_report;
-    grpc::Status s = output_upload.ok() ? Analyze(*stub, *output_upload, connection, &output_report)
-                                        : grpc::Status(grpc::StatusCode::INTERNAL,
-                                                       output_upload.status().message());
-    if (!s.ok()) {
-      std::fprintf(stderr, "note: %s was written; only the plot failed\n", output_name.c_str());
-      return ReportRpcError("AnalyzeEmotion", s, channel.get(), connection,
-                            DeadlineSeconds(connection, kAnalyzeDeadlineS));
-    }
-    const std::string title = upload->header.clip_id() + " \u2192 " + outcome.summary.target_word();
-    const Status written =
-        plot::WriteSvgFile(args.plot, plot::RenderCircumplexSvg(StylizePlot(
-                                          outcome.summary, &input_report, &output_report, title)));
+    const std::string title =
+        upload->header.clip_id() + " \u2192 " +
+        (outcome.summary.asked_curve_size() > 0 ? "an emotion curve"
+                                                : outcome.summary.target_word());
+    const Status written = plot::WriteSvgFile(
+        args.plot, plot::RenderCircumplexSvg(StylizePlot(outcome.summary, &input_report, title)));
     if (!written.ok()) {
       std::fprintf(stderr, "note: %s was written; only the plot failed\n", output_name.c_str());
       return ReportLocalError(written);
     }
+  }
+  size_t page_bytes = 0;
+  if (!args.preview.empty()) {
+    const Result<size_t> page = WriteStylizePreview(
+        args.preview, {&*upload, client::InputName(args.file), &input_report, &*outcome.output,
+                       output_name, &outcome.summary, connection.server});
+    if (!page.ok()) {
+      std::fprintf(stderr, "note: %s was written; only the preview failed\n", output_name.c_str());
+      return ReportLocalError(page.status());
+    }
+    page_bytes = *page;
   }
 
   if (connection.json) {
@@ -240,6 +249,9 @@ int RunStylize(const StylizeArgs& args, const ConnectionFlags& connection) {
     std::FILE* out = client::IsStdio(args.output) ? stderr : stdout;
     PrintSummary(out, outcome.summary, output_name, frames);
     if (!args.plot.empty()) std::fprintf(out, "  plot       %s\n", args.plot.c_str());
+    if (!args.preview.empty()) {
+      std::fprintf(out, "  preview    %s (%.1f MB)\n", args.preview.c_str(), page_bytes / 1e6);
+    }
   }
   return kExitOk;
 }
@@ -297,6 +309,9 @@ void AddStylizeCommand(CLI::App& app, const ConnectionFlags& connection) {
   cmd->add_flag("--no-progress", args->no_progress, "No progress bar");
   cmd->add_option("--plot", args->plot,
                   "Also draw input, target and achieved on the circumplex into this SVG");
+  cmd->add_option("--preview", args->preview,
+                  "Also write an HTML page playing the input and the edit side by side, with "
+                  "both timelines on the circumplex (one file, no network needed to view it)");
   AddUploadFlags(cmd, &args->upload);
   AddBatchFlags(cmd, &args->batch, BatchKind::kStylize);
   SetCommandHelpFooter(cmd, "stylize walk.bvh --to sad -o walk_sad.bvh");
@@ -306,12 +321,19 @@ void AddStylizeCommand(CLI::App& app, const ConnectionFlags& connection) {
         throw CLI::ValidationError("--output", "names one output; a batch writes into --out-dir");
       }
       if (!args->plot.empty()) throw CLI::ValidationError("--plot", "draws one clip, not a batch");
+      if (!args->preview.empty()) {
+        throw CLI::ValidationError("--preview", "shows one clip, not a batch");
+      }
       SetExitCode(RunStylizeBatch(*args, connection));
       return;
     }
     if (args->output.empty()) throw CLI::RequiredError("--output");
     args->file = args->files[0];
     // Checked before anything is read or sent: a usage error (exit 2).
+    if (client::IsStdio(args->preview)) {
+      throw CLI::ValidationError("--preview",
+                                 "needs a file name: stdout carries the summary (or the clip)");
+    }
     if (connection.json && client::IsStdio(args->output)) {
       throw CLI::ValidationError(
           "--json",

@@ -4,7 +4,9 @@
 // per-window timelines and a cursor at each clip's current time. Both clips
 // are analysed with the engine, as `analyze` does; the page carries both BVH
 // texts and the timelines as JSON, and three.js (client/preview/README.md),
-// so it needs no network. Time sync, the controls and the URL fragment:
+// so it needs no network. This file reads and analyses the clips; the page
+// itself is client/preview/preview_writer.h's, which `circumplex stylize
+// --preview` writes too. Time sync, the controls and the URL fragment:
 // client/preview/preview.js.
 //
 // The clips must have the same skeleton (joint names, in order): OUT is an
@@ -12,10 +14,8 @@
 // stderr); one of IN and OUT may be "-" (stdin).
 //
 // A binary built without npm and node has no page: the command is there but
-// says so and exits 1 (client/CMakeLists.txt).
-#include <cmath>
+// says so and exits 1 (client/CMakeLists.txt), before reading anything.
 #include <cstdio>
-#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <memory>
@@ -23,16 +23,13 @@
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
 #include "circumplex/build_info.h"
 #include "client/common/bvh_stdio.h"
 #include "client/offline/commands.h"
 #include "client/offline/model_flags.h"
-#include "client/preview/preview_page.h"
+#include "client/preview/preview_writer.h"
 #include "engine/model/analyzer.h"
 #include "engine/model/bundle.h"
-#include "engine/model/emotion_space.h"
 #include "engine/motion/bvh.h"
 
 namespace circumplex::offline {
@@ -47,18 +44,15 @@ struct PreviewArgs {
   int window_stride = 1;
 };
 
-struct PreviewClip {
+struct LoadedClip {
   std::string file;           // as messages name it
   std::string text;           // the BVH as read
   std::optional<RawBvh> raw;  // RawBvh has no empty state
   AnalysisReport report;
 };
 
-// Rounded to 1e-4, so the page's JSON stays short.
-double Round4(double v) { return std::round(v * 1e4) / 1e4; }
-
 // Reads the BVH text and parses it, errors naming the file.
-Status ReadClip(const std::string& path, PreviewClip* clip) {
+Status ReadClip(const std::string& path, LoadedClip* clip) {
   clip->file = client::InputName(path);
   const BvhLimits limits;
   if (client::IsStdio(path)) {
@@ -76,7 +70,7 @@ Status ReadClip(const std::string& path, PreviewClip* clip) {
 }
 
 // OUT must be an edit of IN: the same joints, by name, in order.
-Status CheckSameSkeleton(const PreviewClip& in, const PreviewClip& out) {
+Status CheckSameSkeleton(const LoadedClip& in, const LoadedClip& out) {
   const Skeleton& a = in.raw->skeleton;
   const Skeleton& b = out.raw->skeleton;
   const std::string prefix = in.file + " and " + out.file + " have different skeletons";
@@ -95,101 +89,24 @@ Status CheckSameSkeleton(const PreviewClip& in, const PreviewClip& out) {
   return Status::Ok();
 }
 
-nlohmann::ordered_json ClipJson(const char* role, const PreviewClip& c) {
+// The page's clip: the text as read and the engine's analysis.
+preview::PreviewClip PageClip(const LoadedClip& c) {
   const AnalysisReport& r = c.report;
-  nlohmann::ordered_json j;
-  j["role"] = role;
-  j["file"] = c.file;
-  j["duration_s"] = r.duration_s;
-  j["point"] = {{"valence", Round4(r.point.valence)}, {"arousal", Round4(r.point.arousal)}};
-  j["word"] = r.nearest_word;
-  j["up_axis"] = r.body.up_axis;
-  j["up_sign"] = r.body.up_sign;
-  // [time_s, valence, arousal] per window, the time its centre.
-  nlohmann::ordered_json timeline = nlohmann::ordered_json::array();
-  for (const WindowPrediction& w : r.timeline) {
-    timeline.push_back({Round4(w.time_s), Round4(w.point.valence), Round4(w.point.arousal)});
-  }
-  j["timeline"] = std::move(timeline);
-  j["bvh"] = c.text;
-  return j;
+  preview::PreviewClip out;
+  out.file = c.file;
+  out.bvh_text = c.text;
+  out.duration_s = r.duration_s;
+  out.point = r.point;
+  out.word = r.nearest_word;
+  out.up_axis = r.body.up_axis;
+  out.up_sign = r.body.up_sign;
+  out.timeline.reserve(r.timeline.size());
+  for (const WindowPrediction& w : r.timeline) out.timeline.push_back({w.time_s, w.point});
+  return out;
 }
-
-// The page's data: inside <script>, so no '<' (JSON allows \u003c in strings,
-// the only place one can be).
-std::string PageData(const std::string& bundle, const PreviewClip& in, const PreviewClip& out) {
-  nlohmann::ordered_json j;
-  j["generator"] = std::string("circumplex-offline ") + CIRCUMPLEX_VERSION_STRING;
-  j["bundle"] = bundle;
-  nlohmann::ordered_json words = nlohmann::ordered_json::array();
-  for (const EmotionWord& w : EmotionWords()) {
-    const AffectPoint p = WordPoint(w);
-    words.push_back(
-        {{"name", w.name}, {"valence", Round4(p.valence)}, {"arousal", Round4(p.arousal)}});
-  }
-  j["words"] = std::move(words);
-  j["clips"] = {ClipJson("input", in), ClipJson("output", out)};
-  const std::string text =
-      j.dump(-1, ' ', /*ensure_ascii=*/false, nlohmann::ordered_json::error_handler_t::replace);
-  std::string safe;
-  safe.reserve(text.size());
-  for (const char ch : text) {
-    if (ch == '<') {
-      safe += "\\u003c";
-    } else {
-      safe += ch;
-    }
-  }
-  return safe;
-}
-
-// The page to `path` ("-": stdout); a file is written beside it first and
-// renamed, so a failed run leaves no half page.
-Status WritePage(const std::string& path, const std::string& page) {
-  if (client::IsStdio(path)) {
-    std::fwrite(page.data(), 1, page.size(), stdout);
-    if (std::fflush(stdout) != 0 || std::ferror(stdout)) {
-      return DataLossError("cannot write the page to <stdout>");
-    }
-    return Status::Ok();
-  }
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) return FailedPreconditionError("cannot write " + path + ": cannot create " + tmp);
-    out.write(page.data(), static_cast<std::streamsize>(page.size()));
-    out.close();
-    if (!out) {
-      std::remove(tmp.c_str());
-      return DataLossError("cannot write " + path);
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::remove(tmp.c_str());
-    return FailedPreconditionError("cannot write " + path + ": " + ec.message());
-  }
-  return Status::Ok();
-}
-
-// The page template and its three.js, or "" without the page.
-#ifdef CIRCUMPLEX_HAVE_PREVIEW_PAGE
-std::string PageTemplate() { return preview::PageTemplate(); }
-const char* ThreeVersion() { return preview::ThreeVersion(); }
-#else
-std::string PageTemplate() { return ""; }
-const char* ThreeVersion() { return ""; }
-#endif
 
 Status RunPreview(const PreviewArgs& args) {
-  std::string page = PageTemplate();
-  if (page.empty()) {
-    return FailedPreconditionError(
-        "this circumplex-offline was built without the preview page: npm and node were not "
-        "found when it was configured (scripts/setup-deps installs them), or "
-        "CIRCUMPLEX_PREVIEW_PAGE was OFF; reconfigure and rebuild");
-  }
+  if (!preview::PageBuiltIn()) return preview::PageUnavailable("this circumplex-offline");
   CIRCUMPLEX_ASSIGN_OR_RETURN(const BundleChoice bundle, ResolveBundle(args.model));
   CIRCUMPLEX_ASSIGN_OR_RETURN(const std::shared_ptr<const Model> model, LoadBundle(bundle.path));
   CIRCUMPLEX_ASSIGN_OR_RETURN(const HumanoidOverrides overrides, LoadOverridesFile(args.map_file));
@@ -197,13 +114,13 @@ Status RunPreview(const PreviewArgs& args) {
   options.window_stride = args.window_stride;
   CIRCUMPLEX_RETURN_IF_ERROR(options.Validate());
   AnnounceBundle(bundle);
-  PreviewClip clips[2];
+  LoadedClip clips[2];
   const std::string* paths[2] = {&args.input, &args.output};
   for (int i = 0; i < 2; ++i) {
     CIRCUMPLEX_RETURN_IF_ERROR(ReadClip(*paths[i], &clips[i]));
   }
   CIRCUMPLEX_RETURN_IF_ERROR(CheckSameSkeleton(clips[0], clips[1]));
-  for (PreviewClip& c : clips) {
+  for (LoadedClip& c : clips) {
     Result<Clip> clip = BuildClip(*c.raw);
     if (!clip.ok()) return clip.status().WithContext(c.file);
     clip->set_humanoid_overrides(overrides);
@@ -211,15 +128,18 @@ Status RunPreview(const PreviewArgs& args) {
     if (!report.ok()) return report.status().WithContext(c.file);
     c.report = std::move(report).value();
   }
-  const size_t at = page.find(preview::kDataPlaceholder);
-  if (at == std::string::npos) return InternalError("the preview page template has no data slot");
-  page.replace(at, preview::kDataPlaceholder.size(), PageData(bundle.path, clips[0], clips[1]));
-  CIRCUMPLEX_RETURN_IF_ERROR(WritePage(args.page, page));
+  preview::PreviewData data;
+  data.generator = std::string("circumplex-offline ") + CIRCUMPLEX_VERSION_STRING;
+  data.source = {{"bundle", bundle.path}};
+  data.input = PageClip(clips[0]);
+  data.output = PageClip(clips[1]);
+  CIRCUMPLEX_ASSIGN_OR_RETURN(const std::string page, preview::RenderPreviewPage(data));
+  CIRCUMPLEX_RETURN_IF_ERROR(preview::WritePreviewPage(args.page, page));
   // The summary on stdout, unless the page went there.
   FILE* say = client::IsStdio(args.page) ? stderr : stdout;
   std::fprintf(say, "wrote %s (%.1f MB, %s)\n", client::OutputName(args.page).c_str(),
-               page.size() / 1e6, ThreeVersion());
-  for (const PreviewClip& c : clips) {
+               page.size() / 1e6, preview::PageThreeVersion());
+  for (const LoadedClip& c : clips) {
     const AnalysisReport& r = c.report;
     std::fprintf(say, "  %-6s %s: %.2f s, valence %+.3f, arousal %+.3f ('%s'), %zu windows\n",
                  &c == &clips[0] ? "input" : "output", c.file.c_str(), r.duration_s,

@@ -17,6 +17,9 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr char kClipColor[] = "#1f77b4";
 constexpr char kTargetColor[] = "#d62728";
 constexpr char kAchievedColor[] = "#2ca02c";
+// The asked curve: apart from the target's red, whose dashed arrow it
+// would otherwise be taken for.
+constexpr char kCurveColor[] = "#9467bd";
 constexpr char kInk[] = "#222222";
 constexpr char kFaintInk[] = "#777777";
 constexpr char kFont[] = "DejaVu Sans, Arial, Helvetica, sans-serif";
@@ -34,6 +37,9 @@ constexpr double kPointRadiusPx = 7.0;
 constexpr double kTargetRadiusPx = 9.0;
 constexpr double kAchievedRadiusPx = 10.0;
 constexpr double kPointFontPx = 12.0;
+// A curve key's diamond: half its diagonal, px; and its label's font.
+constexpr double kKeyRadiusPx = 6.0;
+constexpr double kKeyFontPx = 11.0;
 
 std::string Num(double v, int decimals = 1) {
   char buf[64];
@@ -395,6 +401,30 @@ void WriteTimelines(std::ostream& s, const CircumplexPlot& plot, const PlotGeome
   }
 }
 
+// The asked curve: a dashed path through its keys (two or more), then a
+// diamond at each key, in time order; under the arrows and markers.
+void WriteAskedCurve(std::ostream& s, const CircumplexPlot& plot, const PlotGeometry& g) {
+  if (plot.asked_curve.empty()) return;
+  std::vector<AffectPoint> keys;
+  keys.reserve(plot.asked_curve.size());
+  for (const CurveKeyMark& k : plot.asked_curve) keys.push_back(k.point);
+  if (keys.size() >= 2) {
+    s << "<polyline class=\"asked-curve\" points=\"" << Polyline(g, keys)
+      << "\" fill=\"none\" stroke=\"" << kCurveColor
+      << "\" stroke-width=\"2\" stroke-dasharray=\"8 5\" stroke-linejoin=\"round\"/>\n";
+  }
+  s << "<g class=\"asked-curve-keys\">\n";
+  for (const AffectPoint& p : keys) {
+    const CanvasPoint c = ToCanvas(g, p);
+    const double r = kKeyRadiusPx;
+    s << "<path class=\"asked-key\" d=\"M" << Num(c.x_px) << "," << Num(c.y_px - r) << " L"
+      << Num(c.x_px + r) << "," << Num(c.y_px) << " L" << Num(c.x_px) << "," << Num(c.y_px + r)
+      << " L" << Num(c.x_px - r) << "," << Num(c.y_px) << " Z\" fill=\"#ffffff\" stroke=\""
+      << kCurveColor << "\" stroke-width=\"2\"/>\n";
+  }
+  s << "</g>\n";
+}
+
 // Arrows from the input: to the target dashed (what was asked), to the
 // achieved point solid (what was got).
 void WriteArrows(std::ostream& s, const CircumplexPlot& plot, const PlotGeometry& g) {
@@ -417,22 +447,30 @@ void WriteArrows(std::ostream& s, const CircumplexPlot& plot, const PlotGeometry
 struct Marker {
   CanvasPoint at;
   double radius_px;
-  std::string text;
+  std::string text;  // empty: no label
   const char* color;
+  double font_px = kPointFontPx;
+  const char* label_class = "point-label";
 };
 
 // The target, clip and achieved markers, in that order; returns them (in
-// the same order) for WritePointLabels.
+// the same order, after the asked curve's keys, which WriteAskedCurve drew)
+// for WritePointLabels.
 std::vector<Marker> WriteMarkers(std::ostream& s, const CircumplexPlot& plot,
                                  const PlotGeometry& g) {
   std::vector<Marker> markers;
+  for (const CurveKeyMark& k : plot.asked_curve) {
+    markers.push_back(
+        {ToCanvas(g, k.point), kKeyRadiusPx, k.label, kCurveColor, kKeyFontPx, "asked-key-label"});
+  }
   if (plot.target) {
     const CanvasPoint t = ToCanvas(g, *plot.target);
     s << "<g class=\"target\"><circle cx=\"" << Num(t.x_px, 2) << "\" cy=\"" << Num(t.y_px, 2)
       << "\" r=\"" << Num(kTargetRadiusPx) << "\" fill=\"#ffffff\" stroke=\"" << kTargetColor
       << "\" stroke-width=\"2.5\"/><circle cx=\"" << Num(t.x_px, 2) << "\" cy=\"" << Num(t.y_px, 2)
       << "\" r=\"3\" fill=\"" << kTargetColor << "\"/></g>\n";
-    markers.push_back({t, kTargetRadiusPx, "target " + PointLabel(*plot.target), kTargetColor});
+    markers.push_back(
+        {t, kTargetRadiusPx, plot.target_label + " " + PointLabel(*plot.target), kTargetColor});
   }
   if (plot.clip) {
     const CanvasPoint p = ToCanvas(g, *plot.clip);
@@ -465,14 +503,16 @@ void WritePointLabels(std::ostream& s, const std::vector<Marker>& markers,
     obstacles.push_back({m.at.x_px - m.radius_px, m.at.y_px - m.radius_px, m.at.x_px + m.radius_px,
                          m.at.y_px + m.radius_px});
   }
-  // The clip's label first (it is the subject), then achieved, then target.
+  // The clip's label first (it is the subject), then achieved, then target;
+  // the curve keys' time labels last, in the room that is left.
   for (auto it = markers.rbegin(); it != markers.rend(); ++it) {
-    const LabelBox box = PlacePointLabel(g, it->at, it->radius_px,
-                                         EstimateTextWidthPx(it->text, kPointFontPx) * 1.08,
-                                         kPointFontPx * 1.2, obstacles);
+    if (it->text.empty()) continue;
+    const LabelBox box =
+        PlacePointLabel(g, it->at, it->radius_px, EstimateTextWidthPx(it->text, it->font_px) * 1.08,
+                        it->font_px * 1.2, obstacles);
     obstacles.push_back(box);
-    s << Text({box.left_px, box.bottom_px - 0.28 * kPointFontPx}, it->text, kPointFontPx,
-              std::string("class=\"point-label\" fill=\"") + it->color +
+    s << Text({box.left_px, box.bottom_px - 0.28 * it->font_px}, it->text, it->font_px,
+              std::string("class=\"") + it->label_class + "\" fill=\"" + it->color +
                   "\" font-weight=\"bold\" stroke=\"#ffffff\" stroke-width=\"3\" "
                   "paint-order=\"stroke\"");
   }
@@ -497,7 +537,8 @@ std::vector<LegendEntry> LegendEntries(const CircumplexPlot& plot) {
   std::vector<LegendEntry> legend;
   if (plot.clip) legend.push_back({"clip", plot.clip_label + " point"});
   if (plot.timeline.size() >= 2) legend.push_back({"timeline", plot.clip_label + " timeline"});
-  if (plot.target) legend.push_back({"target", "target"});
+  if (plot.target) legend.push_back({"target", plot.target_label});
+  if (!plot.asked_curve.empty()) legend.push_back({"asked-curve", "asked curve"});
   if (plot.achieved) legend.push_back({"achieved", "achieved (re-analysed)"});
   if (plot.achieved_timeline.size() >= 2)
     legend.push_back({"achieved-timeline", "achieved timeline"});
@@ -521,6 +562,10 @@ void WriteLegend(std::ostream& s, const CircumplexPlot& plot, const PlotGeometry
     } else if (e.kind == "target") {
       s << "<circle cx=\"" << Num(x0 + 8) << "\" cy=\"" << Num(y - 4)
         << "\" r=\"6\" fill=\"#ffffff\" stroke=\"" << kTargetColor << "\" stroke-width=\"2\"/>";
+    } else if (e.kind == "asked-curve") {
+      s << "<line x1=\"" << Num(x0) << "\" y1=\"" << Num(y - 4) << "\" x2=\"" << Num(x0 + 16)
+        << "\" y2=\"" << Num(y - 4) << "\" stroke=\"" << kCurveColor
+        << "\" stroke-width=\"2\" stroke-dasharray=\"5 3\"/>";
     } else {
       s << "<line x1=\"" << Num(x0) << "\" y1=\"" << Num(y - 4) << "\" x2=\"" << Num(x0 + 16)
         << "\" y2=\"" << Num(y - 4) << "\" stroke=\""
@@ -547,6 +592,7 @@ std::string RenderCircumplexSvg(const CircumplexPlot& plot, const PlotGeometry& 
   std::vector<LabelBox> fixed_boxes = AxisNameBoxes(g);
   for (const WordLabel& w : words) fixed_boxes.push_back(w.box);
   WriteTimelines(s, plot, g);
+  WriteAskedCurve(s, plot, g);
   WriteArrows(s, plot, g);
   const std::vector<Marker> markers = WriteMarkers(s, plot, g);
   WritePointLabels(s, markers, fixed_boxes, g);

@@ -11,7 +11,10 @@
 // line, so every word still reads at its own angle. On top come the clip's
 // timeline (a path through the per-window points), its point, and, for a
 // stylised clip, the target and the achieved point with an arrow from the
-// input to what was achieved (and a dashed one to what was asked).
+// input to what was achieved (and a dashed one to what was asked); for an
+// edit towards an emotion curve, also the curve asked for, a dashed path
+// through diamond key markers labelled with their times, beside the
+// output's own timeline.
 //
 // Pure C++ with no gRPC and no fonts: text widths are estimated from the
 // character count (DejaVu Sans/Arial proportions), which is all the label
@@ -69,6 +72,13 @@ std::vector<WordLabel> LayoutWordLabels(const PlotGeometry& g);
 // Estimated width of `text` at `font_px` (sans-serif), pixels.
 double EstimateTextWidthPx(const std::string& text, double font_px);
 
+// One key of an asked emotion curve as drawn: where it is, and what to
+// write beside its marker (its time, e.g. "2.5s"; empty: nothing).
+struct CurveKeyMark {
+  AffectPoint point;
+  std::string label;
+};
+
 struct CircumplexPlot {
   std::string title;     // first line, e.g. the file name (escaped on output)
   std::string subtitle;  // second line, e.g. the numbers
@@ -79,7 +89,11 @@ struct CircumplexPlot {
   std::string clip_label = "clip";
   // Stylize only: asked for, and got (the output re-analysed).
   std::optional<AffectPoint> target;
+  std::string target_label = "target";  // "curve mean" for a curve's target
   std::optional<AffectPoint> achieved;
+  // Stylize towards a curve: its keys in time order (a path when there are
+  // two or more, a marker for each).
+  std::vector<CurveKeyMark> asked_curve;
   // The output's own timeline, when known (stylize).
   std::vector<AffectPoint> achieved_timeline;
   // Words drawn bold (e.g. the --to word and the nearest word).

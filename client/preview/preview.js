@@ -1,7 +1,8 @@
 // The preview page's script (page.html): two BVH clips, the input and its
 // edit, drawn with three.js (BVHLoader, SkeletonHelper) side by side or
 // overlaid and played in sync, with the circumplex disk showing each clip's
-// per-window timeline and a cursor at each clip's current time.
+// per-window timeline and a cursor at each clip's current time, and, for an
+// edit towards an emotion curve, the curve asked for (data.asked_curve).
 //
 // esbuild bundles this file with three.js into one classic script at build
 // time (client/CMakeLists.txt); the page runs it synchronously, so the first
@@ -21,7 +22,8 @@
 // State for tests and scripts, in the DOM: #status has data-state
 // ("ready" or "error"), data-errors, data-bones-input/-output (bones drawn)
 // and data-t; each #cursor-input/-output circle has data-time (the clip's own
-// time), data-valence and data-arousal (its point on the disk).
+// time), data-valence and data-arousal (its point on the disk); the asked
+// curve's polyline, when there is one, is #asked-curve with data-keys.
 import {
   AnimationMixer,
   BufferAttribute,
@@ -115,6 +117,15 @@ function drawDisk(data) {
       'text-anchor': 'middle',
       class: 'word-label',
     }, disk).textContent = w.name;
+  }
+  // Under the timelines: the curve asked for, [time_s, valence, arousal] per
+  // key in the output's seconds, dashed through a marker at each key.
+  const asked = data.asked_curve || [];
+  if (asked.length > 0) {
+    const pts = asked.map(([, v, a]) => `${v.toFixed(4)},${(-a).toFixed(4)}`).join(' ');
+    svg('polyline', { points: pts, class: 'asked-curve', id: 'asked-curve', 'data-keys': asked.length }, disk);
+    for (const [, v, a] of asked) svg('circle', { cx: v, cy: -a, r: 0.022, class: 'asked-key' }, disk);
+    document.getElementById('asked-note').hidden = false;
   }
   for (const c of data.clips) {
     const pts = c.timeline.map(([, v, a]) => `${v.toFixed(4)},${(-a).toFixed(4)}`).join(' ');

@@ -1,4 +1,4 @@
-// The page `circumplex-offline preview` writes: client/preview/page.html
+// The preview page (preview_writer.h fills it in): client/preview/page.html
 // with preview.js and three.js bundled into it, carried in the binary as
 // text by a source generated at build time (client/preview/embed.mjs). It is
 // there only when the build had npm and node (CIRCUMPLEX_HAVE_PREVIEW_PAGE;

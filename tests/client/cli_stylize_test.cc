@@ -16,6 +16,7 @@
 #include "engine/model/emotion_space.h"
 #include "engine/motion/bvh.h"
 #include "engine/synthesis/stylize.h"
+#include "tests/client/offline_test_util.h"
 #include "tests/client/server_process.h"
 #include "tests/support/run_command.h"
 #include "tests/support/test_data.h"
@@ -230,6 +231,58 @@ TEST_F(CliStylize, AnEmotionCurveReachesTheEngineFromBothClis) {
   EXPECT_NE(backwards.out.find("header.target_curve.keys[1].time_s must be after"),
             std::string::npos)
       << backwards.out;
+}
+
+// The plot of a curve edit (issue 12): the asked curve, a dashed path
+// through its keys where the summary puts them, each labelled with its
+// output time, beside the achieved timeline, which is the summary's too.
+TEST_F(CliStylize, ACurvePlotDrawsTheAskedCurveBesideTheAchievedTimeline) {
+  const std::string dir = ::testing::TempDir();
+  const std::string svg = dir + "/cli_curve_plot.svg";
+  std::remove(svg.c_str());
+  const auto r = testing::RunStdout(Client("stylize --json " + SampleClip() +
+                                           " --curve 0:neutral,2.5:angry,6:-0.6:-0.5 -o " + dir +
+                                           "/cli_curve_plot.bvh --plot " + svg));
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["asked_curve"].size(), 3u) << j.dump(2);
+  const std::string picture = testing::ReadFileOrDie(svg);
+  const plot::PlotGeometry g;
+  // "x,y" of a polyline as the plot writes them (a tenth of a pixel).
+  const auto canvas = [&g](const nlohmann::json& point) {
+    const plot::CanvasPoint c =
+        plot::ToCanvas(g, {point["valence"].get<double>(), point["arousal"].get<double>()});
+    char text[64];
+    std::snprintf(text, sizeof(text), "%.1f,%.1f", c.x_px, c.y_px);
+    return std::string(text);
+  };
+  std::string asked;
+  for (const auto& key : j["asked_curve"])
+    asked += (asked.empty() ? "" : " ") + canvas(key["point"]);
+  EXPECT_NE(picture.find("class=\"asked-curve\" points=\"" + asked + "\""), std::string::npos)
+      << asked;
+  size_t keys = 0;
+  for (size_t at = picture.find("class=\"asked-key\""); at != std::string::npos;
+       at = picture.find("class=\"asked-key\"", at + 1)) {
+    ++keys;
+  }
+  EXPECT_EQ(keys, 3u);
+  EXPECT_NE(picture.find(">0s</text>"), std::string::npos);
+  // The second key at 2.5 input seconds: output seconds to a tenth, "2s"
+  // rather than "2.0s".
+  char tenths[32];
+  std::snprintf(tenths, sizeof(tenths), "%.1f", 2.5 / j["tempo"].get<double>());
+  std::string second = tenths;
+  if (second.size() > 2 && second.substr(second.size() - 2) == ".0")
+    second.resize(second.size() - 2);
+  EXPECT_NE(picture.find(">" + second + "s</text>"), std::string::npos) << second;
+  EXPECT_NE(picture.find(">curve mean</text>"), std::string::npos);
+  std::string achieved;
+  for (const auto& w : j["achieved_timeline"]) {
+    achieved += (achieved.empty() ? "" : " ") + canvas(w["point"]);
+  }
+  EXPECT_NE(picture.find("class=\"achieved-timeline\" points=\"" + achieved + "\""),
+            std::string::npos);
 }
 
 TEST_F(CliStylize, CoefficientRangesReachTheEngineAndBadOnesAreNamed) {

@@ -8,84 +8,43 @@
 // move with the scrubber to the clips' timeline points (from `analyze
 // --json`) at each clip's time under the normalised sync. Screenshots are
 // kept at <build>/tests/preview_*.png. Skips, saying why, without Chromium
-// or with a circumplex-offline built without the page.
+// or with a circumplex-offline built without the page. Chromium and the
+// page's DOM state: tests/client/preview_page_view.h.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
-#include <map>
-#include <regex>
-#include <sstream>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "tests/client/offline_test_util.h"
-#include "tests/client/png_image.h"
+#include "tests/client/preview_page_view.h"
 #include "tests/support/run_command.h"
 #include "tests/support/test_data.h"
 
 namespace circumplex {
 namespace {
 
+using testing::Attributes;
+using testing::BvhDuration;
+using testing::CountColour;
+using testing::FindChromium;
+using testing::NearColour;
+using testing::Number;
 using testing::OfflineTool;
+using testing::PageView;
 using testing::PngImage;
-using testing::Rgb;
+using testing::PointAt;
 using testing::RunCommand;
+using testing::TimelinePoint;
 
 constexpr char kWithoutPage[] = "built without the preview page";
-
-std::string FindChromium() {
-  for (const char* name : {"chromium", "chromium-browser", "google-chrome"}) {
-    const auto r = RunCommand(std::string("command -v ") + name);
-    if (r.exit_code == 0 && !r.out.empty()) return r.out.substr(0, r.out.find('\n'));
-  }
-  return "";
-}
-
-std::string ReadAll(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
-
-// The attributes of the element with id `id` in `html` (double-quoted, as
-// Chromium serialises them).
-std::map<std::string, std::string> Attributes(const std::string& html, const std::string& id) {
-  std::map<std::string, std::string> out;
-  const size_t at = html.find("id=\"" + id + "\"");
-  if (at == std::string::npos) return out;
-  const size_t begin = html.rfind('<', at);
-  const std::string tag = html.substr(begin, html.find('>', at) - begin);
-  const std::regex attr(R"re(([\w-]+)="([^"]*)")re");
-  for (std::sregex_iterator it(tag.begin(), tag.end(), attr), end; it != end; ++it) {
-    out[(*it)[1]] = (*it)[2];
-  }
-  return out;
-}
-
-double Number(const std::map<std::string, std::string>& attrs, const std::string& name) {
-  const auto it = attrs.find(name);
-  return it == attrs.end() ? NAN : std::stod(it->second);
-}
-
-// (frames - 1) x frame time: a clip's length as three's BVHLoader plays it.
-double BvhDuration(const std::string& path) {
-  std::istringstream in(ReadAll(path));
-  double frames = 0, frame_time = 0;
-  for (std::string line; std::getline(in, line);) {
-    if (line.rfind("Frames:", 0) == 0) frames = std::stod(line.substr(7));
-    if (line.rfind("Frame Time:", 0) == 0) frame_time = std::stod(line.substr(11));
-  }
-  return (frames - 1) * frame_time;
-}
-
-struct TimelinePoint {
-  double t, valence, arousal;
-};
 
 // `analyze --json`'s timeline of one clip.
 std::vector<TimelinePoint> AnalyzedTimeline(const std::string& path) {
@@ -99,25 +58,6 @@ std::vector<TimelinePoint> AnalyzedTimeline(const std::string& path) {
   }
   return out;
 }
-
-// Linear between window centres, the end windows outside them.
-TimelinePoint PointAt(const std::vector<TimelinePoint>& tl, double t) {
-  if (t <= tl.front().t) return tl.front();
-  if (t >= tl.back().t) return tl.back();
-  size_t i = 1;
-  while (tl[i].t < t) ++i;
-  const TimelinePoint& a = tl[i - 1];
-  const TimelinePoint& b = tl[i];
-  const double u = (t - a.t) / (b.t - a.t);
-  return {t, a.valence + u * (b.valence - a.valence), a.arousal + u * (b.arousal - a.arousal)};
-}
-
-struct PageView {
-  std::string dom;
-  std::string console;  // Chromium's CONSOLE lines: messages the page logged
-  PngImage png;
-  std::string png_error;
-};
 
 class PreviewTest : public ::testing::Test {
  protected:
@@ -145,25 +85,7 @@ class PreviewTest : public ::testing::Test {
   // Opens the page at `fragment` in a 1200 x 700 window.
   static PageView Open(const std::string& chromium, const std::string& fragment,
                        const std::string& png_path) {
-    const std::string profile = dir_ + "/chromium-profile";
-    const std::string dom_path = dir_ + "/dom.html";
-    const std::string log_path = dir_ + "/chromium.log";
-    std::remove(png_path.c_str());
-    RunCommand("timeout 120 " + chromium +
-               " --headless=new --no-sandbox --use-angle=swiftshader --enable-unsafe-swiftshader"
-               " --disable-quic --no-first-run --disable-background-networking"
-               " --disable-component-update --disable-sync --enable-logging=stderr --v=0"
-               " --user-data-dir=" +
-               profile + " --window-size=1200,700 --dump-dom --screenshot=" + png_path +
-               " 'file://" + page_ + "#" + fragment + "' >" + dom_path + " 2>" + log_path);
-    PageView v;
-    v.dom = ReadAll(dom_path);
-    std::istringstream log(ReadAll(log_path));
-    for (std::string line; std::getline(log, line);) {
-      if (line.find(":CONSOLE") != std::string::npos) v.console += line + "\n";
-    }
-    v.png_error = testing::DecodePng(ReadAll(png_path), &v.png);
-    return v;
+    return testing::OpenPreviewPage(chromium, page_, fragment, png_path, dir_);
   }
 
   static std::string dir_, input_, output_, page_, stylize_out_;
@@ -175,31 +97,11 @@ std::string PreviewTest::dir_, PreviewTest::input_, PreviewTest::output_, Previe
 bool PreviewTest::stylize_ok_ = false;
 testing::CommandResult PreviewTest::preview_;
 
-bool Near(const Rgb& a, const Rgb& b, int tol) {
-  return std::abs(a.r - b.r) <= tol && std::abs(a.g - b.g) <= tol && std::abs(a.b - b.b) <= tol;
-}
-
-int CountColour(const PngImage& img, const Rgb& c, int x0, int x1) {
-  int n = 0;
-  for (int y = 40; y < img.height - 40; ++y) {
-    for (int x = x0; x < x1; ++x) n += Near(img.At(x, y), c, 40);
-  }
-  return n;
-}
-
 TEST_F(PreviewTest, OneFileWithThreeAndItsLicence) {
-  const std::string page = ReadAll(page_);
+  const std::string page = testing::ReadWholeFile(page_);
   EXPECT_NE(preview_.out.find("wrote " + page_), std::string::npos) << preview_.out;
-  EXPECT_NE(page.find("three 0.187.0 (MIT)"), std::string::npos);
-  EXPECT_NE(page.find("Permission is hereby granted, free of charge"), std::string::npos);
-  // Nothing to fetch: no external script, style sheet or image.
-  EXPECT_EQ(page.find("<script src"), std::string::npos);
-  EXPECT_EQ(page.find("<link"), std::string::npos);
-  EXPECT_EQ(page.find("<img"), std::string::npos);
-  EXPECT_EQ(page.find("@CIRCUMPLEX_PREVIEW_DATA@"), std::string::npos);
-  // Both clips' BVH texts are in it.
+  testing::ExpectSelfContainedPage(page);
   EXPECT_NE(page.find("ROOT Hips"), std::string::npos);
-  EXPECT_NE(page.find("\"role\":\"output\""), std::string::npos);
 }
 
 TEST_F(PreviewTest, ChromiumPlaysBothClipsAndTheScrubberMovesTheCursors) {
@@ -211,53 +113,19 @@ TEST_F(PreviewTest, ChromiumPlaysBothClipsAndTheScrubberMovesTheCursors) {
   const double playhead[2] = {1.0, 6.0};
   const PageView views[2] = {Open(chromium, "t=1&paused", png[0]),
                              Open(chromium, "paused&scrub=6", png[1])};
-  const double durations[2] = {BvhDuration(input_), BvhDuration(output_)};
-  const double longest = std::max(durations[0], durations[1]);
-  ASSERT_GT(durations[0], 0);
-  const std::vector<TimelinePoint> timelines[2] = {AnalyzedTimeline(input_),
-                                                   AnalyzedTimeline(output_)};
-  ASSERT_FALSE(timelines[0].empty());
-  ASSERT_FALSE(timelines[1].empty());
-  const char* roles[2] = {"input", "output"};
-  double cursor[2][2][2];  // [view][clip][valence, arousal]
+  const std::array<testing::ClipTruth, 2> clips = {
+      testing::ClipTruth{"input", BvhDuration(input_), AnalyzedTimeline(input_)},
+      testing::ClipTruth{"output", BvhDuration(output_), AnalyzedTimeline(output_)}};
+  ASSERT_GT(clips[0].duration_s, 0);
+  std::array<std::array<double, 2>, 2> cursor[2];  // [view][clip][valence, arousal]
   for (int v = 0; v < 2; ++v) {
     SCOPED_TRACE("view at " + std::to_string(playhead[v]) + " s");
-    EXPECT_EQ(views[v].console, "") << "the page logged to the console";
-    const auto status = Attributes(views[v].dom, "status");
-    EXPECT_EQ(status.count("data-state") ? status.at("data-state") : "", "ready")
-        << views[v].dom.substr(views[v].dom.find("id=\"status\""), 400);
-    EXPECT_EQ(Number(status, "data-errors"), 0);
-    EXPECT_NEAR(Number(status, "data-t"), playhead[v], 1e-3);
-    EXPECT_GT(Number(status, "data-bones-input"), 10);
-    EXPECT_GT(Number(status, "data-bones-output"), 10);
-    for (int c = 0; c < 2; ++c) {
-      SCOPED_TRACE(roles[c]);
-      const auto a = Attributes(views[v].dom, std::string("cursor-") + roles[c]);
-      // Normalised sync: each clip at the same fraction of its length.
-      const double t = Number(a, "data-time");
-      EXPECT_NEAR(t, playhead[v] / longest * durations[c], 2e-3);
-      const TimelinePoint want = PointAt(timelines[c], t);
-      EXPECT_NEAR(Number(a, "data-valence"), want.valence, 2e-3);
-      EXPECT_NEAR(Number(a, "data-arousal"), want.arousal, 2e-3);
-      // Drawn there on the disk (SVG y down).
-      EXPECT_NEAR(Number(a, "cx"), want.valence, 2e-3);
-      EXPECT_NEAR(Number(a, "cy"), -want.arousal, 2e-3);
-      cursor[v][c][0] = Number(a, "data-valence");
-      cursor[v][c][1] = Number(a, "data-arousal");
-    }
-    // The picture: the input's blue skeleton on the left of the stage, the
-    // output's green one on its right (the disk panel, which has both
-    // colours too, starts past 70% of the width).
-    ASSERT_EQ(views[v].png_error, "") << png[v];
-    const PngImage& img = views[v].png;
-    ASSERT_EQ(img.width, 1200);
-    EXPECT_GT(CountColour(img, {0x1f, 0x77, 0xb4}, 0, 420), 100) << png[v];
-    EXPECT_GT(CountColour(img, {0x2c, 0xa0, 0x2c}, 440, 840), 100) << png[v];
+    cursor[v] = testing::ExpectBothClipsPlaying(views[v], playhead[v], clips, png[v]);
   }
   for (int c = 0; c < 2; ++c) {
     EXPECT_GT(std::hypot(cursor[1][c][0] - cursor[0][c][0], cursor[1][c][1] - cursor[0][c][1]),
               1e-3)
-        << roles[c] << "'s cursor did not move";
+        << clips[c].role << "'s cursor did not move";
   }
   // The two times give different pictures of the skeletons.
   const PngImage& a = views[0].png;
@@ -266,7 +134,7 @@ TEST_F(PreviewTest, ChromiumPlaysBothClipsAndTheScrubberMovesTheCursors) {
   ASSERT_EQ(a.height, b.height);
   int differ = 0;
   for (int y = 40; y < a.height - 40; ++y) {
-    for (int x = 0; x < 840; ++x) differ += !Near(a.At(x, y), b.At(x, y), 8);
+    for (int x = 0; x < 840; ++x) differ += !NearColour(a.At(x, y), b.At(x, y), 8);
   }
   EXPECT_GT(differ, 500) << png[0] << " and " << png[1];
 }

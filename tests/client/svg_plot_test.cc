@@ -10,6 +10,7 @@
 #include <limits>
 #include <regex>
 #include <string>
+#include <vector>
 
 #include "engine/model/emotion_space.h"
 
@@ -187,6 +188,78 @@ TEST(SvgPlot, StylizeDrawsTargetAchievedAndAnArrowTowardsAchieved) {
   p.achieved = p.clip;
   p.target.reset();
   EXPECT_EQ(RenderCircumplexSvg(p, g).find("class=\"arrow-achieved\""), std::string::npos);
+}
+
+// The canvas points of the first polyline of class `cls` ("" when none).
+std::vector<CanvasPoint> PolylinePoints(const std::string& svg, const std::string& cls) {
+  std::vector<CanvasPoint> out;
+  std::smatch m;
+  if (!std::regex_search(svg, m, std::regex("class=\"" + cls + "\" points=\"([^\"]*)\""))) {
+    return out;
+  }
+  const std::string points = m[1].str();
+  const std::regex pair("([0-9.]+),([0-9.]+)");
+  for (auto it = std::sregex_iterator(points.begin(), points.end(), pair);
+       it != std::sregex_iterator(); ++it) {
+    out.push_back({std::stod((*it)[1]), std::stod((*it)[2])});
+  }
+  return out;
+}
+
+TEST(SvgPlot, AnAskedCurveIsADashedPathThroughItsKeysWithTheirTimes) {
+  const PlotGeometry g;
+  CircumplexPlot p;
+  p.clip = AffectPoint{-0.5, -0.3};
+  p.clip_label = "input";
+  p.target = AffectPoint{0.1, 0.2};
+  p.target_label = "curve mean";
+  p.achieved = AffectPoint{0.0, 0.1};
+  p.achieved_timeline = {{-0.4, -0.2}, {0.0, 0.1}, {0.3, 0.4}};
+  p.asked_curve = {{{-0.2, -0.6}, "0s"}, {{0.7, 0.5}, "2.5s"}, {{-0.6, -0.5}, "5.3s"}};
+  const std::string svg = RenderCircumplexSvg(p, g);
+  EXPECT_EQ(Count(svg, "<g"), Count(svg, "</g>"));
+  EXPECT_EQ(Count(svg, "<text"), Count(svg, "</text>"));
+
+  const std::vector<CanvasPoint> path = PolylinePoints(svg, "asked-curve");
+  ASSERT_EQ(path.size(), p.asked_curve.size());
+  for (size_t i = 0; i < path.size(); ++i) {
+    const CanvasPoint want = ToCanvas(g, p.asked_curve[i].point);
+    EXPECT_NEAR(path[i].x_px, want.x_px, 0.051) << "key " << i;
+    EXPECT_NEAR(path[i].y_px, want.y_px, 0.051) << "key " << i;
+  }
+  // Dashed, in a colour of its own (not the target's red), a diamond per key
+  // and its time beside it.
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(svg, m, std::regex("class=\"asked-curve\"[^>]*>")));
+  EXPECT_NE(m[0].str().find("stroke-dasharray"), std::string::npos) << m[0];
+  EXPECT_EQ(m[0].str().find("#d62728"), std::string::npos) << m[0];
+  EXPECT_EQ(Count(svg, "class=\"asked-key\""), 3u);
+  for (const char* label : {">0s</text>", ">2.5s</text>", ">5.3s</text>"}) {
+    EXPECT_NE(svg.find(label), std::string::npos) << label;
+  }
+  EXPECT_EQ(Count(svg, "class=\"asked-key-label\""), 3u);
+  // The legend names it, and the target as the curve's mean; the achieved
+  // timeline is drawn beside it.
+  EXPECT_NE(svg.find(">asked curve</text>"), std::string::npos);
+  EXPECT_NE(svg.find(">curve mean</text>"), std::string::npos);
+  EXPECT_NE(svg.find("curve mean (+0.10, +0.20)"), std::string::npos);
+  EXPECT_EQ(PolylinePoints(svg, "achieved-timeline").size(), 3u);
+
+  // One key: its marker, no path; no label: nothing written beside it.
+  p.asked_curve = {{{0.7, 0.5}, ""}};
+  const std::string one = RenderCircumplexSvg(p, g);
+  EXPECT_EQ(one.find("class=\"asked-curve\""), std::string::npos);
+  EXPECT_EQ(Count(one, "class=\"asked-key\""), 1u);
+  EXPECT_EQ(one.find("asked-key-label"), std::string::npos);
+
+  // No curve: nothing of it, and the target is plain "target".
+  p.asked_curve.clear();
+  p.target_label = "target";
+  const std::string none = RenderCircumplexSvg(p, g);
+  EXPECT_EQ(none.find("asked-curve"), std::string::npos);
+  EXPECT_EQ(none.find("asked-key"), std::string::npos);
+  EXPECT_EQ(none.find(">asked curve</text>"), std::string::npos);
+  EXPECT_NE(none.find(">target</text>"), std::string::npos);
 }
 
 TEST(SvgPlot, WritesTheFile) {
