@@ -624,6 +624,8 @@ void SummaryToProto(const StylizeResult& result, const std::string& clip_id,
                        : "feature " + std::to_string(c.feature));
     f->set_desired(c.desired);
     f->set_achieved(c.achieved);
+    PointToProto(c.push, f->mutable_push());
+    f->set_push_word(c.push_word);
   }
   // A window every third of a second (10 at 30 Hz): enough to draw.
   constexpr size_t kTimelineStride = 10;

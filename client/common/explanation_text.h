@@ -1,9 +1,12 @@
 // What an edit changed, as the text summaries of both stylize commands
 // print it (from the StylizeSummary both fill the same way):
-//   rules    pelvis 0.97 [0.94, 1.00]  torso 1.02 [1.00, 1.05]  ...
-//   features asked -> achieved: hand_speed_l +0.120 -> +0.080, ...
+//   rules      pelvis 0.97 [0.94, 1.00]  torso 1.02 [1.00, 1.05]  ...
+//   features   asked -> achieved: hand_speed_left.mean +0.120 -> +0.080, ...
+//   pushes     (valence, arousal) towards: hand_speed_left.mean (+0.012, +0.045) excited, ...
 // Coefficients are 1 for no change; feature changes are in normalized
-// units (the training range of a feature is [0, 1]).
+// units (the training range of a feature is [0, 1]); a push is the change
+// of (valence, arousal) the achieved change alone makes, with its
+// direction's word ("none": too small to have one).
 #ifndef CIRCUMPLEX_CLIENT_COMMON_EXPLANATION_TEXT_H_
 #define CIRCUMPLEX_CLIENT_COMMON_EXPLANATION_TEXT_H_
 
@@ -14,8 +17,8 @@
 
 namespace circumplex::client {
 
-// The rules line and the features line (the three most asked), each
-// starting with `indent` and ending in a newline.
+// The rules line, the features line (the three most asked) and their
+// pushes, each starting with `indent` and ending in a newline.
 inline std::string ExplanationText(const circumplex::v1::StylizeSummary& s,
                                    const std::string& indent) {
   char buf[96];
@@ -32,6 +35,12 @@ inline std::string ExplanationText(const circumplex::v1::StylizeSummary& s,
       const auto& f = s.feature_changes(i);
       std::snprintf(buf, sizeof(buf), " %+.3f -> %+.3f", f.desired(), f.achieved());
       out += std::string(i == 0 ? " " : ", ") + f.feature() + buf;
+    }
+    out += "\n" + indent + "pushes     (valence, arousal) towards:";
+    for (int i = 0; i < s.feature_changes_size() && i < 3; ++i) {
+      const auto& f = s.feature_changes(i);
+      std::snprintf(buf, sizeof(buf), " (%+.3f, %+.3f) ", f.push().valence(), f.push().arousal());
+      out += std::string(i == 0 ? " " : ", ") + f.feature() + buf + f.push_word();
     }
     out += "\n";
   }

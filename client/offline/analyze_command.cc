@@ -1,4 +1,4 @@
-// `circumplex-offline analyze [--model BUNDLE] FILE.bvh... [--json]`: per
+// `circumplex-offline analyze [--model BUNDLE] FILE.bvh... [--json] [--explain]`: per
 // clip, the point (valence, arousal), its quadrant, the nearest emotion word,
 // the share of its windows in each pose cluster, and a per-window timeline of
 // points. Text output samples the timeline every --timeline-step seconds;
@@ -11,12 +11,19 @@
 // (stdout is flushed per clip) and the others are still analysed; a last
 // line counts the failures and the exit code is then 1. A file "-" is read
 // from stdin (once; it is named "<stdin>").
+// --explain adds which features put the clip where it is, relative to the
+// training data (engine/model/feature_attribution.h; ExplainHelp says
+// what is printed): a text table before the timeline, and in JSON an
+// "explanation" object beside the clip's AnalyzeEmotionResponse fields
+// (no RPC carries it).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -28,6 +35,8 @@
 #include "client/offline/model_flags.h"
 #include "engine/model/analyzer.h"
 #include "engine/model/bundle.h"
+#include "engine/model/clip_analysis.h"
+#include "engine/model/feature_attribution.h"
 #include "engine/motion/bvh.h"
 #include "wire/clip_codec.h"
 
@@ -43,21 +52,95 @@ struct AnalyzeArgs {
   int window_stride = 1;
   double timeline_step_s = 0.5;
   bool json = false;
+  bool explain = false;
 };
+
+// What --explain prints, for --help (lines broken: CLI11 indents them).
+std::string ExplainHelp() {
+  return "Also say which features put each clip where it is, relative to the\n"
+         "training data: the " +
+         std::to_string(kDefaultAttributions) +
+         " features the model reads whose distance from the\n"
+         "training mean moves the point most. Per feature: the clip's mean and\n"
+         "the training mean, normalized (the training range is [0, 1]: 1.3 lies\n"
+         "past its maximum); the contribution, the point minus the point with\n"
+         "only that feature at the training mean (valence, arousal); the word of\n"
+         "its direction ('none' below " +
+         MessageNumber(kNegligiblePush) +
+         "). Also the point with every read feature\n"
+         "at the training mean. JSON, per clip: \"explanation\": {\"reference\":\n"
+         "{valence, arousal}, \"features_read\": N, \"features\": [{\"feature\",\n"
+         "\"value\", \"training_mean\", \"contribution\": {valence, arousal},\n"
+         "\"towards\"}]}";
+}
+
+// One analysed clip: its report, and with --explain its attribution.
+struct AnalyzedClip {
+  AnalysisReport report;
+  std::optional<ClipAttribution> attribution;
+};
+
+nlohmann::ordered_json PointJson(const AffectPoint& p) {
+  nlohmann::ordered_json j;
+  j["valence"] = p.valence;
+  j["arousal"] = p.arousal;
+  return j;
+}
+
+// The --explain object (ExplainHelp), features named as the model names them.
+nlohmann::ordered_json AttributionToJson(const ClipAttribution& a, const Model& model) {
+  nlohmann::ordered_json j;
+  j["reference"] = PointJson(a.reference);
+  j["features_read"] = a.features_read;
+  nlohmann::ordered_json features = nlohmann::ordered_json::array();
+  for (const FeatureAttribution& f : a.features) {
+    nlohmann::ordered_json e;
+    e["feature"] = model.feature_names[f.feature];
+    e["value"] = f.value;
+    e["training_mean"] = f.training_mean;
+    e["contribution"] = PointJson(f.contribution);
+    e["towards"] = f.towards;
+    features.push_back(std::move(e));
+  }
+  j["features"] = std::move(features);
+  return j;
+}
 
 // The clip's entry in --json: the AnalyzeEmotionResponse `circumplex analyze --json`
 // prints, filled by the conversion the server uses (wire/clip_codec.h) and
 // printed the same way, so one script reads both; then "file", the path as
 // given ("<stdin>"). The clip id is the file's name, as the client sends it.
-nlohmann::ordered_json ReportToJson(const std::string& file, const AnalysisReport& r) {
+// With --explain, "explanation" last.
+nlohmann::ordered_json ReportToJson(const std::string& file, const AnalyzedClip& clip,
+                                    const Model& model) {
   pb::AnalyzeEmotionResponse message;
-  server::ReportToProto(r, file.substr(file.find_last_of('/') + 1), &message);
+  server::ReportToProto(clip.report, file.substr(file.find_last_of('/') + 1), &message);
   nlohmann::ordered_json j = nlohmann::ordered_json::parse(client::ToJson(message));
   j["file"] = file;
+  if (clip.attribution) j["explanation"] = AttributionToJson(*clip.attribution, model);
   return j;
 }
 
-void PrintReport(const std::string& file, const AnalysisReport& r, double step_s) {
+void PrintAttribution(const ClipAttribution& a, const Model& model) {
+  std::printf("  explain    %zu of the %d features the model reads, by what their distance from\n",
+              a.features.size(), a.features_read);
+  std::printf("             the training mean adds to the point (clip and train normalized: the\n");
+  std::printf(
+      "             training range is [0, 1]); all of them at the training mean, the point\n");
+  std::printf("             would be valence %+.3f, arousal %+.3f\n", a.reference.valence,
+              a.reference.arousal);
+  std::printf("    %-32s %7s %7s %8s %8s  %s\n", "feature", "clip", "train", "valence", "arousal",
+              "towards");
+  for (const FeatureAttribution& f : a.features) {
+    std::printf("    %-32s %7.3f %7.3f %+8.3f %+8.3f  %s\n", model.feature_names[f.feature].c_str(),
+                f.value, f.training_mean, f.contribution.valence, f.contribution.arousal,
+                f.towards.c_str());
+  }
+}
+
+void PrintReport(const std::string& file, const AnalyzedClip& clip, const Model& model,
+                 double step_s) {
+  const AnalysisReport& r = clip.report;
   std::printf("%s\n", file.c_str());
   std::printf("  source     %d frames at %.3f Hz (%.2f s), %s units, body %.2f m\n",
               r.source_frames, r.source_rate_hz, r.duration_s, r.body.unit_name.c_str(),
@@ -74,7 +157,9 @@ void PrintReport(const std::string& file, const AnalysisReport& r, double step_s
   for (size_t c = 0; c < r.cluster_occupancy.size(); ++c) {
     std::printf(" %zu:%.0f%%", c, 100 * r.cluster_occupancy[c]);
   }
-  std::printf("\n  timeline   %zu windows%s\n", r.timeline.size(), step_s > 0 ? " (sampled)" : "");
+  std::printf("\n");
+  if (clip.attribution) PrintAttribution(*clip.attribution, model);
+  std::printf("  timeline   %zu windows%s\n", r.timeline.size(), step_s > 0 ? " (sampled)" : "");
   std::printf("  %9s %8s %8s %7s\n", "time_s", "valence", "arousal", "cluster");
   double next_s = -1e300;
   for (const WindowPrediction& w : r.timeline) {
@@ -98,7 +183,7 @@ Status RunAnalyze(const AnalyzeArgs& args) {
   int exit_code = 0;
   for (const std::string& path : args.files) {
     const std::string file = client::InputName(path);
-    Result<AnalysisReport> report = [&]() -> Result<AnalysisReport> {
+    Result<AnalyzedClip> report = [&]() -> Result<AnalyzedClip> {
       Result<RawBvh> raw = client::ReadBvhInput(path);
       Result<Clip> clip = raw.ok() ? BuildClip(*raw) : Result<Clip>(raw.status());
       if (!clip.ok()) {
@@ -111,7 +196,19 @@ Status RunAnalyze(const AnalyzeArgs& args) {
       clip->set_humanoid_overrides(overrides);
       auto r = AnalyzeClip(*model, *clip, options);
       if (!r.ok()) return r.status().WithContext(file);
-      return r;
+      AnalyzedClip analyzed{std::move(r).value(), std::nullopt};
+      if (args.explain) {
+        // The analysis's windows again (AnalyzeClip keeps no features), so
+        // the attribution's point is the analysed one.
+        ClipExtractionOptions extraction;
+        extraction.window_stride = options.window_stride;
+        auto features = ExtractClipFeatures(*clip, extraction);
+        if (!features.ok()) return features.status().WithContext(file);
+        auto attribution = AttributeClip(*model, *features);
+        if (!attribution.ok()) return attribution.status().WithContext(file);
+        analyzed.attribution = std::move(attribution).value();
+      }
+      return analyzed;
     }();
     if (!report.ok()) {
       // stdout holds nothing unwritten here (flushed after each clip), so
@@ -122,9 +219,9 @@ Status RunAnalyze(const AnalyzeArgs& args) {
       continue;
     }
     if (args.json) {
-      clips.push_back(ReportToJson(file, *report));
+      clips.push_back(ReportToJson(file, *report, *model));
     } else {
-      PrintReport(file, *report, args.timeline_step_s);
+      PrintReport(file, *report, *model, args.timeline_step_s);
       std::fflush(stdout);
     }
   }
@@ -157,7 +254,8 @@ void AddAnalyzeCommand(CLI::App& app) {
                   "Text output: seconds between printed timeline rows (0: every window)")
       ->capture_default_str();
   cmd->add_flag("--json", args->json, "Print JSON instead of text");
-  SetCommandHelpFooter(cmd, "analyze walk.bvh run.bvh --timeline-step 1");
+  cmd->add_flag("--explain", args->explain, ExplainHelp());
+  SetCommandHelpFooter(cmd, "analyze walk.bvh run.bvh --timeline-step 1 --explain");
   cmd->callback([args]() {
     // stdin holds one clip: a usage error (exit 2), before any work.
     if (std::count_if(args->files.begin(), args->files.end(), client::IsStdio) > 1) {

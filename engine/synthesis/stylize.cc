@@ -15,6 +15,7 @@
 #include "engine/model/clip_analysis.h"
 #include "engine/model/cue_ridge.h"
 #include "engine/model/emotion_space.h"
+#include "engine/model/feature_attribution.h"
 #include "engine/motion/forward_kinematics.h"
 #include "engine/motion/resample.h"
 #include "engine/motion/rotation.h"
@@ -431,7 +432,7 @@ Eigen::VectorXd NormalizedMean(const FeatureNormalization& normalization,
 }
 
 // The keyframes' selected features ranked by their mean desired change
-// (Stylize fills in what the returned output achieved).
+// (Stylize fills in what the returned output achieved, and its push).
 std::vector<FeatureChange> ExplainFeatures(const PassContext& p) {
   const int n = kNumDerivedFeatures;
   Eigen::VectorXd desired = Eigen::VectorXd::Zero(n);
@@ -444,7 +445,11 @@ std::vector<FeatureChange> ExplainFeatures(const PassContext& p) {
   }
   std::vector<FeatureChange> changes;
   for (int c = 0; c < n; ++c) {
-    if (count[c] > 0) changes.push_back({c, desired[c] / count[c], 0.0});
+    if (count[c] == 0) continue;
+    FeatureChange change;
+    change.feature = c;
+    change.desired = desired[c] / count[c];
+    changes.push_back(change);
   }
   std::stable_sort(changes.begin(), changes.end(),
                    [](const FeatureChange& a, const FeatureChange& b) {
@@ -979,6 +984,9 @@ Result<StylizeResult> Stylize(const Model& model, const Clip& clip, const Styliz
   const AffectPoint input_point = analysis.prediction.point;
   const Eigen::VectorXd input_feature_mean =
       NormalizedMean(model.normalization, analysis.features.windows.values);
+  // Read-only: what each achieved feature change pushes the input towards.
+  CIRCUMPLEX_ASSIGN_OR_RETURN(const FeatureProbe input_probe,
+                              FeatureProbe::Create(model, analysis.features));
   const double input_distance = Distance(input_point, options.target);
 
   // The paper's desired features (RCMF) first. When no pass of that loop
@@ -1018,6 +1026,8 @@ Result<StylizeResult> Stylize(const Model& model, const Clip& clip, const Styliz
   // Achieved against the caller's input, whichever pass was returned.
   for (FeatureChange& c : best.diagnostics.feature_changes) {
     c.achieved = best.output_feature_mean[c.feature] - input_feature_mean[c.feature];
+    CIRCUMPLEX_ASSIGN_OR_RETURN(c.push, input_probe.Push(c.feature, c.achieved));
+    c.push_word = DescribePush(c.push);
   }
   best.input = input_point;
   best.input_duration_s = clip.duration_s();

@@ -134,11 +134,19 @@ struct CoefficientSpread {
 
 // One selected feature the rules aimed at: the mean desired change over
 // the keyframes aiming at it, and the change of the clip's mean that the
-// output achieved, both in normalized units (the training range is [0, 1]).
+// output achieved, both in normalized units (the training range is [0, 1]);
+// then what that achieved change alone does to the analysis model's
+// estimate of the input (feature_attribution.h: the input's features with
+// only this one moved by `achieved`, everything else held). The achieved
+// change, not the desired one: the push says what the edit did through
+// this feature. Zero for a feature the analysis model does not read (the
+// cue ridge reads 26 cues; the rules aim at the clusters' selections).
 struct FeatureChange {
   int feature = 0;  // column, Model::feature_names order
   double desired = 0.0;
   double achieved = 0.0;
+  AffectPoint push;       // a change of (valence, arousal), not a point
+  std::string push_word;  // DescribePush(push): its direction's word, or "none"
 };
 
 // What the rules and the IK did, for reports and tests.

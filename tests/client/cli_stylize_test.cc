@@ -113,6 +113,15 @@ TEST_F(CliStylize, OnePassKeepingTheTempoEqualsTheOfflineEngine) {
   EXPECT_DOUBLE_EQ(j["left_hand"]["mean"].get<double>(), offline.result.diagnostics.left_hand.mean);
   ASSERT_FALSE(j["feature_changes"].empty()) << j.dump(2);
   EXPECT_FALSE(j["feature_changes"][0]["feature"].get<std::string>().empty());
+  // Each change's push, as the engine measured it, and its word.
+  const std::vector<FeatureChange>& changes = offline.result.diagnostics.feature_changes;
+  ASSERT_EQ(j["feature_changes"].size(), changes.size());
+  for (size_t i = 0; i < changes.size(); ++i) {
+    const auto& f = j["feature_changes"][i];
+    EXPECT_DOUBLE_EQ(f["push"]["valence"].get<double>(), changes[i].push.valence) << f.dump();
+    EXPECT_DOUBLE_EQ(f["push"]["arousal"].get<double>(), changes[i].push.arousal) << f.dump();
+    EXPECT_EQ(f["push_word"], changes[i].push_word) << f.dump();
+  }
   EXPECT_DOUBLE_EQ(j["achieved"]["valence"].get<double>(), offline.result.achieved.valence);
   EXPECT_DOUBLE_EQ(j["achieved"]["arousal"].get<double>(), offline.result.achieved.arousal);
   EXPECT_TRUE(testing::ReadFileOrDie(out) == offline.bvh_text)
@@ -408,6 +417,21 @@ TEST_F(CliStylize, TextOutputSaysBeforeTargetAchieved) {
   EXPECT_NE(r.out.find("  before     valence"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("  target     valence -0.500, arousal -0.500"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find(achieved), std::string::npos) << r.out;
+  // The explanation's pushes line: the three most asked features, each
+  // with the change of (valence, arousal) its achieved change makes.
+  const auto model = LoadBundle(testing::TestBundlePath());
+  ASSERT_TRUE(model.ok());
+  const std::vector<FeatureChange>& changes = offline.result.diagnostics.feature_changes;
+  ASSERT_FALSE(changes.empty());
+  std::string pushes = "  pushes     (valence, arousal) towards:";
+  for (size_t i = 0; i < changes.size() && i < 3; ++i) {
+    char push[96];
+    std::snprintf(push, sizeof(push), " (%+.3f, %+.3f) ", changes[i].push.valence,
+                  changes[i].push.arousal);
+    pushes += std::string(i == 0 ? " " : ", ") + (*model)->feature_names[changes[i].feature] +
+              push + changes[i].push_word;
+  }
+  EXPECT_NE(r.out.find(pushes + "\n"), std::string::npos) << pushes << "\n" << r.out;
   EXPECT_NE(r.out.find("  wrote      " + out + " (" +
                        std::to_string(offline.result.clip.num_frames()) + " frames)"),
             std::string::npos)

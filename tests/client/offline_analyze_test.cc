@@ -3,6 +3,9 @@
 // last line counts the failures, exit code 1), and the bundle it names.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -95,6 +98,91 @@ TEST(OfflineAnalyze, JsonNamesTheBundleAndCountsFailuresOnStderr) {
   EXPECT_NE(errors.out.find("error: cannot open " + missing), std::string::npos) << errors.out;
   EXPECT_NE(errors.out.find("error: 1 of 2 files failed\n"), std::string::npos) << errors.out;
   EXPECT_EQ(errors.out.find("using bundle"), std::string::npos) << errors.out;  // JSON has it
+}
+
+// --explain on two real walks, an energetic and a tired one: the text
+// table and the JSON say the same, the features come largest contribution
+// first, each with the word of its direction, and the analysis itself is
+// unchanged by asking.
+TEST(OfflineAnalyze, ExplainSaysWhichFeaturesPutTheClipWhereItIs) {
+  REQUIRE_BUNDLE();
+  CIRCUMPLEX_REQUIRE_DATA();
+  const std::string dir = testing::DataDir() + "/bandai-namco-1/bvh/dataset-1_";
+  const std::string files = dir + "walk_active_001.bvh " + dir + "walk_tired_001.bvh";
+  const std::string base = OfflineTool() + " analyze --model " + BundlePath() + " " + files;
+  const auto plain = RunStdout(base + " --json");
+  const auto json = RunStdout(base + " --json --explain");
+  const auto text = RunStdout(base + " --explain");
+  ASSERT_EQ(plain.exit_code, 0) << plain.out;
+  ASSERT_EQ(json.exit_code, 0) << json.out;
+  ASSERT_EQ(text.exit_code, 0) << text.out;
+  const auto p = nlohmann::json::parse(plain.out);
+  const auto j = nlohmann::json::parse(json.out);
+  ASSERT_EQ(j["clips"].size(), 2u);
+  const std::vector<std::string> lines = Lines(text.out);
+  for (int c = 0; c < 2; ++c) {
+    const auto& clip = j["clips"][c];
+    EXPECT_FALSE(p["clips"][c].contains("explanation"));
+    EXPECT_EQ(clip["point"], p["clips"][c]["point"]);  // asking changes nothing
+    ASSERT_TRUE(clip.contains("explanation")) << clip.dump(2);
+    const auto& e = clip["explanation"];
+    const int read = e["features_read"].get<int>();
+    ASSERT_GT(read, 0);
+    ASSERT_EQ(e["features"].size(), static_cast<size_t>(std::min(read, 8)));
+    // The text block of this clip: its header, then a row per feature.
+    const int at = IndexOf(lines, clip["file"].get<std::string>());
+    ASSERT_GE(at, 0) << text.out;
+    int header = -1;
+    for (size_t i = at; i < lines.size() && header < 0; ++i) {
+      if (lines[i].rfind("  explain    " + std::to_string(e["features"].size()) + " of the " +
+                             std::to_string(read) + " features the model reads",
+                         0) == 0) {
+        header = static_cast<int>(i);
+      }
+    }
+    ASSERT_GE(header, 0) << text.out;
+    char reference[96];
+    std::snprintf(reference, sizeof(reference), "would be valence %+.3f, arousal %+.3f",
+                  e["reference"]["valence"].get<double>(), e["reference"]["arousal"].get<double>());
+    EXPECT_NE(lines[header + 3].find(reference), std::string::npos) << lines[header + 3];
+    double previous = 1e9;
+    for (size_t i = 0; i < e["features"].size(); ++i) {
+      const auto& f = e["features"][i];
+      const double dv = f["contribution"]["valence"].get<double>();
+      const double da = f["contribution"]["arousal"].get<double>();
+      const double length = std::hypot(dv, da);
+      EXPECT_LE(length, previous) << f.dump();
+      previous = length;
+      ASSERT_TRUE(std::isfinite(length)) << f.dump();
+      const std::string towards = f["towards"];
+      EXPECT_EQ(towards == "none", length < 0.01) << f.dump();
+      const double value = f["value"].get<double>(), mean = f["training_mean"].get<double>();
+      EXPECT_GE(mean, 0.0);
+      EXPECT_LE(mean, 1.0);
+      char row[160];
+      std::snprintf(row, sizeof(row), "    %-32s %7.3f %7.3f %+8.3f %+8.3f  %s",
+                    f["feature"].get<std::string>().c_str(), value, mean, dv, da, towards.c_str());
+      EXPECT_EQ(lines[header + 5 + i], row) << text.out;
+    }
+  }
+  // One training mean for both: the same reference point.
+  EXPECT_EQ(j["clips"][0]["explanation"]["reference"], j["clips"][1]["explanation"]["reference"]);
+  // The energetic walk sits above the tired one, and the largest
+  // contributions say why: they lift the first and lower the second.
+  const auto arousal_of = [&j](int c) {
+    double sum = 0.0;
+    for (const auto& f : j["clips"][c]["explanation"]["features"]) {
+      sum += f["contribution"]["arousal"].get<double>();
+    }
+    return sum;
+  };
+  EXPECT_GT(j["clips"][0]["point"]["arousal"].get<double>(),
+            j["clips"][1]["point"]["arousal"].get<double>());
+  EXPECT_GT(arousal_of(0), arousal_of(1));
+
+  const auto help = RunStdout(OfflineTool() + " analyze --help");
+  EXPECT_NE(help.out.find("--explain"), std::string::npos) << help.out;
+  EXPECT_NE(help.out.find("training_mean"), std::string::npos) << help.out;
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -13,6 +14,7 @@
 #include "engine/features/body_track.h"
 #include "engine/features/features.h"
 #include "engine/model/clip_analysis.h"
+#include "engine/model/feature_attribution.h"
 #include "engine/motion/bvh.h"
 #include "engine/motion/rotation.h"
 #include "tests/engine/synthesis/stylize_fixtures.h"
@@ -174,6 +176,62 @@ TEST_F(StylizeTest, TheDiagnosticsExplainWhatChanged) {
     EXPECT_NEAR(c.achieved, out_mean[c.feature] - in_mean[c.feature], 1e-9)
         << model_->feature_names[c.feature];
   }
+  // Pushed towards: the input's estimate with only that feature moved by
+  // its achieved change, minus the input's point, and the direction's word.
+  const Result<FeatureProbe> probe = FeatureProbe::Create(*model_, *in);
+  ASSERT_TRUE(probe.ok()) << probe.status().ToString();
+  EXPECT_EQ(probe->point().valence, r->input.valence);
+  EXPECT_EQ(probe->point().arousal, r->input.arousal);
+  for (const FeatureChange& c : d.feature_changes) {
+    const Result<AffectPoint> push = probe->Push(c.feature, c.achieved);
+    ASSERT_TRUE(push.ok()) << push.status().ToString();
+    EXPECT_EQ(c.push.valence, push->valence) << model_->feature_names[c.feature];
+    EXPECT_EQ(c.push.arousal, push->arousal) << model_->feature_names[c.feature];
+    EXPECT_EQ(c.push_word, DescribePush(c.push));
+    const bool read = std::find(probe->read_features().begin(), probe->read_features().end(),
+                                c.feature) != probe->read_features().end();
+    // A feature the cue ridge does not read pushes nothing (most of the
+    // rules' features: they are the pose clusters' selections).
+    if (!read || c.achieved == 0.0) {
+      EXPECT_EQ(Radius(c.push), 0.0) << model_->feature_names[c.feature];
+    } else {
+      EXPECT_GT(Radius(c.push), 0.0) << model_->feature_names[c.feature];
+    }
+  }
+}
+
+// With the exemplar predictor the analyser reads the clusters' selected
+// features, the ones the rules aim at: every achieved change pushes, and
+// the pushes are the exemplar analysis's own finite differences.
+TEST_F(StylizeTest, EachAchievedChangePushesTheExemplarAnalysis) {
+  const Model* exemplar_model = testing::ExemplarModel();
+  ASSERT_NE(exemplar_model, nullptr);
+  const Clip clip = Load(Bandai("walk_normal_002"));
+  StylizeOptions o;
+  o.target = WordPoint(*FindWord("excited"));
+  o.max_passes = 1;
+  const Result<StylizeResult> r = Stylize(*exemplar_model, clip, o);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  const Result<ClipFeatures> in = ExtractClipFeatures(clip, {});
+  ASSERT_TRUE(in.ok());
+  const Result<FeatureProbe> probe = FeatureProbe::Create(*exemplar_model, *in);
+  ASSERT_TRUE(probe.ok()) << probe.status().ToString();
+  const std::vector<FeatureChange>& changes = r->diagnostics.feature_changes;
+  ASSERT_FALSE(changes.empty());
+  int named = 0;
+  for (const FeatureChange& c : changes) {
+    const std::vector<int>& read = probe->read_features();
+    EXPECT_NE(std::find(read.begin(), read.end(), c.feature), read.end())
+        << exemplar_model->feature_names[c.feature];
+    const Result<AffectPoint> push = probe->Push(c.feature, c.achieved);
+    ASSERT_TRUE(push.ok());
+    EXPECT_EQ(c.push.valence, push->valence);
+    EXPECT_EQ(c.push.arousal, push->arousal);
+    EXPECT_TRUE(std::isfinite(c.push.valence) && std::isfinite(c.push.arousal));
+    EXPECT_EQ(c.push_word, DescribePush(c.push));
+    named += c.push_word != "none";
+  }
+  EXPECT_GT(named, 0);
 }
 
 TEST_F(StylizeTest, StrengthZeroReturnsTheInput) {
