@@ -49,19 +49,16 @@ bool HorizontalAxis(const Eigen::Vector3d& from, const Eigen::Vector3d& to, Eige
   return true;
 }
 
-}  // namespace
-
-Result<BodyTrack> BuildBodyTrack(const Clip& clip, const HumanoidMap& map,
-                                 const BodyMetrics& body) {
-  CIRCUMPLEX_RETURN_IF_ERROR(CheckInputs(clip, map, body));
+// A track of the clip's frames, its parts converted from the world
+// positions `frame_world(f)` returns for each frame f in turn (the clip's
+// num_joints positions of that frame).
+template <typename FrameWorld>
+BodyTrack ConvertTrack(const Clip& clip, const HumanoidMap& map, const BodyMetrics& body,
+                       FrameWorld frame_world) {
   BodyTrack track;
   track.num_frames = clip.num_frames();
   track.frame_time_s = clip.frame_time_s();
   for (int p = 0; p < kNumBodyParts; ++p) track.present[p] = map.joint[p] >= 0;
-
-  const int num_joints = clip.num_joints();
-  std::vector<Eigen::Vector3d> world(static_cast<size_t>(track.num_frames) * num_joints);
-  ComputeWorldPositions(clip, Span<Eigen::Vector3d>(world));
 
   // Horizontal axes follow the up axis cyclically, so (x, y, up) is a
   // right-handed frame for up_sign = +1; with -1 it is mirrored, which no
@@ -73,17 +70,49 @@ Result<BodyTrack> BuildBodyTrack(const Clip& clip, const HumanoidMap& map,
   track.positions.assign(static_cast<size_t>(track.num_frames) * kNumBodyParts,
                          Eigen::Vector3d::Zero());
   for (int f = 0; f < track.num_frames; ++f) {
-    const Eigen::Vector3d* frame_world = world.data() + static_cast<size_t>(f) * num_joints;
+    const Eigen::Vector3d* world = frame_world(f);
     Eigen::Vector3d* out = track.positions.data() + static_cast<size_t>(f) * kNumBodyParts;
     for (int p = 0; p < kNumBodyParts; ++p) {
       if (!track.present[p]) continue;
-      const Eigen::Vector3d& w = frame_world[map.joint[p]];
+      const Eigen::Vector3d& w = world[map.joint[p]];
       out[p] = Eigen::Vector3d(w[ax] * inv_height, w[ay] * inv_height,
                                body.HeightAboveFloor(w) * inv_height);
     }
   }
   ComputeSideAxes(&track);
   return track;
+}
+
+}  // namespace
+
+Result<BodyTrack> BuildBodyTrack(const Clip& clip, const HumanoidMap& map,
+                                 const BodyMetrics& body) {
+  CIRCUMPLEX_RETURN_IF_ERROR(CheckInputs(clip, map, body));
+  // Forward kinematics one frame at a time into a frame-sized scratch, not
+  // the whole clip's world positions (half the decoded clip for 6-channel
+  // joints): the per-frame arithmetic is ComputeWorldPositions' own.
+  const size_t joints = static_cast<size_t>(clip.num_joints());
+  std::vector<Eigen::Vector3d> positions(joints);
+  std::vector<Eigen::Quaterniond> rotations(joints);
+  return ConvertTrack(clip, map, body, [&](int f) {
+    ComputeFramePose(clip, f, Span<Eigen::Vector3d>(positions),
+                     Span<Eigen::Quaterniond>(rotations));
+    return positions.data();
+  });
+}
+
+Result<BodyTrack> BuildBodyTrack(const Clip& clip, const HumanoidMap& map, const BodyMetrics& body,
+                                 Span<const Eigen::Vector3d> world_positions) {
+  CIRCUMPLEX_RETURN_IF_ERROR(CheckInputs(clip, map, body));
+  const size_t joints = static_cast<size_t>(clip.num_joints());
+  if (world_positions.size() != joints * static_cast<size_t>(clip.num_frames())) {
+    return InvalidArgumentError("body track: " + std::to_string(world_positions.size()) +
+                                " world positions for " + std::to_string(clip.num_frames()) +
+                                " frames of " + std::to_string(joints) + " joints");
+  }
+  return ConvertTrack(clip, map, body, [&](int f) {
+    return world_positions.data() + static_cast<size_t>(f) * joints;
+  });
 }
 
 void ComputeSideAxes(BodyTrack* track) {

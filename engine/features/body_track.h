@@ -16,6 +16,7 @@
 #include <array>
 #include <vector>
 
+#include "engine/common/span.h"
 #include "engine/common/status.h"
 #include "engine/motion/clip.h"
 #include "engine/motion/humanoid.h"
@@ -43,6 +44,13 @@ struct BodyTrack {
 // index outside the skeleton; a non-positive or non-finite height; an up
 // axis outside 0..2 or an up sign other than +-1.
 Result<BodyTrack> BuildBodyTrack(const Clip& clip, const HumanoidMap& map, const BodyMetrics& body);
+
+// The same track from the clip's world positions already computed
+// (ComputeWorldPositions' layout, num_frames * num_joints): a caller that
+// needs them anyway saves a second forward-kinematics pass. Errors as above,
+// and when `world_positions` does not fit the clip.
+Result<BodyTrack> BuildBodyTrack(const Clip& clip, const HumanoidMap& map, const BodyMetrics& body,
+                                 Span<const Eigen::Vector3d> world_positions);
 
 // Fills track->side_axes. The hip-to-hip vector projected on the ground
 // defines the heading; when it is degenerate (hips one above the other,

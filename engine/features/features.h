@@ -28,10 +28,12 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <functional>
 #include <string>
 #include <vector>
 
 #include "engine/common/status.h"
+#include "engine/features/body_track.h"
 #include "engine/motion/clip.h"
 #include "engine/motion/humanoid.h"
 
@@ -89,6 +91,22 @@ struct FeatureOptions {
 Result<WindowFeatures> ComputeWindowFeatures(const Clip& clip_30hz, const HumanoidMap& map,
                                              const BodyMetrics& body,
                                              const FeatureOptions& options = {});
+
+// The same from the clip's body track (BuildBodyTrack), which it consumes:
+// the track is released as soon as the per-frame series and the swept
+// volumes are taken from it, and then `release` (when set) is called, before
+// the window matrix is allocated. A caller frees there what it held only to
+// make the track (its world positions), so the matrix, the largest buffer,
+// can take the memory the two leave instead of adding to the peak. Errors
+// as above, but for the map and body, which the track has already been
+// checked against.
+Result<WindowFeatures> ComputeWindowFeatures(BodyTrack track, const FeatureOptions& options = {},
+                                             const std::function<void()>& release = nullptr);
+
+// The centre frames ComputeWindowFeatures gives a clip of `num_frames`
+// frames at kAnalysisRateHz (WindowFeatures::center_frames), without
+// computing any feature; empty for options it would refuse.
+std::vector<int> WindowCenterFrames(int num_frames, const FeatureOptions& options = {});
 
 }  // namespace circumplex
 

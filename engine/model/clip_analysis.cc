@@ -3,7 +3,10 @@
 #include <cmath>
 #include <limits>
 #include <optional>
+#include <utility>
+#include <vector>
 
+#include "engine/features/body_track.h"
 #include "engine/motion/forward_kinematics.h"
 #include "engine/motion/resample.h"
 
@@ -34,18 +37,25 @@ Result<ClipFeatures> ExtractClipFeatures(const Clip& clip, const ClipExtractionO
                                 " needed");
   }
 
-  const std::vector<Eigen::Vector3d> world = WorldPositions(*analysed);
-  CIRCUMPLEX_ASSIGN_OR_RETURN(out.body, MeasureBody(*analysed, out.map, world));
+  // What needs the world positions (the body, its track, the poses) takes
+  // them first. They and the track (each about half the decoded clip) are
+  // allocated one after the other and released together once the per-frame
+  // series are made, just before the window matrix (about the decoded
+  // size), which then reuses their memory rather than adding to the peak.
+  // The centre frames come first, so nothing small lies between the two.
   FeatureOptions feature_options;
   feature_options.window_stride = options.window_stride;
-  CIRCUMPLEX_ASSIGN_OR_RETURN(out.windows,
-                              ComputeWindowFeatures(*analysed, out.map, out.body, feature_options));
-  if (out.windows.num_windows() < 1) return InternalError("feature extraction gave no windows");
+  const std::vector<int> centers = WindowCenterFrames(out.analysed_frames, feature_options);
+  if (centers.empty()) return InternalError("feature extraction gave no windows");
+  std::vector<Eigen::Vector3d> world = WorldPositions(*analysed);
+  CIRCUMPLEX_ASSIGN_OR_RETURN(out.body, MeasureBody(*analysed, out.map, world));
+  CIRCUMPLEX_ASSIGN_OR_RETURN(BodyTrack track, BuildBodyTrack(*analysed, out.map, out.body,
+                                                              Span<const Eigen::Vector3d>(world)));
 
   const int num_joints = analysed->num_joints();
   const Span<const Eigen::Vector3d> all(world);
-  out.window_poses.reserve(out.windows.num_windows());
-  for (const int frame : out.windows.center_frames) {
+  out.window_poses.reserve(centers.size());
+  for (const int frame : centers) {
     if (frame < 0 || frame >= out.analysed_frames) {
       return InternalError("window centre frame " + std::to_string(frame) + " out of range");
     }
@@ -59,6 +69,12 @@ Result<ClipFeatures> ExtractClipFeatures(const Clip& clip, const ClipExtractionO
     CIRCUMPLEX_ASSIGN_OR_RETURN(
         out.sampled_poses,
         ComputePoseDescriptors(all, num_joints, out.map, out.body, options.pose_stride));
+  }
+  CIRCUMPLEX_ASSIGN_OR_RETURN(
+      out.windows, ComputeWindowFeatures(std::move(track), feature_options,
+                                         [&world] { world = std::vector<Eigen::Vector3d>(); }));
+  if (out.windows.center_frames != centers) {
+    return InternalError("window centre frames differ from the poses'");
   }
   return out;
 }

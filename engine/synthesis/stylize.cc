@@ -193,17 +193,74 @@ const char* StylizeStageName(StylizeStage stage) {
 
 namespace {
 
-// The analysis of a pass's input: its features and their prediction.
+// Defined below, with the report's other helpers.
+Eigen::VectorXd NormalizedMean(const FeatureNormalization& normalization,
+                               const Eigen::MatrixXd& windows);
+
+// The analysis of a pass's input: its features' prediction and what the
+// later stages read of the features. The window matrix (one row of 121
+// values per 30 Hz frame, about the decoded clip's size) and the windows'
+// poses are released once these are taken from them: an edit holds up to
+// three analyses at once (its input's, the pass's input's, the validation's).
 struct Analysis {
-  ClipFeatures features;
+  ClipFeatures features;  // without windows.values and window_poses
   ClipPrediction prediction;
+  Eigen::VectorXd feature_mean;  // NormalizedMean of the windows
+  MotionCues cues;               // MeasureMotionCues of the windows
+  // The mean normalised features of the windows in each pose cluster (by
+  // their predicted cluster; zero for a cluster without windows): the
+  // `mean_row` of ExemplarShift.
+  std::vector<Eigen::VectorXd> cluster_means;
+  // The keyframes a pass on this clip edits (ChooseKeyframes at the
+  // analysed frames and keyframe_stride) and, column k, the raw features of
+  // keyframe k's window: all ChooseTargets reads of the matrix.
+  int keyframe_stride = 0;  // 0: none kept
+  std::vector<Keyframe> keyframes;
+  Eigen::MatrixXd keyframe_features;
+  // The caller's input only: the model's inputs for this clip, to tell what
+  // each achieved feature change pushes it towards (FeatureChange::push).
+  std::optional<FeatureProbe> probe;
 };
 
+enum class WithProbe : bool { kNo = false, kYes = true };
+
 Result<Analysis> Analyse(const Model& model, const Clip& clip,
-                         const ClipExtractionOptions& extraction) {
+                         const ClipExtractionOptions& extraction, int keyframe_stride,
+                         WithProbe with_probe = WithProbe::kNo) {
   Analysis a;
   CIRCUMPLEX_ASSIGN_OR_RETURN(a.features, ExtractClipFeatures(clip, extraction));
   a.prediction = PredictClip(model, a.features);
+  const WindowFeatures& windows = a.features.windows;
+  a.feature_mean = NormalizedMean(model.normalization, windows.values);
+  a.cues = MeasureMotionCues(windows);
+  const int num_clusters = model.clusters.num_clusters();
+  a.cluster_means.assign(num_clusters, Eigen::VectorXd::Zero(kNumDerivedFeatures));
+  std::vector<int> counts(num_clusters, 0);
+  for (int w = 0; w < windows.num_windows(); ++w) {
+    const int c = a.prediction.windows[w].cluster;
+    a.cluster_means[c] += model.normalization.ApplyRow(windows.values.row(w).transpose());
+    ++counts[c];
+  }
+  for (int c = 0; c < num_clusters; ++c) {
+    if (counts[c] > 0) a.cluster_means[c] /= counts[c];
+  }
+  if (keyframe_stride > 0) {
+    const int frames = a.features.analysed_frames;
+    a.keyframe_stride = keyframe_stride;
+    a.keyframes = ChooseKeyframes(frames, keyframe_stride, windows.num_windows(),
+                                  std::min(kWindowFrames, frames));
+    a.keyframe_features.resize(kNumDerivedFeatures, static_cast<Eigen::Index>(a.keyframes.size()));
+    for (size_t k = 0; k < a.keyframes.size(); ++k) {
+      a.keyframe_features.col(static_cast<Eigen::Index>(k)) =
+          windows.values.row(a.keyframes[k].window).transpose();
+    }
+  }
+  if (with_probe == WithProbe::kYes) {
+    CIRCUMPLEX_ASSIGN_OR_RETURN(FeatureProbe probe, FeatureProbe::Create(model, a.features));
+    a.probe.emplace(std::move(probe));
+  }
+  a.features.windows.values = Eigen::MatrixXd();
+  a.features.window_poses = std::vector<PoseDescriptor>();
   return a;
 }
 
@@ -314,37 +371,26 @@ Status PrepareClip30(PassContext* p) {
   return Status::Ok();
 }
 
-// The mean normalised features of the input's windows in each pose cluster
-// (by their predicted cluster; zero for a cluster without windows): the
-// `mean_row` of ExemplarShift.
-std::vector<Eigen::VectorXd> ClusterMeans(const Model& model, const Analysis& input) {
-  const int num_clusters = model.clusters.num_clusters();
-  std::vector<Eigen::VectorXd> means(num_clusters, Eigen::VectorXd::Zero(kNumDerivedFeatures));
-  std::vector<int> counts(num_clusters, 0);
-  for (int w = 0; w < input.features.windows.num_windows(); ++w) {
-    const int c = input.prediction.windows[w].cluster;
-    means[c] += model.normalization.ApplyRow(input.features.windows.values.row(w).transpose());
-    ++counts[c];
-  }
-  for (int c = 0; c < num_clusters; ++c) {
-    if (counts[c] > 0) means[c] /= counts[c];
-  }
-  return means;
-}
-
 // The keyframes and their desired features: the RCMF shift of each
 // keyframe's window's cluster (scaled by the strength); exemplar-guided,
 // the cluster's selected columns aim at an exemplar instead.
-void ChooseTargets(PassContext* p) {
+Status ChooseTargets(PassContext* p) {
   const Model& model = p->model;
   const ClipFeatures& features = p->input.features;
   const ClipPrediction& prediction = p->input.prediction;
   const int window_frames = std::min(kWindowFrames, p->track.num_frames);
   p->keyframes = ChooseKeyframes(p->track.num_frames, p->options.keyframe_stride,
                                  features.windows.num_windows(), window_frames);
+  // The analysis kept the features of these keyframes' windows only.
+  const bool kept = p->input.keyframe_stride == p->options.keyframe_stride &&
+                    p->input.keyframes.size() == p->keyframes.size() &&
+                    std::equal(p->keyframes.begin(), p->keyframes.end(), p->input.keyframes.begin(),
+                               [](const Keyframe& a, const Keyframe& b) {
+                                 return a.frame == b.frame && a.window == b.window;
+                               });
+  if (!kept) return InternalError("stylize: the analysis kept other keyframes' features");
   std::vector<std::optional<Eigen::VectorXd>> shifts(model.clusters.num_clusters());
-  std::vector<Eigen::VectorXd> cluster_means;
-  if (p->steering.exemplar_guided) cluster_means = ClusterMeans(model, p->input);
+  const std::vector<Eigen::VectorXd>& cluster_means = p->input.cluster_means;
   p->targets.resize(p->keyframes.size());
   p->keyframe_targets.resize(p->keyframes.size());
   const EmotionCurve& curve = p->options.curve;
@@ -374,10 +420,12 @@ void ChooseTargets(PassContext* p) {
     t.frame = p->keyframes[k].frame;
     t.window_begin = w;  // window stride 1: window w starts at frame w
     t.window_end = w + window_frames;
-    DesiredFeatures(model.normalization, features.windows.values.row(w).transpose(),
-                    *shifts[cluster], &t.current, &t.desired);
+    DesiredFeatures(model.normalization,
+                    p->input.keyframe_features.col(static_cast<Eigen::Index>(k)), *shifts[cluster],
+                    &t.current, &t.desired);
     t.selected = &model.ModelForCluster(cluster).selection.selected;
   }
+  return Status::Ok();
 }
 
 // The Ceres statistics and the keyframes' mean coefficients (the eight
@@ -643,10 +691,24 @@ Status InterpolateAndLockFeet(const PassContext& p, StylizeResult* result) {
   return Status::Ok();
 }
 
+// Once the output clip is made, the pass's body track, its keyframes' IK
+// changes and any 30 Hz copy of its input are not read again: they go
+// before validation analyses the output, when the pass holds the most. What
+// the rules left (targets, coefficients) stays for the report.
+void ReleaseEditState(PassContext* p) {
+  p->track = BodyTrack();
+  p->deltas = std::vector<KeyframeDelta>();
+  if (p->resampled) {
+    p->clip30 = nullptr;
+    p->resampled.reset();
+  }
+}
+
 // Validation: the output analysed like any clip, into *output and
 // result->achieved.
 Status ValidateOutput(const PassContext& p, StylizeResult* result, Analysis* output) {
-  CIRCUMPLEX_ASSIGN_OR_RETURN(*output, Analyse(p.model, result->clip, p.extraction));
+  CIRCUMPLEX_ASSIGN_OR_RETURN(
+      *output, Analyse(p.model, result->clip, p.extraction, p.options.keyframe_stride));
   result->achieved = output->prediction.point;
   result->achieved_timeline = output->prediction.windows;
   return Status::Ok();
@@ -667,7 +729,7 @@ Result<StylizeResult> StylizePass(const Model& model, const RcmFunctions& rcm, c
 
   //--- Targets: keyframes and their desired features (timed as analysis).
   CIRCUMPLEX_RETURN_IF_ERROR(PrepareClip30(&p));
-  ChooseTargets(&p);
+  CIRCUMPLEX_RETURN_IF_ERROR(ChooseTargets(&p));
   // The output clip is made by InterpolateAndLockFeet; until then an empty
   // one (no frames) holds its place, so the input is not copied needlessly.
   CIRCUMPLEX_ASSIGN_OR_RETURN(Clip no_frames,
@@ -695,6 +757,7 @@ Result<StylizeResult> StylizePass(const Model& model, const RcmFunctions& rcm, c
   CIRCUMPLEX_RETURN_IF_ERROR(control.stop.Check("stylize"));
   progress(StylizeStage::kInterpolation, kStageStart[3]);
   CIRCUMPLEX_RETURN_IF_ERROR(InterpolateAndLockFeet(p, &result));
+  ReleaseEditState(&p);
   const Clock::time_point interpolated = Clock::now();
   result.timings.interpolation_s = Seconds(iked, interpolated);
 
@@ -703,8 +766,7 @@ Result<StylizeResult> StylizePass(const Model& model, const RcmFunctions& rcm, c
   progress(StylizeStage::kValidation, kStageStart[4]);
   CIRCUMPLEX_RETURN_IF_ERROR(ValidateOutput(p, &result, output));
   result.diagnostics.feature_changes = ExplainFeatures(p);
-  result.output_feature_mean =
-      NormalizedMean(p.model.normalization, output->features.windows.values);
+  result.output_feature_mean = output->feature_mean;
   const Clock::time_point end = Clock::now();
   result.timings.validation_s = Seconds(interpolated, end);
   result.timings.total_s = Seconds(start, end);
@@ -841,9 +903,14 @@ struct PassLoop {
 // target. With `guide_after_stall`, a pass that gains less than
 // kMinPassGain on its input switches every later pass to exemplar-guided
 // desired features (ExemplarShift).
-Status RunPasses(const Model& model, const RcmFunctions& rcm, const Clip& clip, Analysis analysis,
-                 const StylizeOptions& options, const ClipExtractionOptions& extraction,
-                 const StylizeControl& control, bool guide_after_stall, PassLoop* loop) {
+Status RunPasses(const Model& model, const RcmFunctions& rcm, const Clip& clip,
+                 const Analysis& input_analysis, const StylizeOptions& options,
+                 const ClipExtractionOptions& extraction, const StylizeControl& control,
+                 bool guide_after_stall, PassLoop* loop) {
+  // The analysis of the pass's input: the caller's for the first pass (not
+  // copied), then the previous pass's validation, owned here.
+  const Analysis* analysis = &input_analysis;
+  std::optional<Analysis> last_output;
   // The last pass's output, the next pass's input: loop->best's clip when
   // that pass was the best so far, else previous_owned (never a copy).
   const Clip* previous = nullptr;
@@ -855,21 +922,21 @@ Status RunPasses(const Model& model, const RcmFunctions& rcm, const Clip& clip, 
     return warped_reference ? *warped_reference : clip;
   };
   bool guided = false;
-  double input_distance = Distance(analysis.prediction.point, options.target);
+  double input_distance = Distance(analysis->prediction.point, options.target);
   // The cue guard (motion_cues.h): which way the request moves each axis,
   // judged once from where the input's edit starts, and the input's cues.
-  const CueRequest request = RequestedCues(EditOrigin(analysis.prediction), options.target);
-  const MotionCues input_cues = MeasureMotionCues(analysis.features.windows);
+  const CueRequest request = RequestedCues(EditOrigin(analysis->prediction), options.target);
+  const MotionCues input_cues = analysis->cues;
   // The input's map and body measure every pass's feet.
-  const HumanoidMap map = analysis.features.map;
-  const BodyMetrics body = analysis.features.body;
+  const HumanoidMap map = analysis->features.map;
+  const BodyMetrics body = analysis->features.body;
   const StylizeOptions edit_options = CueGuardedOptions(options, request);
   for (int pass = 0; pass < options.max_passes; ++pass) {
     const Clip& pass_input = pass == 0 ? clip : *previous;
     const StylizeOptions pass_options = PassOptions(edit_options, pass_tempos);
     Analysis output;
     CIRCUMPLEX_ASSIGN_OR_RETURN(
-        StylizeResult r, StylizePass(model, rcm, pass_input, analysis, pass_options, extraction,
+        StylizeResult r, StylizePass(model, rcm, pass_input, *analysis, pass_options, extraction,
                                      control, PassProgress{control, pass, options.max_passes},
                                      PassSteering{guided, options.cue_guard, request}, &output));
     Accumulate(r.timings, &loop->timings);
@@ -887,7 +954,7 @@ Status RunPasses(const Model& model, const RcmFunctions& rcm, const Clip& clip, 
       if (jumps) {
         warped_input.reset();
         CIRCUMPLEX_ASSIGN_OR_RETURN(
-            r, StylizePass(model, rcm, pass_input, analysis, TempoOnly(pass_options), extraction,
+            r, StylizePass(model, rcm, pass_input, *analysis, TempoOnly(pass_options), extraction,
                            control, PassProgress{control, pass, options.max_passes},
                            PassSteering{guided, options.cue_guard, request}, &output));
         Accumulate(r.timings, &loop->timings);
@@ -908,9 +975,7 @@ Status RunPasses(const Model& model, const RcmFunctions& rcm, const Clip& clip, 
     // where the motion says otherwise: a later one is discarded and ends
     // the loop; the first is kept and reported.
     const std::string reversed =
-        options.cue_guard
-            ? ReversedCue(input_cues, MeasureMotionCues(output.features.windows), request)
-            : std::string();
+        options.cue_guard ? ReversedCue(input_cues, output.cues, request) : std::string();
     r.diagnostics.reversed_cue = reversed;
     if (!reversed.empty()) {
       if (pass > 0) {
@@ -949,7 +1014,8 @@ Status RunPasses(const Model& model, const RcmFunctions& rcm, const Clip& clip, 
       previous = &*previous_owned;
     }
     if (done) break;
-    analysis = std::move(output);
+    last_output = std::move(output);
+    analysis = &*last_output;
   }
   return Status::Ok();
 }
@@ -978,15 +1044,15 @@ Result<StylizeResult> Stylize(const Model& model, const Clip& clip, const Styliz
   Progress(control, StylizeStage::kAnalysis, 0.0);
   ClipExtractionOptions extraction;
   extraction.window_stride = 1;
-  CIRCUMPLEX_ASSIGN_OR_RETURN(Analysis analysis, Analyse(model, clip, extraction));
+  CIRCUMPLEX_ASSIGN_OR_RETURN(
+      const Analysis analysis,
+      Analyse(model, clip, extraction, options.keyframe_stride, WithProbe::kYes));
   CIRCUMPLEX_ASSIGN_OR_RETURN(const RcmFunctions rcm, RcmFunctions::Fit(model));
   const double analysis_s = Seconds(start, Clock::now());
   const AffectPoint input_point = analysis.prediction.point;
-  const Eigen::VectorXd input_feature_mean =
-      NormalizedMean(model.normalization, analysis.features.windows.values);
+  const Eigen::VectorXd& input_feature_mean = analysis.feature_mean;
   // Read-only: what each achieved feature change pushes the input towards.
-  CIRCUMPLEX_ASSIGN_OR_RETURN(const FeatureProbe input_probe,
-                              FeatureProbe::Create(model, analysis.features));
+  const FeatureProbe& input_probe = *analysis.probe;
   const double input_distance = Distance(input_point, options.target);
 
   // The paper's desired features (RCMF) first. When no pass of that loop
@@ -1001,8 +1067,8 @@ Result<StylizeResult> Stylize(const Model& model, const Clip& clip, const Styliz
       model.options.predictor == Predictor::kExemplars &&
       !(Distance(loop.best->achieved, options.target) < input_distance - kMinPassGain)) {
     PassLoop guided;
-    CIRCUMPLEX_RETURN_IF_ERROR(RunPasses(model, rcm, clip, std::move(analysis), options, extraction,
-                                         control, /*guide_after_stall=*/true, &guided));
+    CIRCUMPLEX_RETURN_IF_ERROR(RunPasses(model, rcm, clip, analysis, options, extraction, control,
+                                         /*guide_after_stall=*/true, &guided));
     Accumulate(guided.timings, &loop.timings);
     loop.passes += guided.passes;
     loop.rejected += guided.rejected;
@@ -1018,10 +1084,11 @@ Result<StylizeResult> Stylize(const Model& model, const Clip& clip, const Styliz
     CIRCUMPLEX_ASSIGN_OR_RETURN(const HumanoidMap map, MapHumanoid(clip.skeleton()));
     CIRCUMPLEX_ASSIGN_OR_RETURN(best.clip, BlendEdit(clip, best.clip, map, options.region));
     // What the user gets is the blend: it is what the achieved point says.
-    CIRCUMPLEX_ASSIGN_OR_RETURN(Analysis blended, Analyse(model, best.clip, extraction));
+    CIRCUMPLEX_ASSIGN_OR_RETURN(Analysis blended,
+                                Analyse(model, best.clip, extraction, /*keyframe_stride=*/0));
     best.achieved = blended.prediction.point;
     best.achieved_timeline = std::move(blended.prediction.windows);
-    best.output_feature_mean = NormalizedMean(model.normalization, blended.features.windows.values);
+    best.output_feature_mean = std::move(blended.feature_mean);
   }
   // Achieved against the caller's input, whichever pass was returned.
   for (FeatureChange& c : best.diagnostics.feature_changes) {
