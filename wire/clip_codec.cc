@@ -617,8 +617,7 @@ void SummaryToProto(const StylizeResult& result, const std::string& clip_id,
   spread(result.diagnostics.torso, out->mutable_torso());
   spread(result.diagnostics.left_hand, out->mutable_left_hand());
   spread(result.diagnostics.right_hand, out->mutable_right_hand());
-  for (const FeatureChange& c : result.diagnostics.feature_changes) {
-    pb::FeatureChange* f = out->add_feature_changes();
+  const auto change = [&feature_names](const FeatureChange& c, pb::FeatureChange* f) {
     f->set_feature(c.feature < static_cast<int>(feature_names.size())
                        ? feature_names[c.feature]
                        : "feature " + std::to_string(c.feature));
@@ -626,6 +625,12 @@ void SummaryToProto(const StylizeResult& result, const std::string& clip_id,
     f->set_achieved(c.achieved);
     PointToProto(c.push, f->mutable_push());
     f->set_push_word(c.push_word);
+  };
+  for (const FeatureChange& c : result.diagnostics.feature_changes) {
+    change(c, out->add_feature_changes());
+  }
+  for (const FeatureChange& c : result.diagnostics.read_feature_changes) {
+    change(c, out->add_read_feature_changes());
   }
   // A window every third of a second (10 at 30 Hz): enough to draw.
   constexpr size_t kTimelineStride = 10;

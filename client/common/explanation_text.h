@@ -3,10 +3,13 @@
 //   rules      pelvis 0.97 [0.94, 1.00]  torso 1.02 [1.00, 1.05]  ...
 //   features   asked -> achieved: hand_speed_left.mean +0.120 -> +0.080, ...
 //   pushes     (valence, arousal) towards: hand_speed_left.mean (+0.012, +0.045) excited, ...
+//   analysis   saw: pelvis_speed.mean -0.052 (-0.010, -0.061) tired, ...
 // Coefficients are 1 for no change; feature changes are in normalized
 // units (the training range of a feature is [0, 1]); a push is the change
 // of (valence, arousal) the achieved change alone makes, with its
-// direction's word ("none": too small to have one).
+// direction's word ("none": too small to have one). The analysis line is
+// the features the analysis model reads, by push: their achieved change
+// and its push.
 #ifndef CIRCUMPLEX_CLIENT_COMMON_EXPLANATION_TEXT_H_
 #define CIRCUMPLEX_CLIENT_COMMON_EXPLANATION_TEXT_H_
 
@@ -17,8 +20,9 @@
 
 namespace circumplex::client {
 
-// The rules line, the features line (the three most asked) and their
-// pushes, each starting with `indent` and ending in a newline.
+// The rules line, the features line (the three most asked), their pushes,
+// and the three read features that pushed most, each starting with
+// `indent` and ending in a newline.
 inline std::string ExplanationText(const circumplex::v1::StylizeSummary& s,
                                    const std::string& indent) {
   char buf[96];
@@ -40,6 +44,16 @@ inline std::string ExplanationText(const circumplex::v1::StylizeSummary& s,
     for (int i = 0; i < s.feature_changes_size() && i < 3; ++i) {
       const auto& f = s.feature_changes(i);
       std::snprintf(buf, sizeof(buf), " (%+.3f, %+.3f) ", f.push().valence(), f.push().arousal());
+      out += std::string(i == 0 ? " " : ", ") + f.feature() + buf + f.push_word();
+    }
+    out += "\n";
+  }
+  if (s.read_feature_changes_size() > 0) {
+    out += indent + "analysis   saw:";
+    for (int i = 0; i < s.read_feature_changes_size() && i < 3; ++i) {
+      const auto& f = s.read_feature_changes(i);
+      std::snprintf(buf, sizeof(buf), " %+.3f (%+.3f, %+.3f) ", f.achieved(), f.push().valence(),
+                    f.push().arousal());
       out += std::string(i == 0 ? " " : ", ") + f.feature() + buf + f.push_word();
     }
     out += "\n";

@@ -507,6 +507,36 @@ std::vector<FeatureChange> ExplainFeatures(const PassContext& p) {
   return changes;
 }
 
+// The features the analysis model reads for the input, with what their
+// achieved change pushes it towards, by the push's length (largest first,
+// ties to the lower column): the edit as the model that judges it saw it.
+// `aimed` lends its desired changes where the rules aimed at one of them.
+Result<std::vector<FeatureChange>> ExplainReadFeatures(const FeatureProbe& probe,
+                                                       const Eigen::VectorXd& input_mean,
+                                                       const Eigen::VectorXd& output_mean,
+                                                       const std::vector<FeatureChange>& aimed) {
+  std::vector<FeatureChange> changes;
+  changes.reserve(probe.read_features().size());
+  for (const int f : probe.read_features()) {
+    FeatureChange c;
+    c.feature = f;
+    for (const FeatureChange& a : aimed) {
+      if (a.feature == f) c.desired = a.desired;
+    }
+    c.achieved = output_mean[f] - input_mean[f];
+    CIRCUMPLEX_ASSIGN_OR_RETURN(c.push, probe.Push(f, c.achieved));
+    c.push_word = DescribePush(c.push);
+    changes.push_back(std::move(c));
+  }
+  const auto length = [](const AffectPoint& p) { return std::hypot(p.valence, p.arousal); };
+  std::stable_sort(changes.begin(), changes.end(),
+                   [&length](const FeatureChange& a, const FeatureChange& b) {
+                     return length(a.push) > length(b.push);
+                   });
+  if (changes.size() > static_cast<size_t>(kMaxFeatureChanges)) changes.resize(kMaxFeatureChanges);
+  return changes;
+}
+
 // Rules g1 -> g2 -> g3 per keyframe (warm-started from the previous
 // keyframe when both lie in the same cluster), smoothed over keyframes,
 // then g4 (the tempo, into diag->tempo) over all of them.
@@ -1096,6 +1126,10 @@ Result<StylizeResult> Stylize(const Model& model, const Clip& clip, const Styliz
     CIRCUMPLEX_ASSIGN_OR_RETURN(c.push, input_probe.Push(c.feature, c.achieved));
     c.push_word = DescribePush(c.push);
   }
+  CIRCUMPLEX_ASSIGN_OR_RETURN(
+      best.diagnostics.read_feature_changes,
+      ExplainReadFeatures(input_probe, input_feature_mean, best.output_feature_mean,
+                          best.diagnostics.feature_changes));
   best.input = input_point;
   best.input_duration_s = clip.duration_s();
   best.output_duration_s = best.clip.duration_s();

@@ -167,6 +167,12 @@ struct StylizeDiagnostics {
   // The selected features with the largest desired changes, most asked
   // first (at most kMaxFeatureChanges), beside what the output achieved.
   std::vector<FeatureChange> feature_changes;
+  // What the analysis model saw change: the features it reads for the input
+  // (FeatureProbe::read_features; the cue ridge's cues by default, which the
+  // rules mostly do not aim at), by the length of their push, largest first
+  // (at most kMaxFeatureChanges; ties: lower column first). `desired` is the
+  // rules' mean ask where a keyframe aimed at the feature, else 0.
+  std::vector<FeatureChange> read_feature_changes;
   int rule_solves = 0, rule_iterations = 0;
   // Sum over solves of Ceres' cost (1/2 sum r^2) before and after.
   double rule_initial_cost = 0.0, rule_final_cost = 0.0;

@@ -122,6 +122,16 @@ TEST_F(CliStylize, OnePassKeepingTheTempoEqualsTheOfflineEngine) {
     EXPECT_DOUBLE_EQ(f["push"]["arousal"].get<double>(), changes[i].push.arousal) << f.dump();
     EXPECT_EQ(f["push_word"], changes[i].push_word) << f.dump();
   }
+  // What the analysis saw: the read features' changes, in the engine's order.
+  const std::vector<FeatureChange>& read = offline.result.diagnostics.read_feature_changes;
+  ASSERT_FALSE(read.empty());
+  ASSERT_EQ(j["read_feature_changes"].size(), read.size()) << j.dump(2);
+  for (size_t i = 0; i < read.size(); ++i) {
+    const auto& f = j["read_feature_changes"][i];
+    EXPECT_DOUBLE_EQ(f["achieved"].get<double>(), read[i].achieved) << f.dump();
+    EXPECT_DOUBLE_EQ(f["push"]["arousal"].get<double>(), read[i].push.arousal) << f.dump();
+    EXPECT_EQ(f["push_word"], read[i].push_word) << f.dump();
+  }
   EXPECT_DOUBLE_EQ(j["achieved"]["valence"].get<double>(), offline.result.achieved.valence);
   EXPECT_DOUBLE_EQ(j["achieved"]["arousal"].get<double>(), offline.result.achieved.arousal);
   EXPECT_TRUE(testing::ReadFileOrDie(out) == offline.bvh_text)
@@ -432,6 +442,18 @@ TEST_F(CliStylize, TextOutputSaysBeforeTargetAchieved) {
               push + changes[i].push_word;
   }
   EXPECT_NE(r.out.find(pushes + "\n"), std::string::npos) << pushes << "\n" << r.out;
+  // And the analysis line: the three read features that pushed most.
+  const std::vector<FeatureChange>& read = offline.result.diagnostics.read_feature_changes;
+  ASSERT_FALSE(read.empty());
+  std::string saw = "  analysis   saw:";
+  for (size_t i = 0; i < read.size() && i < 3; ++i) {
+    char push[96];
+    std::snprintf(push, sizeof(push), " %+.3f (%+.3f, %+.3f) ", read[i].achieved,
+                  read[i].push.valence, read[i].push.arousal);
+    saw += std::string(i == 0 ? " " : ", ") + (*model)->feature_names[read[i].feature] + push +
+           read[i].push_word;
+  }
+  EXPECT_NE(r.out.find(saw + "\n"), std::string::npos) << saw << "\n" << r.out;
   EXPECT_NE(r.out.find("  wrote      " + out + " (" +
                        std::to_string(offline.result.clip.num_frames()) + " frames)"),
             std::string::npos)

@@ -198,6 +198,31 @@ TEST_F(StylizeTest, TheDiagnosticsExplainWhatChanged) {
       EXPECT_GT(Radius(c.push), 0.0) << model_->feature_names[c.feature];
     }
   }
+  // What the analysis saw: read features only, the largest pushes first,
+  // each the probe's push of its achieved change; an edit towards excited
+  // moves at least one of them visibly.
+  const std::vector<int>& read = probe->read_features();
+  ASSERT_EQ(d.read_feature_changes.size(),
+            std::min(read.size(), static_cast<size_t>(kMaxFeatureChanges)));
+  int named = 0;
+  for (size_t i = 0; i < d.read_feature_changes.size(); ++i) {
+    const FeatureChange& c = d.read_feature_changes[i];
+    EXPECT_NE(std::find(read.begin(), read.end(), c.feature), read.end());
+    if (i > 0) EXPECT_GE(Radius(d.read_feature_changes[i - 1].push), Radius(c.push));
+    EXPECT_NEAR(c.achieved, out_mean[c.feature] - in_mean[c.feature], 1e-9);
+    const Result<AffectPoint> push = probe->Push(c.feature, c.achieved);
+    ASSERT_TRUE(push.ok());
+    EXPECT_EQ(c.push.valence, push->valence);
+    EXPECT_EQ(c.push.arousal, push->arousal);
+    EXPECT_EQ(c.push_word, DescribePush(c.push));
+    double desired = 0.0;
+    for (const FeatureChange& a : d.feature_changes) {
+      if (a.feature == c.feature) desired = a.desired;
+    }
+    EXPECT_EQ(c.desired, desired);
+    named += c.push_word != "none";
+  }
+  EXPECT_GE(named, 1) << "no read feature moved the analysis";
 }
 
 // With the exemplar predictor the analyser reads the clusters' selected
