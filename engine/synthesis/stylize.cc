@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <optional>
@@ -652,12 +653,51 @@ Status SolveKeyframeIk(PassContext* p, StylizeDiagnostics* diag) {
   return Status::Ok();
 }
 
+// World positions of a clip's foot joints (ankles and mapped toes) only:
+// the foot-contact functions read no other joint, and all joints' positions
+// over the whole clip are half the decoded clip again, twice over where two
+// clips are compared. Each frame's FK is ComputeFramePose's, so the values
+// are those of WorldPositions.
+struct FootWorld {
+  std::vector<Eigen::Vector3d> positions;  // frames x joints, frame-major
+  int joints = 0;
+  HumanoidMap map;  // the feet renumbered into positions' columns, else -1
+
+  Span<const Eigen::Vector3d> span() const { return Span<const Eigen::Vector3d>(positions); }
+};
+
+FootWorld FootWorldPositions(const Clip& clip, const HumanoidMap& map) {
+  FootWorld out;
+  out.map.joint.fill(-1);
+  std::vector<int> columns;  // clip joint of each column
+  for (BodyPart part :
+       {BodyPart::kLeftFoot, BodyPart::kLeftToe, BodyPart::kRightFoot, BodyPart::kRightToe}) {
+    const int joint = map[part];
+    if (joint < 0) continue;
+    const auto it = std::find(columns.begin(), columns.end(), joint);
+    out.map.joint[static_cast<int>(part)] = static_cast<int>(it - columns.begin());
+    if (it == columns.end()) columns.push_back(joint);
+  }
+  out.joints = static_cast<int>(columns.size());
+  const int frames = clip.num_frames();
+  out.positions.resize(static_cast<size_t>(frames) * columns.size());
+  std::vector<Eigen::Vector3d> position(clip.num_joints());
+  std::vector<Eigen::Quaterniond> rotation(clip.num_joints());
+  for (int f = 0; f < frames; ++f) {
+    ComputeFramePose(clip, f, Span<Eigen::Vector3d>(position), Span<Eigen::Quaterniond>(rotation));
+    for (size_t c = 0; c < columns.size(); ++c) {
+      out.positions[static_cast<size_t>(f) * columns.size() + c] = position[columns[c]];
+    }
+  }
+  return out;
+}
+
 // The input frames on which LockFeet holds each foot of `edited` (the
 // interpolated output, at the input's tempo; the pass plays it at `tempo`).
 Result<FootContacts> FeetToHold(const PassContext& p, double tempo, const Clip& edited) {
   const Clip& clip = p.clip;
   const ClipFeatures& features = p.input.features;
-  const std::vector<Eigen::Vector3d> input_world = WorldPositions(clip);
+  const FootWorld input_world = FootWorldPositions(clip, features.map);
   // Contacts as the input shows them and as it plays at the new tempo:
   // slowed down, a foot that barely moved counts as planted in the
   // output's time (speeds scale by c4), so it is held there too. A held
@@ -665,22 +705,21 @@ Result<FootContacts> FeetToHold(const PassContext& p, double tempo, const Clip& 
   // adds sliding.
   CIRCUMPLEX_ASSIGN_OR_RETURN(
       FootContacts contacts,
-      DetectFootContacts(Span<const Eigen::Vector3d>(input_world), clip.num_joints(), features.map,
-                         features.body, clip.frame_time_s()));
+      DetectFootContacts(input_world.span(), input_world.joints, input_world.map, features.body,
+                         clip.frame_time_s()));
   if (tempo != 1.0) {
     CIRCUMPLEX_ASSIGN_OR_RETURN(
         const FootContacts at_tempo,
-        DetectFootContacts(Span<const Eigen::Vector3d>(input_world), clip.num_joints(),
-                           features.map, features.body, clip.frame_time_s() / tempo));
+        DetectFootContacts(input_world.span(), input_world.joints, input_world.map, features.body,
+                           clip.frame_time_s() / tempo));
     for (int f = 0; f < contacts.num_frames(); ++f) {
       contacts.left[f] |= at_tempo.left[f];
       contacts.right[f] |= at_tempo.right[f];
     }
   }
-  const std::vector<Eigen::Vector3d> edited_world = WorldPositions(edited);
-  MarkFootFloorViolations(Span<const Eigen::Vector3d>(input_world),
-                          Span<const Eigen::Vector3d>(edited_world), clip.num_joints(),
-                          features.map, features.body, &contacts);
+  const FootWorld edited_world = FootWorldPositions(edited, features.map);
+  MarkFootFloorViolations(input_world.span(), edited_world.span(), input_world.joints,
+                          input_world.map, features.body, &contacts);
   // One frame more on either side of each contact: a foot's speed on
   // the first and last contact frames is a central difference that
   // reaches the frames beside them, and short stances (a dash) are
@@ -690,22 +729,55 @@ Result<FootContacts> FeetToHold(const PassContext& p, double tempo, const Clip& 
   return contacts;
 }
 
+// What turns a pass's input into its output once the rules and the IK are
+// solved: enough to remake the output, bit for bit, from the same input
+// (RemakeOutput) instead of holding it (RunPasses).
+struct PassRecipe {
+  std::vector<KeyframeDelta> deltas;
+  DeltaInterpolation interpolation = DeltaInterpolation::kSlerp;
+  std::optional<FootContacts> contacts;  // the feet LockFeet held, when it ran
+  std::optional<IkRig> rig;
+  double tempo = 1.0;
+  int edited_keyframes = 0;
+};
+
+// The output of `recipe` on `input`: InterpolateAndLockFeet's steps with the
+// contacts it found.
+Result<Clip> RemakeOutput(const Clip& input, const PassRecipe& recipe) {
+  std::optional<Clip> spatial;
+  if (recipe.edited_keyframes > 0) {
+    CIRCUMPLEX_ASSIGN_OR_RETURN(
+        spatial,
+        ApplyKeyframeDeltas(input, Span<const KeyframeDelta>(recipe.deltas), recipe.interpolation));
+    if (recipe.contacts) {
+      CIRCUMPLEX_RETURN_IF_ERROR(LockFeet(input, *recipe.contacts, *recipe.rig, &*spatial));
+    }
+  }
+  if (recipe.tempo != 1.0) {
+    CIRCUMPLEX_ASSIGN_OR_RETURN(const TimeWarp warp, TimeWarp::Uniform(recipe.tempo));
+    return ApplyTimeWarp(spatial ? *spatial : input, warp);
+  }
+  if (spatial) return std::move(*spatial);
+  return input.Copy();
+}
+
 // The keyframes' changes interpolated to every input frame, the feet
-// locked, then the tempo applied: result->clip and its duration.
-Status InterpolateAndLockFeet(const PassContext& p, StylizeResult* result) {
+// locked, then the tempo applied: result->clip and its duration. With
+// `recipe`, what made it goes there (the deltas and the rig move out of p).
+Status InterpolateAndLockFeet(PassContext& p, StylizeResult* result, PassRecipe* recipe) {
   StylizeDiagnostics& diag = result->diagnostics;
+  const DeltaInterpolation interpolation =
+      p.options.cubic_interpolation ? DeltaInterpolation::kCubic : DeltaInterpolation::kSlerp;
+  std::optional<FootContacts> held;
   if (diag.edited_keyframes > 0) {
     CIRCUMPLEX_ASSIGN_OR_RETURN(
         result->clip,
-        ApplyKeyframeDeltas(p.clip, Span<const KeyframeDelta>(p.deltas),
-                            p.options.cubic_interpolation ? DeltaInterpolation::kCubic
-                                                          : DeltaInterpolation::kSlerp));
+        ApplyKeyframeDeltas(p.clip, Span<const KeyframeDelta>(p.deltas), interpolation));
     if (p.options.pin_feet) {
-      CIRCUMPLEX_ASSIGN_OR_RETURN(const FootContacts contacts,
-                                  FeetToHold(p, diag.tempo, result->clip));
-      diag.planted_left_frames = contacts.CountLeft();
-      diag.planted_right_frames = contacts.CountRight();
-      CIRCUMPLEX_RETURN_IF_ERROR(LockFeet(p.clip, contacts, *p.rig, &result->clip));
+      CIRCUMPLEX_ASSIGN_OR_RETURN(held, FeetToHold(p, diag.tempo, result->clip));
+      diag.planted_left_frames = held->CountLeft();
+      diag.planted_right_frames = held->CountRight();
+      CIRCUMPLEX_RETURN_IF_ERROR(LockFeet(p.clip, *held, *p.rig, &result->clip));
     }
   }
   // Unedited keyframes leave the input as it is: it is warped, or copied,
@@ -718,6 +790,14 @@ Status InterpolateAndLockFeet(const PassContext& p, StylizeResult* result) {
     result->clip = p.clip.Copy();
   }
   result->output_duration_s = result->clip.duration_s();
+  if (recipe != nullptr) {
+    recipe->deltas = std::move(p.deltas);
+    recipe->interpolation = interpolation;
+    recipe->contacts = std::move(held);
+    recipe->rig = std::move(p.rig);
+    recipe->tempo = diag.tempo;
+    recipe->edited_keyframes = diag.edited_keyframes;
+  }
   return Status::Ok();
 }
 
@@ -752,7 +832,9 @@ Result<StylizeResult> StylizePass(const Model& model, const RcmFunctions& rcm, c
                                   const Analysis& input, const StylizeOptions& options,
                                   const ClipExtractionOptions& extraction,
                                   const StylizeControl& control, const PassProgress& progress,
-                                  const PassSteering& steering, Analysis* output) {
+                                  const PassSteering& steering, Analysis* output,
+                                  PassRecipe* recipe = nullptr,
+                                  const std::function<void()>& input_done = nullptr) {
   const Clock::time_point start = Clock::now();
   CIRCUMPLEX_RETURN_IF_ERROR(control.stop.Check("stylize"));
   PassContext p(model, rcm, clip, input, options, extraction, control, progress, steering);
@@ -786,8 +868,11 @@ Result<StylizeResult> StylizePass(const Model& model, const RcmFunctions& rcm, c
   //--- Interpolation to every input frame, feet locked, tempo.
   CIRCUMPLEX_RETURN_IF_ERROR(control.stop.Check("stylize"));
   progress(StylizeStage::kInterpolation, kStageStart[3]);
-  CIRCUMPLEX_RETURN_IF_ERROR(InterpolateAndLockFeet(p, &result));
+  CIRCUMPLEX_RETURN_IF_ERROR(InterpolateAndLockFeet(p, &result, recipe));
   ReleaseEditState(&p);
+  // The input is not read again: a caller that can remake it frees it
+  // before validation, the pass's largest transient.
+  if (input_done) input_done();
   const Clock::time_point interpolated = Clock::now();
   result.timings.interpolation_s = Seconds(iked, interpolated);
 
@@ -857,18 +942,17 @@ constexpr double kMaxSlidingGrowth = 1.1;
 // count) does over the contacts the reference shows.
 Result<bool> AddsFootSliding(const Clip& reference, const Clip& output, const HumanoidMap& map,
                              const BodyMetrics& body) {
-  const std::vector<Eigen::Vector3d> world_ref = WorldPositions(reference);
-  const std::vector<Eigen::Vector3d> world_out = WorldPositions(output);
-  const int joints = reference.num_joints();
+  const FootWorld world_ref = FootWorldPositions(reference, map);
   CIRCUMPLEX_ASSIGN_OR_RETURN(const FootContacts contacts,
-                              DetectFootContacts(Span<const Eigen::Vector3d>(world_ref), joints,
-                                                 map, body, reference.frame_time_s()));
-  CIRCUMPLEX_ASSIGN_OR_RETURN(
-      const FootSliding ref, MeasureFootSliding(Span<const Eigen::Vector3d>(world_ref), joints, map,
-                                                body, reference.frame_time_s(), contacts));
-  CIRCUMPLEX_ASSIGN_OR_RETURN(
-      const FootSliding out, MeasureFootSliding(Span<const Eigen::Vector3d>(world_out), joints, map,
-                                                body, output.frame_time_s(), contacts));
+                              DetectFootContacts(world_ref.span(), world_ref.joints, world_ref.map,
+                                                 body, reference.frame_time_s()));
+  CIRCUMPLEX_ASSIGN_OR_RETURN(const FootSliding ref,
+                              MeasureFootSliding(world_ref.span(), world_ref.joints, world_ref.map,
+                                                 body, reference.frame_time_s(), contacts));
+  const FootWorld world_out = FootWorldPositions(output, map);
+  CIRCUMPLEX_ASSIGN_OR_RETURN(const FootSliding out,
+                              MeasureFootSliding(world_out.span(), world_out.joints, world_out.map,
+                                                 body, output.frame_time_s(), contacts));
   // The small absolute slack ignores growth far below what shows.
   return out.mean_speed_body_per_s > kMaxSlidingGrowth * ref.mean_speed_body_per_s + 1e-4;
 }
@@ -961,14 +1045,32 @@ Status RunPasses(const Model& model, const RcmFunctions& rcm, const Clip& clip,
   const HumanoidMap map = analysis->features.map;
   const BodyMetrics body = analysis->features.body;
   const StylizeOptions edit_options = CueGuardedOptions(options, request);
+  // The first pass is the best until a later one beats it, and it is the
+  // second pass's input too. What made it is kept so that the second pass
+  // can free its clip once it has read it, before validating its own
+  // output; it is remade from `clip` (bit for bit) if it is still the
+  // best when the loop ends.
+  std::optional<PassRecipe> first_recipe;
+  bool best_released = false;
+  const auto release_best = [&] {
+    Result<Clip> empty =
+        Clip::Create(loop->best->clip.skeleton(), loop->best->clip.frame_time_s(), 0, {}, {});
+    if (!empty.ok()) return;  // keep it
+    loop->best->clip = std::move(*empty);
+    best_released = true;
+  };
   for (int pass = 0; pass < options.max_passes; ++pass) {
     const Clip& pass_input = pass == 0 ? clip : *previous;
     const StylizeOptions pass_options = PassOptions(edit_options, pass_tempos);
+    PassRecipe* recipe = pass == 0 && options.max_passes > 1 ? &first_recipe.emplace() : nullptr;
+    std::function<void()> input_done;
+    if (pass > 0 && first_recipe && previous == &loop->best->clip) input_done = release_best;
     Analysis output;
     CIRCUMPLEX_ASSIGN_OR_RETURN(
-        StylizeResult r, StylizePass(model, rcm, pass_input, *analysis, pass_options, extraction,
-                                     control, PassProgress{control, pass, options.max_passes},
-                                     PassSteering{guided, options.cue_guard, request}, &output));
+        StylizeResult r,
+        StylizePass(model, rcm, pass_input, *analysis, pass_options, extraction, control,
+                    PassProgress{control, pass, options.max_passes},
+                    PassSteering{guided, options.cue_guard, request}, &output, recipe, input_done));
     Accumulate(r.timings, &loop->timings);
     ++loop->passes;
     loop->guided += guided ? 1 : 0;
@@ -986,7 +1088,7 @@ Status RunPasses(const Model& model, const RcmFunctions& rcm, const Clip& clip,
         CIRCUMPLEX_ASSIGN_OR_RETURN(
             r, StylizePass(model, rcm, pass_input, *analysis, TempoOnly(pass_options), extraction,
                            control, PassProgress{control, pass, options.max_passes},
-                           PassSteering{guided, options.cue_guard, request}, &output));
+                           PassSteering{guided, options.cue_guard, request}, &output, recipe));
         Accumulate(r.timings, &loop->timings);
         ++loop->passes;
         ++loop->rejected;
@@ -1017,7 +1119,11 @@ Status RunPasses(const Model& model, const RcmFunctions& rcm, const Clip& clip,
       // The input through the same warps: what the output is without the
       // spatial edits, frame for frame.
       CIRCUMPLEX_ASSIGN_OR_RETURN(const TimeWarp warp, TimeWarp::Uniform(pass_tempos.back()));
-      CIRCUMPLEX_ASSIGN_OR_RETURN(warped_reference, ApplyTimeWarp(reference(), warp));
+      // At tempo 1 the warp would copy the reference unchanged: a whole
+      // clip for nothing while this pass's output and the best are alive.
+      if (!warp.IsIdentity()) {
+        CIRCUMPLEX_ASSIGN_OR_RETURN(warped_reference, ApplyTimeWarp(reference(), warp));
+      }
       CIRCUMPLEX_ASSIGN_OR_RETURN(const bool unnatural,
                                   LaterPassIsUnnatural(reference(), r.clip, options, map, body));
       if (unnatural) {
@@ -1039,6 +1145,10 @@ Status RunPasses(const Model& model, const RcmFunctions& rcm, const Clip& clip,
     if (!loop->best || distance < Distance(loop->best->achieved, options.target)) {
       loop->best = std::move(r);
       previous = &loop->best->clip;
+      if (pass > 0) {
+        best_released = false;
+        first_recipe.reset();
+      }
     } else {
       previous_owned = std::move(r.clip);
       previous = &*previous_owned;
@@ -1046,6 +1156,13 @@ Status RunPasses(const Model& model, const RcmFunctions& rcm, const Clip& clip,
     if (done) break;
     last_output = std::move(output);
     analysis = &*last_output;
+  }
+  if (best_released) {
+    // Nothing else of the loop is read again: free it before the remake.
+    previous_owned.reset();
+    warped_reference.reset();
+    last_output.reset();
+    CIRCUMPLEX_ASSIGN_OR_RETURN(loop->best->clip, RemakeOutput(clip, *first_recipe));
   }
   return Status::Ok();
 }
