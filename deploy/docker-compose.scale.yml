@@ -43,7 +43,11 @@ services:
     <<: *circumplex
 
   nginx:
-    image: nginx:1.24-bookworm
+    # Debian's nginx on the same debian:bookworm base, built here
+    # (nginx/Dockerfile): the stack pulls no image but that base.
+    build:
+      context: nginx
+    image: circumplex-nginx:latest
     ports:
       - "${CIRCUMPLEX_PORT:-50051}:50051"
     environment:
@@ -53,9 +57,11 @@ services:
         server circumplex-2:50051 max_fails=1 fail_timeout=10s;
         server circumplex-3:50051 max_fails=1 fail_timeout=10s;
     volumes:
-      # The image renders /etc/nginx/templates/*.template into conf.d/.
+      # The image renders /etc/nginx/templates/*.template into conf.d/ at
+      # start; the mount makes edits of the template take effect on restart.
       - ./nginx/circumplex.conf.template:/etc/nginx/templates/circumplex.conf.template:ro
-    # nginx resolves the replica names once, at start.
+    # nginx resolves the replica names once, at start. (podman-compose 1.0.3
+    # ignores the condition and only orders the starts: deploy/README.md.)
     depends_on:
       circumplex-1: {condition: service_healthy}
       circumplex-2: {condition: service_healthy}

@@ -1,7 +1,9 @@
 #!/usr/bin/env python3
 """The compose files are valid: `docker-compose config` (Debian's
 docker-compose 1.29; no Docker engine needed) accepts each file and overlay,
-and what it resolves has the topology deploy/README.md promises.
+and what it resolves has the topology deploy/README.md promises. No stack
+pulls an image from a registry: every image is built from this repository
+(on debian:bookworm). scripts/test-deploy runs the stacks for real.
 
 Usage: compose_config_test.py REPO_DIR. Exits 77 (ctest: skipped), saying
 why, without docker-compose or PyYAML.
@@ -72,6 +74,11 @@ class ComposeConfig(unittest.TestCase):
         self.assertEqual(str(s["environment"]["CIRCUMPLEX_WORKERS"]), "3")
         self.assertEqual(s["environment"]["CIRCUMPLEX_BUNDLE"],
                          "/etc/circumplex/bundles/studio.bundle")
+        # HOST:PORT publishes on that address only (scripts/test-deploy: loopback).
+        for f in ("docker-compose.yml", "docker-compose.scale.yml"):
+            c = config(f, env={"CIRCUMPLEX_PORT": "127.0.0.1:6000"})
+            ports = [p for s in c["services"].values() for p in s.get("ports", [])]
+            self.assertEqual([str(p) for p in ports], ["127.0.0.1:6000:50051/tcp"], f)
 
     def test_tls_overlay_points_the_server_at_the_mounted_files(self):
         c = config("docker-compose.yml", "docker-compose.tls.yml")
@@ -107,6 +114,20 @@ class ComposeConfig(unittest.TestCase):
         self.assertIn("${CIRCUMPLEX_UPSTREAM_SERVERS}", text)
         self.assertIn("grpc_pass grpc://", text)
         self.assertRegex(text, r"grpc_next_upstream\s[^;]*\berror\b")
+
+    def test_every_image_is_built_here(self):
+        for files in (["docker-compose.yml"], ["docker-compose.yml", "docker-compose.tls.yml"],
+                      ["docker-compose.scale.yml"]):
+            services = config(*files)["services"]
+            built = {s["image"] for s in services.values() if "build" in s}
+            for name, s in services.items():
+                self.assertIn(s.get("image"), built,
+                              "%s in %s runs an image no service builds" % (name, files))
+                if "build" in s:
+                    context = s["build"]["context"]
+                    dockerfile = s["build"].get("dockerfile", "Dockerfile")
+                    self.assertTrue(os.path.isfile(os.path.join(context, dockerfile)),
+                                    (name, context, dockerfile))
 
 
 if __name__ == "__main__":

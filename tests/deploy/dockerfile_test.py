@@ -7,6 +7,12 @@ shared library the built binaries load (ldd, owner by dpkg -S) comes from a
 package the runtime stage installs, one of their dependencies (apt-cache
 depends --recurse, local package lists only), or the base image.
 
+The build context: the root .dockerignore (the one file both docker and
+podman read) is an allow-list that lets in what the build reads and keeps
+build trees out, and no deploy/Dockerfile.dockerignore makes BuildKit filter
+differently. deploy/nginx/Dockerfile builds nginx from Debian's package on
+the same base.
+
 Usage: dockerfile_test.py REPO_DIR [BINARY...]. Without binaries (or
 without dpkg/apt-cache) the library check is skipped, saying so.
 """
@@ -24,9 +30,9 @@ BASE_IMAGE = {"libc6", "libgcc-s1", "libstdc++6", "zlib1g", "libzstd1", "liblzma
               "libselinux1", "libpcre2-8-0", "libcrypt1"}
 
 
-def stages():
+def stages(dockerfile=os.path.join("deploy", "Dockerfile")):
     """[(from-line, [instructions])] with line continuations joined."""
-    with open(os.path.join(REPO, "deploy", "Dockerfile")) as f:
+    with open(os.path.join(REPO, dockerfile)) as f:
         text = re.sub(r"\\\n", " ", f.read())
     result = []
     for line in text.splitlines():
@@ -48,6 +54,50 @@ def apt_installs(instructions):
     return pkgs
 
 
+def ignore_patterns():
+    """The root .dockerignore as [(excluding?, compiled pattern)]."""
+    patterns = []
+    with open(os.path.join(REPO, ".dockerignore")) as f:
+        for line in f:
+            line = line.strip()
+            if not line or line.startswith("#"):
+                continue
+            keep = line.startswith("!")
+            glob = line.lstrip("!").strip("/")
+            regex = ""
+            i = 0
+            while i < len(glob):
+                if glob.startswith("**/", i):
+                    regex += "(.*/)?"
+                    i += 3
+                elif glob.startswith("**", i):
+                    regex += ".*"
+                    i += 2
+                elif glob[i] == "*":
+                    regex += "[^/]*"
+                    i += 1
+                elif glob[i] == "?":
+                    regex += "[^/]"
+                    i += 1
+                else:
+                    regex += re.escape(glob[i])
+                    i += 1
+            patterns.append((not keep, re.compile(regex + "$")))
+    return patterns
+
+
+def in_context(path, patterns):
+    """Whether the engines send PATH (relative to the root): the last
+    pattern matching it or one of its parent folders decides."""
+    parts = path.split("/")
+    prefixes = ["/".join(parts[:n]) for n in range(1, len(parts) + 1)]
+    excluded = False
+    for excluding, regex in patterns:
+        if any(regex.match(p) for p in prefixes):
+            excluded = excluding
+    return not excluded
+
+
 class Dockerfile(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
@@ -63,6 +113,58 @@ class Dockerfile(unittest.TestCase):
         self.assertTrue(any("scripts/setup-deps" in i for i in self.build))
         self.assertTrue(any("CMAKE_BUILD_TYPE=Release" in i for i in self.build))
         self.assertTrue(any(i.startswith("COPY --from=build") for i in self.runtime))
+
+    def test_build_stage_installs_only_build_packages(self):
+        setup = [i for i in self.build if "scripts/setup-deps" in i and i.startswith("RUN ")]
+        self.assertEqual(len(setup), 1, self.build)
+        self.assertIn("--build-only", setup[0])
+        cmake = " ".join(i for i in self.build if "cmake " in i)
+        self.assertIn("-G Ninja", cmake)
+        self.assertIn("--target circumplex-server circumplex", cmake)
+
+    def test_build_context_is_an_allow_list(self):
+        self.assertFalse(os.path.exists(os.path.join(REPO, "deploy", "Dockerfile.dockerignore")),
+                         "BuildKit would read it instead of the root .dockerignore podman reads")
+        patterns = ignore_patterns()
+        self.assertEqual(patterns[0][1].pattern, "[^/]*$", "the first pattern must exclude all")
+        for path in ("build/server/circumplex-server", "build-asan/x.o", ".git/HEAD",
+                     "client/preview/node_modules/three/package.json", "engine/build/x.o",
+                     "docs/ALGORITHM.md", "tests/CMakeLists.txt"):
+            self.assertFalse(in_context(path, patterns), path)
+        # What the Dockerfile copies by name, and the CMakeLists.txt of every
+        # folder the top-level CMakeLists.txt adds outside an if().
+        needed = ["CMakeLists.txt", "scripts/setup-deps", "models/default.bundle"]
+        depth = 0
+        with open(os.path.join(REPO, "CMakeLists.txt")) as f:
+            for line in f:
+                line = line.split("#")[0].strip()
+                if re.match(r"if\s*\(", line):
+                    depth += 1
+                elif re.match(r"endif\s*\(", line):
+                    depth -= 1
+                m = re.match(r"add_subdirectory\((\S+)\)", line)
+                if m and depth == 0:
+                    needed.append(m.group(1) + "/CMakeLists.txt")
+        self.assertIn("engine/CMakeLists.txt", needed)
+        for path in needed:
+            self.assertTrue(in_context(path, patterns), path + " is not in the build context")
+        for source in ("engine/motion/clip.cc", "server/main.cc", "client/cli/main.cc",
+                       "wire/clip_codec.cc", "proto/circumplex/v1/stylizer.proto",
+                       "cmake/build_info.h.in"):
+            self.assertTrue(in_context(source, patterns), source)
+
+    def test_nginx_image_is_debian_nginx_on_the_same_base(self):
+        nginx = stages(os.path.join("deploy", "nginx", "Dockerfile"))
+        self.assertEqual(len(nginx), 1)
+        self.assertRegex(nginx[0][0], r"^FROM debian:bookworm(\s|$)")
+        self.assertIn("nginx", apt_installs(nginx[0][1]))
+        entry = [i for i in nginx[0][1] if i.startswith("ENTRYPOINT ")]
+        self.assertEqual(len(entry), 1)
+        script = os.path.join(REPO, "deploy", "nginx", "render-templates")
+        self.assertIn("render-templates", entry[0])
+        self.assertTrue(os.access(script, os.X_OK), script + " is not executable")
+        with open(script) as f:
+            self.assertIn("CIRCUMPLEX_", f.read())
 
     def test_runtime_has_libraries_only(self):
         self.assertTrue(self.runtime_pkgs, "the runtime stage installs nothing")
