@@ -210,7 +210,8 @@ struct Analysis {
   MotionCues cues;               // MeasureMotionCues of the windows
   // The mean normalised features of the windows in each pose cluster (by
   // their predicted cluster; zero for a cluster without windows): the
-  // `mean_row` of ExemplarShift.
+  // `mean_row` of ExemplarShift. Empty unless the model's predictor is the
+  // exemplars', the only one guidance runs with.
   std::vector<Eigen::VectorXd> cluster_means;
   // The keyframes a pass on this clip edits (ChooseKeyframes at the
   // analysed frames and keyframe_stride) and, column k, the raw features of
@@ -234,16 +235,20 @@ Result<Analysis> Analyse(const Model& model, const Clip& clip,
   const WindowFeatures& windows = a.features.windows;
   a.feature_mean = NormalizedMean(model.normalization, windows.values);
   a.cues = MeasureMotionCues(windows);
-  const int num_clusters = model.clusters.num_clusters();
-  a.cluster_means.assign(num_clusters, Eigen::VectorXd::Zero(kNumDerivedFeatures));
-  std::vector<int> counts(num_clusters, 0);
-  for (int w = 0; w < windows.num_windows(); ++w) {
-    const int c = a.prediction.windows[w].cluster;
-    a.cluster_means[c] += model.normalization.ApplyRow(windows.values.row(w).transpose());
-    ++counts[c];
-  }
-  for (int c = 0; c < num_clusters; ++c) {
-    if (counts[c] > 0) a.cluster_means[c] /= counts[c];
+  // Only exemplar-guided passes read the cluster means, and only the
+  // exemplar predictor has exemplars to guide them (Stylize).
+  if (model.options.predictor == Predictor::kExemplars) {
+    const int num_clusters = model.clusters.num_clusters();
+    a.cluster_means.assign(num_clusters, Eigen::VectorXd::Zero(kNumDerivedFeatures));
+    std::vector<int> counts(num_clusters, 0);
+    for (int w = 0; w < windows.num_windows(); ++w) {
+      const int c = a.prediction.windows[w].cluster;
+      a.cluster_means[c] += model.normalization.ApplyRow(windows.values.row(w).transpose());
+      ++counts[c];
+    }
+    for (int c = 0; c < num_clusters; ++c) {
+      if (counts[c] > 0) a.cluster_means[c] /= counts[c];
+    }
   }
   if (keyframe_stride > 0) {
     const int frames = a.features.analysed_frames;
@@ -392,6 +397,10 @@ Status ChooseTargets(PassContext* p) {
   if (!kept) return InternalError("stylize: the analysis kept other keyframes' features");
   std::vector<std::optional<Eigen::VectorXd>> shifts(model.clusters.num_clusters());
   const std::vector<Eigen::VectorXd>& cluster_means = p->input.cluster_means;
+  if (p->steering.exemplar_guided &&
+      cluster_means.size() != static_cast<size_t>(model.clusters.num_clusters())) {
+    return InternalError("stylize: exemplar guidance without the clusters' mean features");
+  }
   p->targets.resize(p->keyframes.size());
   p->keyframe_targets.resize(p->keyframes.size());
   const EmotionCurve& curve = p->options.curve;
@@ -801,18 +810,21 @@ Status InterpolateAndLockFeet(PassContext& p, StylizeResult* result, PassRecipe*
   return Status::Ok();
 }
 
-// Once the output clip is made, the pass's body track, its keyframes' IK
-// changes and any 30 Hz copy of its input are not read again: they go
-// before validation analyses the output, when the pass holds the most. What
-// the rules left (targets, coefficients) stays for the report.
-void ReleaseEditState(PassContext* p) {
+// Once the IK has solved the keyframes, the pass's body track and any 30 Hz
+// copy of its input are not read again (the interpolation works on the
+// input at its own rate): they go before the output clip is made.
+void ReleaseRuleState(PassContext* p) {
   p->track = BodyTrack();
-  p->deltas = std::vector<KeyframeDelta>();
   if (p->resampled) {
     p->clip30 = nullptr;
     p->resampled.reset();
   }
 }
+
+// Once the output clip is made, the keyframes' IK changes are not read
+// again: they go before validation analyses the output, when the pass holds
+// the most. The rules' coefficients stay for the report.
+void ReleaseEditState(PassContext* p) { p->deltas = std::vector<KeyframeDelta>(); }
 
 // Validation: the output analysed like any clip, into *output and
 // result->achieved.
@@ -856,12 +868,18 @@ Result<StylizeResult> StylizePass(const Model& model, const RcmFunctions& rcm, c
 
   //--- Rules g1 -> g2 -> g3 per keyframe, then g4 over all of them.
   CIRCUMPLEX_RETURN_IF_ERROR(SolveRules(&p, &result.diagnostics));
+  // The report keeps what the rules aimed at, and nothing else reads their
+  // targets (two feature vectors per keyframe): they go before the IK and
+  // the output clip are made.
+  result.diagnostics.feature_changes = ExplainFeatures(p);
+  p.targets = std::vector<RuleKeyframe>();
   const Clock::time_point ruled = Clock::now();
   result.timings.rules_s = Seconds(analysed, ruled);
 
   //--- Full-body IK on the edited keyframes.
   progress(StylizeStage::kIk, kStageStart[2]);
   CIRCUMPLEX_RETURN_IF_ERROR(SolveKeyframeIk(&p, &result.diagnostics));
+  ReleaseRuleState(&p);
   const Clock::time_point iked = Clock::now();
   result.timings.ik_s = Seconds(ruled, iked);
 
@@ -880,7 +898,6 @@ Result<StylizeResult> StylizePass(const Model& model, const RcmFunctions& rcm, c
   CIRCUMPLEX_RETURN_IF_ERROR(control.stop.Check("stylize"));
   progress(StylizeStage::kValidation, kStageStart[4]);
   CIRCUMPLEX_RETURN_IF_ERROR(ValidateOutput(p, &result, output));
-  result.diagnostics.feature_changes = ExplainFeatures(p);
   result.output_feature_mean = output->feature_mean;
   const Clock::time_point end = Clock::now();
   result.timings.validation_s = Seconds(interpolated, end);
