@@ -6,8 +6,17 @@
 // /proc/self/clear_refs after trimming the heap) over the clip's decoded
 // size (frames x channels x 8 bytes), and bytes_per_value the same rise per
 // channel value. One iteration each: a second would reuse the heap the
-// first left. Run from a Release build:
+// first left. The allocator is tuned as the server tunes it
+// (bench/support/bench_main.cc); CIRCUMPLEX_DEFAULT_MALLOC=1 measures
+// glibc's defaults. Run from a Release build:
 //   build-release/bench/memory_bench
+//
+// What bounds Stylize from below: the output clip it returns (quaternions
+// and translations, 1.17x the decoded values of a 6-channel-joint clip) is
+// alive while the output is validated, and the validation's window matrix
+// alone is 0.92x (121 doubles per 30 Hz frame). Under 2x therefore needs an
+// analysis that never holds a whole clip's matrix (features made and
+// consumed a span of windows at a time), not only fewer copies.
 #include <benchmark/benchmark.h>
 #include <malloc.h>
 
@@ -89,4 +98,4 @@ BENCHMARK(BM_StylizePeak)->Arg(20000)->Iterations(1)->Unit(benchmark::kMilliseco
 }  // namespace
 }  // namespace circumplex
 
-BENCHMARK_MAIN();
+// main(): bench/support/bench_main.cc.
