@@ -159,8 +159,10 @@ void PrintSummary(std::FILE* out, const pb::StylizeSummary& s, const std::string
   const double after = std::hypot(s.target().valence() - s.achieved().valence(),
                                   s.target().arousal() - s.achieved().arousal());
   std::fprintf(out, "  distance   to target %.3f -> %.3f\n", before, after);
-  std::fprintf(out, "  duration   %.2f s -> %.2f s (tempo %.2f, %d pass%s)\n", s.input_duration_s(),
-               s.output_duration_s(), s.tempo(), s.passes(), s.passes() == 1 ? "" : "es");
+  std::fprintf(out, "  duration   %.2f s -> %.2f s (tempo %.2f%s%s, %d pass%s)\n",
+               s.input_duration_s(), s.output_duration_s(), s.tempo(),
+               s.tempo_held().empty() ? "" : ", held: ", s.tempo_held().c_str(), s.passes(),
+               s.passes() == 1 ? "" : "es");
   std::fputs(client::ExplanationText(s, "  ").c_str(), out);
   const pb::StageSeconds& t = s.seconds();
   std::fprintf(out,

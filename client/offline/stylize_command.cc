@@ -224,8 +224,9 @@ Status RunStylize(StylizeArgs& args) {
   std::fprintf(out, "achieved   %s\n", point(r.achieved).c_str());
   std::fprintf(out, "distance   %.3f -> %.3f to the target\n", Distance(r.input, r.target),
                Distance(r.achieved, r.target));
-  std::fprintf(out, "duration   %.3f s -> %.3f s (tempo x%.3f), %d frames at %.3f Hz\n",
-               r.input_duration_s, r.output_duration_s, d.tempo, r.clip.num_frames(),
+  std::fprintf(out, "duration   %.3f s -> %.3f s (tempo x%.3f%s%s), %d frames at %.3f Hz\n",
+               r.input_duration_s, r.output_duration_s, d.tempo,
+               d.tempo_held.empty() ? "" : ", held: ", d.tempo_held.c_str(), r.clip.num_frames(),
                r.clip.frame_rate_hz());
   std::fprintf(out,
                "edit       %d of %d keyframes, %d pass(es) (%d exemplar-guided), %d rejected "

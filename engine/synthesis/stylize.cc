@@ -1192,7 +1192,8 @@ Result<StylizeResult> Stylize(const Model& model, const Clip& clip, const Styliz
   CIRCUMPLEX_RETURN_IF_ERROR(requested.Validate());
   // A partial edit blends into the input frame by frame: the input's timing.
   StylizeOptions options = requested;
-  if (!options.region.IsWhole()) options.edit_tempo = false;
+  const bool tempo_held_by_region = !options.region.IsWhole() && options.edit_tempo;
+  if (tempo_held_by_region) options.edit_tempo = false;
   if (!options.curve.empty()) options.target = options.curve.Mean(clip.duration_s());
   CIRCUMPLEX_RETURN_IF_ERROR(caller.stop.Check("stylize"));
   // Progress never goes back, also when a second loop runs.
@@ -1264,6 +1265,7 @@ Result<StylizeResult> Stylize(const Model& model, const Clip& clip, const Styliz
       best.diagnostics.read_feature_changes,
       ExplainReadFeatures(input_probe, input_feature_mean, best.output_feature_mean,
                           best.diagnostics.feature_changes));
+  if (tempo_held_by_region) best.diagnostics.tempo_held = kTempoHeldByRegion;
   best.input = input_point;
   best.input_duration_s = clip.duration_s();
   best.output_duration_s = best.clip.duration_s();

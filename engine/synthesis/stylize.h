@@ -188,12 +188,19 @@ struct StylizeDiagnostics {
   // Set when the returned pass (the first, always kept) moved a cue
   // against the request: which, and how far (ReversedCue).
   std::string reversed_cue;
+  // Set when the tempo was asked to move (edit_tempo) but was held at 1:
+  // why, in words (a partial edit blends into the input frame by frame, so
+  // it keeps the input's timing).
+  std::string tempo_held;
   // The point each keyframe of the returned pass was solved towards (the
   // target, or the curve at the keyframe's input time).
   std::vector<AffectPoint> keyframe_targets;
 };
 
 constexpr int kMaxFeatureChanges = 8;
+
+// StylizeDiagnostics::tempo_held of a partial edit (StylizeOptions::region).
+inline constexpr char kTempoHeldByRegion[] = "a partial edit keeps the input's timing";
 
 struct StylizeResult {
   Clip clip;             // the edited clip, same skeleton and rate

@@ -157,6 +157,11 @@ TEST_F(CliStylize, APartialEditKeepsTheInputOutsideItsRegionOnBothClis) {
   ASSERT_EQ(o.exit_code, 0) << o.out;
   EXPECT_TRUE(testing::ReadFileOrDie(online) == testing::ReadFileOrDie(offline))
       << "the server's partial edit differs from the offline engine's";
+  // The tempo the edit may not change is reported as held, not as a 1.00
+  // the edit chose.
+  const std::string held = std::string("held: ") + kTempoHeldByRegion;
+  EXPECT_NE(r.out.find(held), std::string::npos) << r.out;
+  EXPECT_NE(o.out.find(held), std::string::npos) << o.out;
 
   const auto in = ReadBvhFile(SampleClip());
   const auto got = ReadBvhFile(online);
