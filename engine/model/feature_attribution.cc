@@ -37,11 +37,7 @@ Result<FeatureProbe> FeatureProbe::Create(const Model& model, const ClipFeatures
   probe.model_ = &model;
   const FeatureNormalization& norm = model.normalization;
   const Eigen::VectorXd raw_mean = windows.colwise().mean().transpose();
-  probe.clip_values_.resize(kNumDerivedFeatures);
-  for (int c = 0; c < kNumDerivedFeatures; ++c) {
-    const double range = norm.max[c] - norm.min[c];
-    probe.clip_values_[c] = range > 0.0 ? (raw_mean[c] - norm.min[c]) / range : 0.5;
-  }
+  probe.clip_values_ = norm.ApplyRowUnclamped(raw_mean);
 
   if (model.options.predictor == Predictor::kCueRidge) {
     // The cue ridge reads the clip's mean raw features, as PredictClip

@@ -33,6 +33,15 @@ Eigen::VectorXd FeatureNormalization::ApplyRow(const Eigen::VectorXd& row) const
   return out;
 }
 
+Eigen::VectorXd FeatureNormalization::ApplyRowUnclamped(const Eigen::VectorXd& row) const {
+  Eigen::VectorXd out(row.size());
+  for (Eigen::Index f = 0; f < row.size(); ++f) {
+    const double range = max[f] - min[f];
+    out[f] = range > 0.0 ? (row[f] - min[f]) / range : 0.5;
+  }
+  return out;
+}
+
 Eigen::MatrixXd FeatureNormalization::Apply(const Eigen::MatrixXd& rows) const {
   Eigen::MatrixXd out(rows.rows(), rows.cols());
   for (Eigen::Index r = 0; r < rows.rows(); ++r) {

@@ -27,6 +27,11 @@ struct FeatureNormalization {
   // (callers validate; this keeps the output in range).
   Eigen::MatrixXd Apply(const Eigen::MatrixXd& rows) const;
   Eigen::VectorXd ApplyRow(const Eigen::VectorXd& row) const;
+  // The same map of one row without the clamp, so that a value outside
+  // [0, 1] says how far past the training range the feature lies (what an
+  // edit aims from, what an explanation shows). Constant features give 0.5;
+  // a non-finite input stays non-finite.
+  Eigen::VectorXd ApplyRowUnclamped(const Eigen::VectorXd& row) const;
 };
 
 // Learns min and max per column. Fails on no rows, no columns or a

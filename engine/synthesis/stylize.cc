@@ -82,16 +82,14 @@ std::vector<Keyframe> ChooseKeyframes(int frames, int stride, int num_windows, i
 void DesiredFeatures(const FeatureNormalization& normalization, const Eigen::VectorXd& raw,
                      const Eigen::VectorXd& shift, Eigen::VectorXd* current,
                      Eigen::VectorXd* desired) {
-  current->resize(kNumDerivedFeatures);
+  *current = normalization.ApplyRowUnclamped(raw);
   desired->resize(kNumDerivedFeatures);
   for (int c = 0; c < kNumDerivedFeatures; ++c) {
-    const double range = normalization.max[c] - normalization.min[c];
-    if (!(range > 0.0)) {
-      (*current)[c] = (*desired)[c] = 0.5;  // never used: such columns get no residual
+    const double f = (*current)[c];
+    if (!(normalization.max[c] - normalization.min[c] > 0.0)) {
+      (*desired)[c] = f;  // 0.5, never used: such columns get no residual
       continue;
     }
-    const double f = (raw[c] - normalization.min[c]) / range;
-    (*current)[c] = f;
     (*desired)[c] = std::clamp(f + shift[c], std::min(0.0, f), std::max(1.0, f));
   }
 }
@@ -1246,8 +1244,9 @@ Result<StylizeResult> Stylize(const Model& model, const Clip& clip, const Styliz
   }
   StylizeResult& best = *loop.best;
   if (!options.region.IsWhole()) {
-    CIRCUMPLEX_ASSIGN_OR_RETURN(const HumanoidMap map, MapHumanoid(clip.skeleton()));
-    CIRCUMPLEX_ASSIGN_OR_RETURN(best.clip, BlendEdit(clip, best.clip, map, options.region));
+    // The input's analysis mapped the same skeleton already.
+    CIRCUMPLEX_ASSIGN_OR_RETURN(best.clip,
+                                BlendEdit(clip, best.clip, analysis.features.map, options.region));
     // What the user gets is the blend: it is what the achieved point says.
     CIRCUMPLEX_ASSIGN_OR_RETURN(Analysis blended,
                                 Analyse(model, best.clip, extraction, /*keyframe_stride=*/0));

@@ -59,5 +59,21 @@ TEST(Normalization, MapsTrainingRangeOntoUnitIntervalAndClamps) {
   EXPECT_EQ(bad[0], 0.5) << "non-finite input stays in range";
 }
 
+TEST(Normalization, UnclampedSaysHowFarPastTheTrainingRangeAValueLies) {
+  Eigen::MatrixXd train(2, 3);
+  train << 1.0, -2.0, 5.0, 3.0, 2.0, 5.0;
+  auto fit = FitNormalization(train);
+  ASSERT_TRUE(fit.ok()) << fit.status().ToString();
+  const Eigen::VectorXd past = fit->ApplyRowUnclamped(Eigen::Vector3d(10.0, -7.0, 100.0));
+  EXPECT_NEAR(past[0], 4.5, 1e-15) << "(10 - 1) / 2";
+  EXPECT_NEAR(past[1], -1.25, 1e-15) << "(-7 + 2) / 4";
+  EXPECT_EQ(past[2], 0.5) << "a constant feature has no scale";
+  // Inside the range it is ApplyRow's value exactly.
+  const Eigen::Vector3d inside(2.5, 1.0, 5.0);
+  EXPECT_EQ(fit->ApplyRowUnclamped(inside), fit->ApplyRow(inside));
+  EXPECT_TRUE(std::isnan(fit->ApplyRowUnclamped(Eigen::Vector3d(std::nan(""), 0, 5))[0]))
+      << "a non-finite input is not hidden";
+}
+
 }  // namespace
 }  // namespace circumplex
