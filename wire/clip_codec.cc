@@ -346,11 +346,8 @@ void RangeFromProto(const pb::CoefficientRange& range, Interval<double>* out) {
 
 // "header.target_word 'x' is not an emotion word; one of: ..." for `field`.
 Status UnknownWord(const std::string& field, const std::string& word) {
-  std::string known;
-  for (const EmotionWord& w : EmotionWords())
-    known += std::string(known.empty() ? "" : ", ") + w.name;
   return InvalidArgumentError(field + " '" + word.substr(0, 64) +
-                              "' is not an emotion word; one of: " + known);
+                              "' is not an emotion word; one of: " + EmotionWordNames());
 }
 
 // The curve's keys, each checked and named by its request field; the

@@ -137,10 +137,8 @@ Result<AffectPoint> Target(const StylizeArgs& args) {
   if (by_word) {
     const EmotionWord* word = FindWord(args.word);
     if (word == nullptr) {
-      std::string known;
-      for (const EmotionWord& w : EmotionWords())
-        known += std::string(known.empty() ? "" : ", ") + w.name;
-      return InvalidArgumentError("unknown emotion word '" + args.word + "'; known: " + known);
+      return InvalidArgumentError("unknown emotion word '" + args.word +
+                                  "'; known: " + EmotionWordNames());
     }
     return WordPoint(*word);
   }

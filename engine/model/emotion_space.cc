@@ -94,6 +94,12 @@ const EmotionWord* FindWord(std::string_view name) {
   return nullptr;
 }
 
+std::string EmotionWordNames() {
+  std::string names;
+  for (const EmotionWord& w : kWords) names += std::string(names.empty() ? "" : ", ") + w.name;
+  return names;
+}
+
 const EmotionWord* NearestWord(const AffectPoint& p, double neutral_radius) {
   const double r = Radius(p);
   if (!std::isfinite(r) || r < neutral_radius) return nullptr;

@@ -13,6 +13,7 @@
 #ifndef CIRCUMPLEX_ENGINE_MODEL_EMOTION_SPACE_H_
 #define CIRCUMPLEX_ENGINE_MODEL_EMOTION_SPACE_H_
 
+#include <string>
 #include <string_view>
 
 #include "engine/common/span.h"
@@ -59,6 +60,9 @@ struct EmotionWord {
 Span<const EmotionWord> EmotionWords();
 // Case-insensitive exact name match; nullptr when unknown.
 const EmotionWord* FindWord(std::string_view name);
+// The words' names in EmotionWords() order, ", "-separated: what an error
+// about an unknown word lists.
+std::string EmotionWordNames();
 inline AffectPoint WordPoint(const EmotionWord& w) { return PointAtAngle(w.angle_deg); }
 
 // Below this radius a point has no meaningful direction and reads "neutral".

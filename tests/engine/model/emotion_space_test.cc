@@ -116,6 +116,18 @@ TEST(Words, FindIsCaseInsensitiveAndExact) {
   EXPECT_EQ(FindWord("neutral"), nullptr) << "neutral is a description, not a word";
 }
 
+TEST(Words, NamesListEveryWordInOrder) {
+  const std::string names = EmotionWordNames();
+  size_t at = 0;
+  for (const EmotionWord& w : EmotionWords()) {
+    const size_t found = names.find(w.name, at);
+    ASSERT_NE(found, std::string::npos) << w.name << " missing or out of order in " << names;
+    at = found + std::string(w.name).size();
+  }
+  EXPECT_EQ(at, names.size()) << "nothing after the last word";
+  EXPECT_EQ(names.rfind(", ", 0), std::string::npos) << "no leading separator";
+}
+
 TEST(Words, NearestWordOfEachWordIsItself) {
   for (const EmotionWord& w : EmotionWords()) {
     ASSERT_EQ(NearestWord(WordPoint(w)), &w) << w.name;
