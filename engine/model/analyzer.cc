@@ -12,6 +12,7 @@ Result<AnalysisReport> AnalyzeClip(const Model& model, const Clip& clip,
   CIRCUMPLEX_RETURN_IF_ERROR(options.Validate());
   ClipExtractionOptions extraction;
   extraction.window_stride = options.window_stride;
+  extraction.assign_clusters = &model.clusters;
   CIRCUMPLEX_ASSIGN_OR_RETURN(const ClipFeatures features, ExtractClipFeatures(clip, extraction));
   ClipPrediction prediction = PredictClip(model, features);
 

@@ -54,7 +54,13 @@ Result<ClipFeatures> ExtractClipFeatures(const Clip& clip, const ClipExtractionO
 
   const int num_joints = analysed->num_joints();
   const Span<const Eigen::Vector3d> all(world);
-  out.window_poses.reserve(centers.size());
+  // Assigned, a window keeps its cluster only.
+  if (options.assign_clusters != nullptr) {
+    out.assigned_by = options.assign_clusters;
+    out.window_clusters.reserve(centers.size());
+  } else {
+    out.window_poses.reserve(centers.size());
+  }
   for (const int frame : centers) {
     if (frame < 0 || frame >= out.analysed_frames) {
       return InternalError("window centre frame " + std::to_string(frame) + " out of range");
@@ -63,7 +69,11 @@ Result<ClipFeatures> ExtractClipFeatures(const Clip& clip, const ClipExtractionO
         PoseDescriptor pose,
         ComputePoseDescriptor(all.subspan(static_cast<size_t>(frame) * num_joints, num_joints),
                               out.map, out.body));
-    out.window_poses.push_back(pose);
+    if (out.assigned_by != nullptr) {
+      out.window_clusters.push_back(AssignCluster(*out.assigned_by, pose));
+    } else {
+      out.window_poses.push_back(pose);
+    }
   }
   if (options.pose_stride > 0) {
     CIRCUMPLEX_ASSIGN_OR_RETURN(
@@ -79,6 +89,11 @@ Result<ClipFeatures> ExtractClipFeatures(const Clip& clip, const ClipExtractionO
   return out;
 }
 
+int ClipFeatures::ClusterOf(const PoseClusters& clusters, int w) const {
+  if (assigned_by == &clusters) return window_clusters[w];
+  return AssignCluster(clusters, window_poses[w]);
+}
+
 ClipPrediction PredictClip(const Model& model, const ClipFeatures& features) {
   const int num_clusters = model.clusters.num_clusters();
   const int num_windows = features.windows.num_windows();
@@ -92,7 +107,7 @@ ClipPrediction PredictClip(const Model& model, const ClipFeatures& features) {
   double sum_v = 0.0, sum_a = 0.0;
   const bool cue_ridge = model.options.predictor == Predictor::kCueRidge;
   for (int w = 0; w < num_windows; ++w) {
-    const int c = AssignCluster(model.clusters, features.window_poses[w]);
+    const int c = features.ClusterOf(model.clusters, w);
     // Row by row rather than one normalised copy of the whole matrix: a big
     // temporary per call costs page faults that dwarf the arithmetic.
     const Eigen::VectorXd row =

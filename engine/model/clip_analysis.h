@@ -5,8 +5,10 @@
 //        -> MeasureBody -> ComputeWindowFeatures (raw, 121 per window)
 //        -> pose descriptor of each window's centre frame
 //
-// ExtractClipFeatures does that part; it needs no model. PredictClip then
-// normalises each window, assigns its centre pose to the nearest medoid,
+// ExtractClipFeatures does that part; it needs no model (analysis passes
+// the model's clusters so that each centre pose is assigned at once rather
+// than kept). PredictClip then normalises each window, assigns its centre
+// pose to the nearest medoid,
 // and runs that cluster's model (selected features -> PCA -> RBF), or the
 // global model for a cluster with too little training data.
 //
@@ -29,6 +31,7 @@
 #include "engine/features/features.h"
 #include "engine/model/emotion_space.h"
 #include "engine/model/model.h"
+#include "engine/model/pose_clusters.h"
 #include "engine/model/pose_descriptor.h"
 #include "engine/motion/clip.h"
 #include "engine/motion/humanoid.h"
@@ -40,6 +43,13 @@ struct ClipExtractionOptions {
   // Also collect the pose of every pose_stride-th frame (training's
   // clustering input); 0 collects none.
   int pose_stride = 0;
+  // When set, each window's centre pose goes to its nearest cluster of
+  // these (AssignCluster) as soon as it is made, and only the cluster is
+  // kept (window_clusters), not the pose: all that prediction reads of the
+  // poses, at 4 bytes a window instead of a descriptor's ~360 (a third of
+  // the decoded clip for 6-channel joints). Must be the clusters of the
+  // model the features are then predicted with, and outlive the features.
+  const PoseClusters* assign_clusters = nullptr;
 };
 
 struct ClipFeatures {
@@ -48,9 +58,18 @@ struct ClipFeatures {
   int analysed_frames = 0;  // at kAnalysisRateHz
   HumanoidMap map;
   BodyMetrics body;
-  WindowFeatures windows;                     // raw features
-  std::vector<PoseDescriptor> window_poses;   // centre pose per window
+  WindowFeatures windows;  // raw features
+  // Centre pose per window; empty when assign_clusters was set.
+  std::vector<PoseDescriptor> window_poses;
+  // With assign_clusters: each window's cluster of `assigned_by`, the
+  // clusters that assigned them; else empty and null.
+  std::vector<int> window_clusters;
+  const PoseClusters* assigned_by = nullptr;
   std::vector<PoseDescriptor> sampled_poses;  // every pose_stride-th frame
+
+  // Window w's cluster of `clusters`: the assigned one when these assigned
+  // it, else the nearest to its centre pose.
+  int ClusterOf(const PoseClusters& clusters, int w) const;
 };
 
 Result<ClipFeatures> ExtractClipFeatures(const Clip& clip,
@@ -75,7 +94,9 @@ struct ClipPrediction {
 };
 
 // `model` must be valid (ValidateModel) and `features` from
-// ExtractClipFeatures; a clip always has at least one window.
+// ExtractClipFeatures, with either every window's pose or clusters the
+// model's assigned (ClipExtractionOptions::assign_clusters); a clip always
+// has at least one window.
 ClipPrediction PredictClip(const Model& model, const ClipFeatures& features);
 
 }  // namespace circumplex

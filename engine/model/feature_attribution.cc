@@ -49,17 +49,19 @@ Result<FeatureProbe> FeatureProbe::Create(const Model& model, const ClipFeatures
     return probe;
   }
 
-  if (features.window_poses.size() != static_cast<size_t>(num_windows)) {
-    return InvalidArgumentError(
-        "feature attribution: " + std::to_string(features.window_poses.size()) + " poses for " +
-        std::to_string(num_windows) + " windows");
+  const bool assigned = features.assigned_by == &model.clusters;
+  const size_t have = assigned ? features.window_clusters.size() : features.window_poses.size();
+  if (have != static_cast<size_t>(num_windows)) {
+    return InvalidArgumentError("feature attribution: " + std::to_string(have) +
+                                (assigned ? " clusters" : " poses") + " for " +
+                                std::to_string(num_windows) + " windows");
   }
   // Each window's cluster and normalized row, as PredictClip assigns them.
   const int num_clusters = model.clusters.num_clusters();
   std::vector<int> window_clusters(num_windows);
   Eigen::MatrixXd normalized(num_windows, kNumDerivedFeatures);
   for (Eigen::Index w = 0; w < num_windows; ++w) {
-    window_clusters[w] = AssignCluster(model.clusters, features.window_poses[w]);
+    window_clusters[w] = features.ClusterOf(model.clusters, static_cast<int>(w));
     normalized.row(w) = norm.ApplyRow(windows.row(w).transpose()).transpose();
   }
   if (model.options.fit_target == FitTarget::kClipMeans) {

@@ -202,7 +202,7 @@ Eigen::VectorXd NormalizedMean(const FeatureNormalization& normalization,
 // poses are released once these are taken from them: an edit holds up to
 // three analyses at once (its input's, the pass's input's, the validation's).
 struct Analysis {
-  ClipFeatures features;  // without windows.values and window_poses
+  ClipFeatures features;  // without windows.values; clusters assigned, no poses
   ClipPrediction prediction;
   Eigen::VectorXd feature_mean;  // NormalizedMean of the windows
   MotionCues cues;               // MeasureMotionCues of the windows
@@ -228,7 +228,9 @@ Result<Analysis> Analyse(const Model& model, const Clip& clip,
                          const ClipExtractionOptions& extraction, int keyframe_stride,
                          WithProbe with_probe = WithProbe::kNo) {
   Analysis a;
-  CIRCUMPLEX_ASSIGN_OR_RETURN(a.features, ExtractClipFeatures(clip, extraction));
+  ClipExtractionOptions assigned = extraction;
+  assigned.assign_clusters = &model.clusters;
+  CIRCUMPLEX_ASSIGN_OR_RETURN(a.features, ExtractClipFeatures(clip, assigned));
   a.prediction = PredictClip(model, a.features);
   const WindowFeatures& windows = a.features.windows;
   a.feature_mean = NormalizedMean(model.normalization, windows.values);
@@ -264,7 +266,8 @@ Result<Analysis> Analyse(const Model& model, const Clip& clip,
     a.probe.emplace(std::move(probe));
   }
   a.features.windows.values = Eigen::MatrixXd();
-  a.features.window_poses = std::vector<PoseDescriptor>();
+  a.features.window_clusters = std::vector<int>();
+  a.features.assigned_by = nullptr;
   return a;
 }
 
