@@ -28,6 +28,10 @@ namespace circumplex::server {
 // Resident bytes per channel value of a call at its peak, measured with
 // bench/memory_bench.cc on a 20,000-frame Bandai-Namco clip (30 Hz, 132
 // channels; 120 Hz clips cost less, being analysed at 30 Hz), rounded up.
+// The engine's share has since fallen (12 and 41 bytes per value there,
+// plus the decoded clip's own 9); the constants keep the margin for
+// skeletons with fewer channels per frame, whose per-frame analysis
+// buffers (121 features, the body track) weigh more per value.
 inline constexpr int64_t kAnalyzeBytesPerValue = 56;
 inline constexpr int64_t kStylizeBytesPerValue = 128;
 // Charged to every call besides its values: messages, reports, small clips.
