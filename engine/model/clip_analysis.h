@@ -8,9 +8,9 @@
 // ExtractClipFeatures does that part; it needs no model (analysis passes
 // the model's clusters so that each centre pose is assigned at once rather
 // than kept). PredictClip then normalises each window, assigns its centre
-// pose to the nearest medoid,
-// and runs that cluster's model (selected features -> PCA -> RBF), or the
-// global model for a cluster with too little training data.
+// pose to the nearest medoid (unless that is done), and runs that cluster's
+// model (selected features -> PCA -> RBF), or the global model for a
+// cluster with too little training data.
 //
 // With the cue ridge (the default predictor) the clip's point is the cue
 // ridge of the clip's mean raw features and each window's point that of the
@@ -68,7 +68,8 @@ struct ClipFeatures {
   std::vector<PoseDescriptor> sampled_poses;  // every pose_stride-th frame
 
   // Window w's cluster of `clusters`: the assigned one when these assigned
-  // it, else the nearest to its centre pose.
+  // it, else the nearest to its centre pose (the features must then hold
+  // the poses).
   int ClusterOf(const PoseClusters& clusters, int w) const;
 };
 

@@ -199,7 +199,7 @@ Eigen::VectorXd NormalizedMean(const FeatureNormalization& normalization,
 // The analysis of a pass's input: its features' prediction and what the
 // later stages read of the features. The window matrix (one row of 121
 // values per 30 Hz frame, about the decoded clip's size) and the windows'
-// poses are released once these are taken from them: an edit holds up to
+// clusters are released once these are taken from them: an edit holds up to
 // three analyses at once (its input's, the pass's input's, the validation's).
 struct Analysis {
   ClipFeatures features;  // without windows.values; clusters assigned, no poses
