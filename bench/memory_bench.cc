@@ -11,12 +11,16 @@
 // glibc's defaults. Run from a Release build:
 //   build-release/bench/memory_bench
 //
-// What bounds Stylize from below: the output clip it returns (quaternions
-// and translations, 1.17x the decoded values of a 6-channel-joint clip) is
-// alive while the output is validated, and the validation's window matrix
-// alone is 0.92x (121 doubles per 30 Hz frame). Under 2x therefore needs an
-// analysis that never holds a whole clip's matrix (features made and
-// consumed a span of windows at a time), not only fewer copies.
+// What Stylize returns counts too. Its output clip (quaternions and
+// translations, 56 bytes a joint-frame against the 48 decoded of a
+// 6-channel joint) is alive at the peak, and a slower edit returns more
+// frames than it was given: this "sad" edit plays at about x0.5, so its
+// output alone is about 2.3 times the decoded input. output_frames gives
+// its length, and resident_per_decoded_in_out divides the rise by the
+// decoded values of the input and the output together, the figure that
+// stays comparable whatever the tempo. The window features are made and
+// read a span of windows at a time (ExtractClipFeatureSpans), so no
+// analysis holds the whole clip's 121-column matrix.
 #include <benchmark/benchmark.h>
 #include <malloc.h>
 
@@ -52,6 +56,8 @@ int64_t ResetPeak() {
   return StatusBytes("VmRSS");
 }
 
+// `run` returns the frames of the clip it returns (0 for none), or -1 when
+// the engine failed.
 template <typename Run>
 void MeasurePeak(benchmark::State& state, Run run) {
   const std::shared_ptr<const Model> model = [] {
@@ -65,12 +71,19 @@ void MeasurePeak(benchmark::State& state, Run run) {
   const Clip clip = bench::Tiled(*source, static_cast<int>(state.range(0)));
   const int64_t values = static_cast<int64_t>(clip.num_frames()) * clip.skeleton().num_channels();
   int64_t rise = 0;
+  int output_frames = 0;
   for (auto _ : state) {
     const int64_t before = ResetPeak();
-    if (!run(*model, clip)) return state.SkipWithError("the engine failed");
+    output_frames = run(*model, clip);
+    if (output_frames < 0) return state.SkipWithError("the engine failed");
     rise = StatusBytes("VmHWM") - before;
   }
+  const int64_t output_values =
+      static_cast<int64_t>(output_frames) * clip.skeleton().num_channels();
   state.counters["resident_per_decoded"] = static_cast<double>(rise) / (8.0 * values);
+  state.counters["resident_per_decoded_in_out"] =
+      static_cast<double>(rise) / (8.0 * (values + output_values));
+  state.counters["output_frames"] = output_frames;
   state.counters["bytes_per_value"] = static_cast<double>(rise) / values;
   state.counters["peak_rise_MiB"] = static_cast<double>(rise) / (1 << 20);
 }
@@ -79,7 +92,7 @@ void BM_AnalyzePeak(benchmark::State& state) {
   MeasurePeak(state, [](const Model& model, const Clip& clip) {
     auto report = AnalyzeClip(model, clip, {});
     benchmark::DoNotOptimize(report);
-    return report.ok();
+    return report.ok() ? 0 : -1;
   });
 }
 BENCHMARK(BM_AnalyzePeak)->Arg(20000)->Iterations(1)->Unit(benchmark::kMillisecond);
@@ -90,7 +103,7 @@ void BM_StylizePeak(benchmark::State& state) {
     options.target = WordPoint(*FindWord("sad"));
     auto result = Stylize(model, clip, options);
     benchmark::DoNotOptimize(result);
-    return result.ok();
+    return result.ok() ? result->clip.num_frames() : -1;
   });
 }
 BENCHMARK(BM_StylizePeak)->Arg(20000)->Iterations(1)->Unit(benchmark::kMillisecond);

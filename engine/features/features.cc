@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <string>
 #include <utility>
 #include <vector>
@@ -20,9 +21,11 @@ namespace {
 using features_internal::FirstColumn;
 using features_internal::FrameSeries;
 using features_internal::kStatSeries;
+using features_internal::MeanCarry;
 using features_internal::Series;
 using features_internal::SeriesFeature;
 using features_internal::WindowLayout;
+using features_internal::WindowRange;
 
 // Analysed clips must be at the analysis rate to within this fraction: the
 // window length and the derivatives assume it.
@@ -49,8 +52,10 @@ Status CheckOptions(int num_frames, double frame_rate_hz, const FeatureOptions& 
   return Status::Ok();
 }
 
-// Writes one basic feature's statistics into its columns.
-void WriteStats(const double* x, const WindowLayout& layout, int basic, Eigen::MatrixXd* values) {
+// Writes one basic feature's statistics over `range`'s windows into its
+// columns (rows 0 .. range.count - 1 of `values`).
+void WriteStats(const double* x, const WindowLayout& layout, WindowRange range, MeanCarry* carry,
+                int basic, Eigen::MatrixXd* values) {
   const unsigned stats = features_internal::BasicFeature(basic).stats;
   int column = FirstColumn(basic);
   auto next = [&](unsigned bit) -> double* {
@@ -61,7 +66,63 @@ void WriteStats(const double* x, const WindowLayout& layout, int basic, Eigen::M
   double* min_out = next(features_internal::kStatMin);
   double* std_out = next(features_internal::kStatStd);
   double* mean_out = next(features_internal::kStatMean);
-  features_internal::WindowStats(x, layout, max_out, min_out, std_out, mean_out);
+  features_internal::WindowStats(x, layout, range, carry, max_out, min_out, std_out, mean_out);
+}
+
+// What the window rows are made of once the track is gone: the per-frame
+// series, the layout, and what carries from span to span.
+struct RowSource {
+  FrameSeries series;
+  WindowLayout layout;
+  double frame_time_s = 0.0;
+  // One per statistics call of FillRows: kStatSeries, then the three
+  // hands-level shares.
+  std::vector<MeanCarry> carries;
+};
+
+constexpr int kNumStatCalls = static_cast<int>(std::size(kStatSeries)) + 3;
+
+RowSource MakeRowSource(const BodyTrack& track, const FeatureOptions& options) {
+  RowSource src;
+  src.series = features_internal::ComputeFrameSeries(track);
+  src.layout = features_internal::MakeWindowLayout(track.num_frames, options.window_frames,
+                                                   options.window_stride);
+  src.frame_time_s = track.frame_time_s;
+  src.carries.resize(kNumStatCalls);
+  return src;
+}
+
+// The rows of `range`'s windows, every column but 37 (the swept volume),
+// into `values` (range.count x kNumDerivedFeatures, zeroed). Ranges taken
+// in window order give the whole clip's values to the bit.
+void FillRows(RowSource* src, WindowRange range, Eigen::MatrixXd* values) {
+  const FrameSeries& series = src->series;
+  const WindowLayout& layout = src->layout;
+  MeanCarry* carry = src->carries.data();
+  for (const SeriesFeature& sf : kStatSeries) {
+    WriteStats(series[sf.series], layout, range, carry++, sf.basic, values);
+  }
+  // 30: hands level, the mean of each share over the window (unitless).
+  const int hands = FirstColumn(30);
+  for (const auto share : {features_internal::kHandsUp, features_internal::kHandsMiddle,
+                           features_internal::kHandsDown}) {
+    features_internal::WindowStats(
+        series[share], layout, range, carry++, nullptr, nullptr, nullptr,
+        values->col(hands + (share - features_internal::kHandsUp)).data());
+  }
+
+  // 15: deceleration peaks per second: peaks whose frame lies in the
+  // window, over the window's duration (frames x frame time), 1 / s.
+  double* peaks = values->col(FirstColumn(15)).data();
+  features_internal::WindowSums(series[features_internal::kDecelerationPeak], layout, range, 0,
+                                layout.length, peaks);
+  const double inv_window_s = 1.0 / (layout.length * src->frame_time_s);
+  for (int k = 0; k < range.count; ++k) peaks[k] *= inv_window_s;
+
+  // 35: total horizontal distance the pelvis travels within the window (the
+  // length - 1 steps between its frames), file units.
+  features_internal::WindowSums(series[features_internal::kPelvisStep], layout, range, 1,
+                                layout.length - 1, values->col(FirstColumn(35)).data());
 }
 
 }  // namespace
@@ -88,10 +149,8 @@ std::vector<int> WindowCenterFrames(int num_frames, const FeatureOptions& option
 Result<WindowFeatures> ComputeWindowFeatures(BodyTrack track, const FeatureOptions& options,
                                              const std::function<void()>& release) {
   CIRCUMPLEX_RETURN_IF_ERROR(CheckOptions(track.num_frames, 1.0 / track.frame_time_s, options));
-  FrameSeries series = features_internal::ComputeFrameSeries(track);
-  const WindowLayout layout = features_internal::MakeWindowLayout(
-      track.num_frames, options.window_frames, options.window_stride);
-  const double frame_time_s = track.frame_time_s;
+  RowSource src = MakeRowSource(track, options);
+  const WindowLayout& layout = src.layout;
   // 37: total volume, the box around every body part over every frame of
   // the window, aligned with the centre frame's heading, file units^3: the
   // last thing the track gives, so it goes before the matrix comes.
@@ -109,32 +168,34 @@ Result<WindowFeatures> ComputeWindowFeatures(BodyTrack track, const FeatureOptio
   swept = std::vector<double>();
   out.center_frames.resize(layout.count);
   for (int k = 0; k < layout.count; ++k) out.center_frames[k] = layout.center(k);
-
-  for (const SeriesFeature& sf : kStatSeries) {
-    WriteStats(series[sf.series], layout, sf.basic, &out.values);
-  }
-  // 30: hands level, the mean of each share over the window (unitless).
-  const int hands = FirstColumn(30);
-  features_internal::WindowStats(series[features_internal::kHandsUp], layout, nullptr, nullptr,
-                                 nullptr, out.values.col(hands).data());
-  features_internal::WindowStats(series[features_internal::kHandsMiddle], layout, nullptr, nullptr,
-                                 nullptr, out.values.col(hands + 1).data());
-  features_internal::WindowStats(series[features_internal::kHandsDown], layout, nullptr, nullptr,
-                                 nullptr, out.values.col(hands + 2).data());
-
-  // 15: deceleration peaks per second: peaks whose frame lies in the
-  // window, over the window's duration (frames x frame time), 1 / s.
-  double* peaks = out.values.col(FirstColumn(15)).data();
-  features_internal::WindowSums(series[features_internal::kDecelerationPeak], layout, 0,
-                                layout.length, peaks);
-  const double inv_window_s = 1.0 / (layout.length * frame_time_s);
-  for (int k = 0; k < layout.count; ++k) peaks[k] *= inv_window_s;
-
-  // 35: total horizontal distance the pelvis travels within the window (the
-  // length - 1 steps between its frames), file units.
-  features_internal::WindowSums(series[features_internal::kPelvisStep], layout, 1,
-                                layout.length - 1, out.values.col(FirstColumn(35)).data());
+  FillRows(&src, WindowRange{0, layout.count}, &out.values);
   return out;
+}
+
+Status ComputeWindowFeatureSpans(BodyTrack track, const FeatureOptions& options, int span_windows,
+                                 const WindowRowsSink& sink, const std::function<void()>& release) {
+  CIRCUMPLEX_RETURN_IF_ERROR(CheckOptions(track.num_frames, 1.0 / track.frame_time_s, options));
+  if (span_windows < 1) {
+    return InvalidArgumentError("a span must hold at least 1 window, got " +
+                                std::to_string(span_windows));
+  }
+  RowSource src = MakeRowSource(track, options);
+  const WindowLayout& layout = src.layout;
+  std::vector<double> swept(layout.count);  // 37, as above
+  features_internal::WindowSweptVolumes(track, layout, swept.data());
+  track = BodyTrack();
+  if (release) release();
+
+  Eigen::MatrixXd rows;
+  for (int first = 0; first < layout.count; first += span_windows) {
+    const WindowRange range{first, std::min(span_windows, layout.count - first)};
+    rows.setZero(range.count, kNumDerivedFeatures);
+    std::copy(swept.begin() + first, swept.begin() + first + range.count,
+              rows.col(FirstColumn(37)).data());
+    FillRows(&src, range, &rows);
+    CIRCUMPLEX_RETURN_IF_ERROR(sink(first, rows));
+  }
+  return Status::Ok();
 }
 
 }  // namespace circumplex

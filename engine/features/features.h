@@ -103,6 +103,22 @@ Result<WindowFeatures> ComputeWindowFeatures(const Clip& clip_30hz, const Humano
 Result<WindowFeatures> ComputeWindowFeatures(BodyTrack track, const FeatureOptions& options = {},
                                              const std::function<void()>& release = nullptr);
 
+// One span's rows: the raw features of windows [first_window, first_window
+// + rows.rows()), kNumDerivedFeatures columns. The rows are valid during
+// the call only. An error stops the computation and is returned.
+using WindowRowsSink = std::function<Status(int first_window, const Eigen::MatrixXd& rows)>;
+
+// The same values as the track-consuming ComputeWindowFeatures, never
+// holding more than `span_windows` rows: the windows are made and handed
+// to `sink` a span at a time, in window order (the memory of a span rather
+// than of the whole clip's matrix, which is about the decoded clip's size).
+// Every row equals the whole computation's to the bit, whatever the span.
+// `release` as above. Errors: as above, a span of fewer than 1 window, and
+// the sink's.
+Status ComputeWindowFeatureSpans(BodyTrack track, const FeatureOptions& options, int span_windows,
+                                 const WindowRowsSink& sink,
+                                 const std::function<void()>& release = nullptr);
+
 // The centre frames ComputeWindowFeatures gives a clip of `num_frames`
 // frames at kAnalysisRateHz (WindowFeatures::center_frames), without
 // computing any feature; empty for options it would refuse.

@@ -15,25 +15,34 @@ namespace {
 // two blocks, so its extreme is better(behind[s], ahead[s + length - 1]).
 // Three passes over the series whatever the window length.
 template <typename Better>
-void SlidingExtreme(const double* x, const WindowLayout& layout, Better better, double* ahead,
-                    double* behind, double* out) {
+void SlidingExtreme(const double* x, const WindowLayout& layout, WindowRange range, Better better,
+                    double* ahead, double* behind, double* out) {
   const int n = layout.num_frames;
   const int length = layout.length;
-  for (int begin = 0; begin < n; begin += length) {
+  // The blocks that hold the range's frames, as the whole clip's blocks
+  // (from frame 0) cut them: the same running extremes, so the same
+  // selection among equal values (0.0 and -0.0). ahead and behind are
+  // indexed from the first of them.
+  const int last = range.first + range.count - 1;
+  const int origin = layout.start(range.first) / length * length;
+  const int frames_end = layout.start(last) + length;
+  for (int begin = origin; begin < frames_end; begin += length) {
     const int end = std::min(n, begin + length);
-    ahead[begin] = x[begin];
+    ahead[begin - origin] = x[begin];
     for (int i = begin + 1; i < end; ++i) {
-      ahead[i] = better(x[i], ahead[i - 1]) ? x[i] : ahead[i - 1];
+      const double a = ahead[i - 1 - origin];
+      ahead[i - origin] = better(x[i], a) ? x[i] : a;
     }
-    behind[end - 1] = x[end - 1];
+    behind[end - 1 - origin] = x[end - 1];
     for (int i = end - 2; i >= begin; --i) {
-      behind[i] = better(x[i], behind[i + 1]) ? x[i] : behind[i + 1];
+      const double b = behind[i + 1 - origin];
+      behind[i - origin] = better(x[i], b) ? x[i] : b;
     }
   }
-  for (int k = 0; k < layout.count; ++k) {
-    const int s = layout.start(k);
+  for (int k = range.first; k <= last; ++k) {
+    const int s = layout.start(k) - origin;
     const double a = behind[s], b = ahead[s + length - 1];
-    out[k] = better(b, a) ? b : a;
+    out[k - range.first] = better(b, a) ? b : a;
   }
 }
 
@@ -75,40 +84,63 @@ WindowLayout MakeWindowLayout(int num_frames, int window_frames, int stride) {
 
 void WindowSums(const double* x, const WindowLayout& layout, int offset, int length,
                 double* sum_out) {
-  for (int k = 0; k < layout.count; ++k) {
+  WindowSums(x, layout, WindowRange{0, layout.count}, offset, length, sum_out);
+}
+
+void WindowSums(const double* x, const WindowLayout& layout, WindowRange range, int offset,
+                int length, double* sum_out) {
+  for (int k = range.first; k < range.first + range.count; ++k) {
     const double* xk = x + layout.start(k) + offset;
     double sum = 0.0;
     for (int j = 0; j < length; ++j) sum += xk[j];
-    sum_out[k] = sum;
+    sum_out[k - range.first] = sum;
   }
 }
 
 void WindowStats(const double* x, const WindowLayout& layout, double* max_out, double* min_out,
                  double* std_out, double* mean_out) {
+  MeanCarry carry;
+  WindowStats(x, layout, WindowRange{0, layout.count}, &carry, max_out, min_out, std_out, mean_out);
+}
+
+void WindowStats(const double* x, const WindowLayout& layout, WindowRange range, MeanCarry* carry,
+                 double* max_out, double* min_out, double* std_out, double* mean_out) {
   const int n = layout.num_frames;
-  const int count = layout.count;
+  const int count = range.count;
   const int length = layout.length;
-  std::vector<double> scratch(2 * static_cast<size_t>(n) + 1);
+  if (count <= 0) return;
+  // Frames [f0, f1) hold the range's windows; the extremes' blocks start
+  // up to a window earlier and end up to one later (never past n).
+  const int f0 = layout.start(range.first);
+  const int f1 = layout.start(range.first + count - 1) + length;
+  const int held = std::min(n, f1 + length) - f0 / length * length;
+  std::vector<double> scratch(2 * static_cast<size_t>(held) + 1);
   double* ahead = scratch.data();
-  double* behind = ahead + n;
+  double* behind = ahead + held;
   if (max_out != nullptr) {
     SlidingExtreme(
-        x, layout, [](double a, double b) { return a > b; }, ahead, behind, max_out);
+        x, layout, range, [](double a, double b) { return a > b; }, ahead, behind, max_out);
   }
   if (min_out != nullptr) {
     SlidingExtreme(
-        x, layout, [](double a, double b) { return a < b; }, ahead, behind, min_out);
+        x, layout, range, [](double a, double b) { return a < b; }, ahead, behind, min_out);
   }
   if (std_out == nullptr && mean_out == nullptr) return;
 
   // Means from prefix sums of x - x[0]: the error is eps times the prefix
   // magnitude (never the difference of two large squares), the offset keeps
   // that magnitude down to the series' variation, and a constant series gets
-  // its exact value.
+  // its exact value. The sums run from frame 0 (through the carry), so a
+  // span's means do not depend on where the span starts.
   const double offset = x[0];
-  double* prefix = scratch.data();  // n + 1 values
-  prefix[0] = 0.0;
-  for (int i = 0; i < n; ++i) prefix[i + 1] = prefix[i] + (x[i] - offset);
+  if (carry->frame > f0) *carry = MeanCarry{};
+  for (int i = carry->frame; i < f0; ++i) carry->prefix += x[i] - offset;
+  double* prefix = scratch.data();  // prefix[i - f0], frames f0 .. f1: f1 - f0 + 1 values
+  prefix[0] = carry->prefix;
+  for (int i = f0; i < f1; ++i) prefix[i + 1 - f0] = prefix[i - f0] + (x[i] - offset);
+  // Where the next span in order starts (or the last frame summed).
+  const int next = std::min(f1, layout.start(range.first + count));
+  *carry = MeanCarry{next, prefix[next - f0]};
   std::vector<double> mean_scratch;
   double* mean = mean_out;
   if (mean == nullptr) {
@@ -117,21 +149,24 @@ void WindowStats(const double* x, const WindowLayout& layout, double* max_out, d
   }
   const double inv_length = 1.0 / length;
   for (int k = 0; k < count; ++k) {
-    const int s = layout.start(k);
+    const int s = layout.start(range.first + k) - f0;
     mean[k] = offset + (prefix[s + length] - prefix[s]) * inv_length;
   }
   if (std_out == nullptr) return;
 
   // Second pass about each window's own mean, never a running sum of
   // squares: a constant series then has a std of 0 up to the mean's rounding.
+  // (Blocks of windows and single windows sum in the same order, so the
+  // split between them does not change a value.)
+  const double* xs = x + f0;
   int k = 0;
   if (layout.stride == 1) {
     for (; k + kBlock <= count; k += kBlock) {
-      BlockSquaredDeviations(x + k, length, mean + k, std_out + k);
+      BlockSquaredDeviations(xs + k, length, mean + k, std_out + k);
     }
   }
   for (; k < count; ++k) {
-    std_out[k] = WindowSquaredDeviations(x + layout.start(k), length, mean[k]);
+    std_out[k] = WindowSquaredDeviations(xs + layout.start(k), length, mean[k]);
   }
   for (k = 0; k < count; ++k) std_out[k] = std::sqrt(std_out[k] * inv_length);
 }

@@ -26,16 +26,41 @@ struct WindowLayout {
 // 1): one window over everything when the clip is shorter than a window.
 WindowLayout MakeWindowLayout(int num_frames, int window_frames, int stride);
 
+// Windows [first, first + count) of a layout: a span of a clip's windows,
+// for statistics made a span at a time (ComputeWindowFeatureSpans).
+struct WindowRange {
+  int first = 0;
+  int count = 0;
+};
+
+// What the means of one series carry from span to span: the prefix sum of
+// x - x[0] over frames [0, frame). The means' sums then run from the
+// clip's first frame whatever the span, so a span's means are the whole
+// clip's to the bit. Spans taken in order advance it; a span before
+// `frame` restarts it from frame 0.
+struct MeanCarry {
+  int frame = 0;
+  double prefix = 0.0;
+};
+
 // Max, min, population std and mean of series x (num_frames values) over
 // each window; an output may be null to skip it, else it receives
 // layout.count values.
 void WindowStats(const double* x, const WindowLayout& layout, double* max_out, double* min_out,
                  double* std_out, double* mean_out);
+// The same for the windows of `range` only (outputs receive range.count
+// values, equal to the whole call's for those windows), reading only the
+// frames they cover and `carry` (one per series, advanced here).
+void WindowStats(const double* x, const WindowLayout& layout, WindowRange range, MeanCarry* carry,
+                 double* max_out, double* min_out, double* std_out, double* mean_out);
 
 // Sum of x[start(k) + offset .. start(k) + offset + length - 1] for each
-// window k; the range must lie inside x.
+// window k (of `range`: sum_out[k - range.first]); the frames read must
+// lie inside x.
 void WindowSums(const double* x, const WindowLayout& layout, int offset, int length,
                 double* sum_out);
+void WindowSums(const double* x, const WindowLayout& layout, WindowRange range, int offset,
+                int length, double* sum_out);
 
 }  // namespace circumplex::features_internal
 

@@ -13,8 +13,16 @@ Result<AnalysisReport> AnalyzeClip(const Model& model, const Clip& clip,
   ClipExtractionOptions extraction;
   extraction.window_stride = options.window_stride;
   extraction.assign_clusters = &model.clusters;
-  CIRCUMPLEX_ASSIGN_OR_RETURN(const ClipFeatures features, ExtractClipFeatures(clip, extraction));
-  ClipPrediction prediction = PredictClip(model, features);
+  // The rows are predicted a span at a time, never held whole.
+  ClipPredictionBuilder builder(model);
+  CIRCUMPLEX_ASSIGN_OR_RETURN(const ClipFeatures features,
+                              ExtractClipFeatureSpans(clip, extraction,
+                                                      [&builder](const ClipFeatures& f, int first,
+                                                                 const Eigen::MatrixXd& rows) {
+                                                        builder.Add(f, first, rows);
+                                                        return Status::Ok();
+                                                      }));
+  ClipPrediction prediction = builder.Finish(features);
 
   AnalysisReport report;
   report.point = prediction.point;

@@ -12,9 +12,15 @@
 
 namespace circumplex {
 
-Result<ClipFeatures> ExtractClipFeatures(const Clip& clip, const ClipExtractionOptions& options) {
-  if (options.window_stride < 1 || options.pose_stride < 0) {
-    return InvalidArgumentError("window stride must be >= 1 and pose stride >= 0");
+namespace {
+
+// ExtractClipFeatures with the window matrix whole (sink null, into
+// out.windows.values) or a span at a time to `sink`.
+Result<ClipFeatures> Extract(const Clip& clip, const ClipExtractionOptions& options,
+                             const ClipRowsSink* sink) {
+  if (options.window_stride < 1 || options.pose_stride < 0 || options.span_windows < 1) {
+    return InvalidArgumentError(
+        "window stride must be >= 1, pose stride >= 0 and span windows >= 1");
   }
   ClipFeatures out;
   out.source_rate_hz = clip.frame_rate_hz();
@@ -80,13 +86,31 @@ Result<ClipFeatures> ExtractClipFeatures(const Clip& clip, const ClipExtractionO
         out.sampled_poses,
         ComputePoseDescriptors(all, num_joints, out.map, out.body, options.pose_stride));
   }
-  CIRCUMPLEX_ASSIGN_OR_RETURN(
-      out.windows, ComputeWindowFeatures(std::move(track), feature_options,
-                                         [&world] { world = std::vector<Eigen::Vector3d>(); }));
-  if (out.windows.center_frames != centers) {
-    return InternalError("window centre frames differ from the poses'");
+  const auto release = [&world] { world = std::vector<Eigen::Vector3d>(); };
+  if (sink == nullptr) {
+    CIRCUMPLEX_ASSIGN_OR_RETURN(out.windows,
+                                ComputeWindowFeatures(std::move(track), feature_options, release));
+    if (out.windows.center_frames != centers) {
+      return InternalError("window centre frames differ from the poses'");
+    }
+    return out;
   }
+  out.windows.center_frames = centers;
+  CIRCUMPLEX_RETURN_IF_ERROR(ComputeWindowFeatureSpans(
+      std::move(track), feature_options, options.span_windows,
+      [&](int first, const Eigen::MatrixXd& rows) { return (*sink)(out, first, rows); }, release));
   return out;
+}
+
+}  // namespace
+
+Result<ClipFeatures> ExtractClipFeatures(const Clip& clip, const ClipExtractionOptions& options) {
+  return Extract(clip, options, nullptr);
+}
+
+Result<ClipFeatures> ExtractClipFeatureSpans(const Clip& clip, const ClipExtractionOptions& options,
+                                             const ClipRowsSink& sink) {
+  return Extract(clip, options, &sink);
 }
 
 int ClipFeatures::ClusterOf(const PoseClusters& clusters, int w) const {
@@ -94,44 +118,60 @@ int ClipFeatures::ClusterOf(const PoseClusters& clusters, int w) const {
   return AssignCluster(clusters, window_poses[w]);
 }
 
-ClipPrediction PredictClip(const Model& model, const ClipFeatures& features) {
+ClipPredictionBuilder::ClipPredictionBuilder(const Model& model) : model_(&model) {
   const int num_clusters = model.clusters.num_clusters();
-  const int num_windows = features.windows.num_windows();
+  out_.occupancy.assign(num_clusters, 0.0);
+  cluster_sums_.assign(num_clusters, Eigen::VectorXd::Zero(kNumDerivedFeatures));
+  cluster_counts_.assign(num_clusters, 0);
+}
 
-  ClipPrediction out;
-  out.occupancy.assign(num_clusters, 0.0);
-  out.windows.resize(num_windows);
-  std::vector<Eigen::VectorXd> cluster_sums(num_clusters,
-                                            Eigen::VectorXd::Zero(features.windows.values.cols()));
-  std::vector<int> cluster_counts(num_clusters, 0);
-  double sum_v = 0.0, sum_a = 0.0;
+void ClipPredictionBuilder::Add(const ClipFeatures& features, int first_window,
+                                const Eigen::MatrixXd& rows) {
+  const Model& model = *model_;
   const bool cue_ridge = model.options.predictor == Predictor::kCueRidge;
-  for (int w = 0; w < num_windows; ++w) {
+  out_.windows.resize(features.windows.num_windows());
+  for (Eigen::Index r = 0; r < rows.rows(); ++r) {
+    const int w = first_window + static_cast<int>(r);
     const int c = features.ClusterOf(model.clusters, w);
     // Row by row rather than one normalised copy of the whole matrix: a big
     // temporary per call costs page faults that dwarf the arithmetic.
-    const Eigen::VectorXd row =
-        model.normalization.ApplyRow(features.windows.values.row(w).transpose());
-    WindowPrediction& wp = out.windows[w];
+    const Eigen::VectorXd row = model.normalization.ApplyRow(rows.row(r).transpose());
+    WindowPrediction& wp = out_.windows[w];
     wp.time_s = features.windows.center_frames[w] / kAnalysisRateHz;
     wp.cluster = c;
-    wp.point = cue_ridge ? model.cue_ridge.Predict(features.windows.values.row(w).transpose())
+    wp.point = cue_ridge ? model.cue_ridge.Predict(rows.row(r).transpose())
                          : model.ModelForCluster(c).Predict(row, model.options.predictor);
-    sum_v += wp.point.valence;
-    sum_a += wp.point.arousal;
-    cluster_sums[c] += row;
-    ++cluster_counts[c];
+    sum_v_ += wp.point.valence;
+    sum_a_ += wp.point.arousal;
+    cluster_sums_[c] += row;
+    ++cluster_counts_[c];
   }
+  // The first span's sums are taken as they are, so that one span of every
+  // window gives colwise().mean()'s values exactly.
+  if (added_ == 0) {
+    column_sums_ = rows.colwise().sum().transpose();
+  } else {
+    column_sums_ += rows.colwise().sum().transpose();
+  }
+  added_ += static_cast<int>(rows.rows());
+}
+
+ClipPrediction ClipPredictionBuilder::Finish(const ClipFeatures& features) {
+  const Model& model = *model_;
+  const int num_clusters = model.clusters.num_clusters();
+  const int num_windows = features.windows.num_windows();
+  ClipPrediction out = std::move(out_);
+  out_ = ClipPrediction();
   for (int c = 0; c < num_clusters; ++c) {
-    out.occupancy[c] = static_cast<double>(cluster_counts[c]) / num_windows;
+    out.occupancy[c] = static_cast<double>(cluster_counts_[c]) / num_windows;
   }
+  clip_mean_ = column_sums_ / static_cast<double>(num_windows);
 
   if (!model.cue_ridge.empty()) {
-    const Eigen::VectorXd clip_mean = features.windows.values.colwise().mean().transpose();
-    out.novelty = model.cue_ridge.Novelty(clip_mean);
+    out.novelty = model.cue_ridge.Novelty(clip_mean_);
     out.confidence = ConfidenceFromNovelty(out.novelty);
-    if (cue_ridge) {
-      out.point = model.cue_ridge.Predict(clip_mean);
+    if (model.options.predictor == Predictor::kCueRidge) {
+      out.point = model.cue_ridge.Predict(clip_mean_);
       return out;
     }
   } else {
@@ -140,17 +180,23 @@ ClipPrediction PredictClip(const Model& model, const ClipFeatures& features) {
   if (model.options.fit_target == FitTarget::kClipMeans) {
     AffectPoint p;
     for (int c = 0; c < num_clusters; ++c) {
-      if (cluster_counts[c] == 0) continue;
-      const AffectPoint pc = model.ModelForCluster(c).Predict(cluster_sums[c] / cluster_counts[c],
+      if (cluster_counts_[c] == 0) continue;
+      const AffectPoint pc = model.ModelForCluster(c).Predict(cluster_sums_[c] / cluster_counts_[c],
                                                               model.options.predictor);
       p.valence += out.occupancy[c] * pc.valence;
       p.arousal += out.occupancy[c] * pc.arousal;
     }
     out.point = ClampToDisk(p);
   } else {
-    out.point = ClampToDisk(AffectPoint{sum_v / num_windows, sum_a / num_windows});
+    out.point = ClampToDisk(AffectPoint{sum_v_ / num_windows, sum_a_ / num_windows});
   }
   return out;
+}
+
+ClipPrediction PredictClip(const Model& model, const ClipFeatures& features) {
+  ClipPredictionBuilder builder(model);
+  builder.Add(features, 0, features.windows.values);
+  return builder.Finish(features);
 }
 
 }  // namespace circumplex

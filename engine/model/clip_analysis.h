@@ -25,6 +25,8 @@
 #ifndef CIRCUMPLEX_ENGINE_MODEL_CLIP_ANALYSIS_H_
 #define CIRCUMPLEX_ENGINE_MODEL_CLIP_ANALYSIS_H_
 
+#include <Eigen/Core>
+#include <functional>
 #include <vector>
 
 #include "engine/common/status.h"
@@ -50,6 +52,10 @@ struct ClipExtractionOptions {
   // the decoded clip for 6-channel joints). Must be the clusters of the
   // model the features are then predicted with, and outlive the features.
   const PoseClusters* assign_clusters = nullptr;
+  // Windows per span when the rows go to a sink (ExtractClipFeatureSpans),
+  // >= 1. 2048 windows (68 s at stride 1) is a 2 MB span: a clip up to
+  // that long is one span, and a longer one never holds more.
+  int span_windows = 2048;
 };
 
 struct ClipFeatures {
@@ -76,6 +82,17 @@ struct ClipFeatures {
 Result<ClipFeatures> ExtractClipFeatures(const Clip& clip,
                                          const ClipExtractionOptions& options = {});
 
+// The same features without the whole window matrix: its rows go to `sink`
+// a span of options.span_windows at a time, in window order
+// (ComputeWindowFeatureSpans), with the features made so far (all but
+// windows.values, which stays empty; the centre frames, clusters and poses
+// are all there). Each row equals ExtractClipFeatures' to the bit. The
+// returned features have no windows.values.
+using ClipRowsSink = std::function<Status(const ClipFeatures& features, int first_window,
+                                          const Eigen::MatrixXd& rows)>;
+Result<ClipFeatures> ExtractClipFeatureSpans(const Clip& clip, const ClipExtractionOptions& options,
+                                             const ClipRowsSink& sink);
+
 struct WindowPrediction {
   double time_s = 0.0;  // centre of the window, seconds from the clip start
   AffectPoint point;
@@ -99,6 +116,40 @@ struct ClipPrediction {
 // model's assigned (ClipExtractionOptions::assign_clusters); a clip always
 // has at least one window.
 ClipPrediction PredictClip(const Model& model, const ClipFeatures& features);
+
+// PredictClip's arithmetic folded over the window rows a span at a time
+// (ExtractClipFeatureSpans' sink), and what else analysis reads of every
+// row: the clip's mean raw features and each cluster's sum of normalised
+// rows. Spans must come in window order. One span of every window gives
+// PredictClip's prediction to the bit; more spans give the same per-window
+// points and clusters, and a clip mean that sums the spans' column sums
+// (differing from one span's by rounding only).
+class ClipPredictionBuilder {
+ public:
+  // `model` as PredictClip's; it must outlive the builder.
+  explicit ClipPredictionBuilder(const Model& model);
+
+  // Windows [first_window, first_window + rows.rows()) of `features`.
+  void Add(const ClipFeatures& features, int first_window, const Eigen::MatrixXd& rows);
+  // After every window has been added (at least one).
+  ClipPrediction Finish(const ClipFeatures& features);
+
+  // Valid after Finish: the mean raw features of the windows, and per
+  // cluster the sum of its windows' normalised rows and their count.
+  const Eigen::VectorXd& clip_mean() const { return clip_mean_; }
+  const std::vector<Eigen::VectorXd>& cluster_sums() const { return cluster_sums_; }
+  const std::vector<int>& cluster_counts() const { return cluster_counts_; }
+
+ private:
+  const Model* model_;
+  ClipPrediction out_;
+  std::vector<Eigen::VectorXd> cluster_sums_;
+  std::vector<int> cluster_counts_;
+  Eigen::VectorXd column_sums_;  // raw, over the windows added
+  Eigen::VectorXd clip_mean_;
+  double sum_v_ = 0.0, sum_a_ = 0.0;
+  int added_ = 0;
+};
 
 }  // namespace circumplex
 

@@ -26,6 +26,33 @@ std::string DescribePush(const AffectPoint& push) {
 
 Result<FeatureProbe> FeatureProbe::Create(const Model& model, const ClipFeatures& features) {
   const Eigen::MatrixXd& windows = features.windows.values;
+  if (windows.rows() < 1) return Create(model, features, Eigen::VectorXd());
+  return Create(model, features, windows.colwise().mean().transpose());
+}
+
+Result<FeatureProbe> FeatureProbe::Create(const Model& model, const ClipFeatures& features,
+                                          const Eigen::VectorXd& clip_mean) {
+  if (clip_mean.size() != kNumDerivedFeatures) {
+    return InvalidArgumentError("feature attribution: a clip mean of " +
+                                std::to_string(clip_mean.size()) + " features, expected " +
+                                std::to_string(kNumDerivedFeatures));
+  }
+  FeatureProbe probe;
+  probe.model_ = &model;
+  const FeatureNormalization& norm = model.normalization;
+  probe.clip_values_ = norm.ApplyRowUnclamped(clip_mean);
+
+  if (model.options.predictor == Predictor::kCueRidge) {
+    // The cue ridge reads the clip's mean raw features, as PredictClip
+    // computes them.
+    probe.mode_ = Mode::kCueRidge;
+    probe.rows_ = clip_mean.transpose();
+    probe.read_features_ = model.cue_ridge.columns;
+    probe.point_ = probe.Evaluate({});
+    return probe;
+  }
+
+  const Eigen::MatrixXd& windows = features.windows.values;
   const Eigen::Index num_windows = windows.rows();
   if (num_windows < 1 || windows.cols() != kNumDerivedFeatures) {
     return InvalidArgumentError("feature attribution: " + std::to_string(num_windows) +
@@ -33,22 +60,6 @@ Result<FeatureProbe> FeatureProbe::Create(const Model& model, const ClipFeatures
                                 " features, expected at least 1 window of " +
                                 std::to_string(kNumDerivedFeatures));
   }
-  FeatureProbe probe;
-  probe.model_ = &model;
-  const FeatureNormalization& norm = model.normalization;
-  const Eigen::VectorXd raw_mean = windows.colwise().mean().transpose();
-  probe.clip_values_ = norm.ApplyRowUnclamped(raw_mean);
-
-  if (model.options.predictor == Predictor::kCueRidge) {
-    // The cue ridge reads the clip's mean raw features, as PredictClip
-    // computes them.
-    probe.mode_ = Mode::kCueRidge;
-    probe.rows_ = raw_mean.transpose();
-    probe.read_features_ = model.cue_ridge.columns;
-    probe.point_ = probe.Evaluate({});
-    return probe;
-  }
-
   const bool assigned = features.assigned_by == &model.clusters;
   const size_t have = assigned ? features.window_clusters.size() : features.window_poses.size();
   if (have != static_cast<size_t>(num_windows)) {

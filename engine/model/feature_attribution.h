@@ -68,6 +68,11 @@ class FeatureProbe {
   // Fails on features of the wrong shape (no windows, not 121 columns, a
   // pose per window missing).
   static Result<FeatureProbe> Create(const Model& model, const ClipFeatures& features);
+  // The same given the clip's mean raw features (ClipPredictionBuilder's
+  // clip_mean). A cue-ridge model reads nothing else, so its features need
+  // no window matrix (ExtractClipFeatureSpans'); other models' still do.
+  static Result<FeatureProbe> Create(const Model& model, const ClipFeatures& features,
+                                     const Eigen::VectorXd& clip_mean);
 
   // The unedited estimate: PredictClip's point for the same features.
   const AffectPoint& point() const { return point_; }

@@ -6,10 +6,9 @@
 namespace circumplex {
 namespace {
 
-double ColumnMean(const WindowFeatures& windows, const char* name) {
+double ColumnOf(const Eigen::VectorXd& mean_features, const char* name) {
   const int c = FindFeature(name);
-  if (c < 0 || windows.values.rows() == 0) return 0.0;
-  return windows.values.col(c).mean();
+  return c < 0 || c >= mean_features.size() ? 0.0 : mean_features[c];
 }
 
 // Whether `after` moved against `direction` (+1: must not fall, -1: must
@@ -30,11 +29,16 @@ std::string Describe(const char* cue, double before, double after, const char* u
 }  // namespace
 
 MotionCues MeasureMotionCues(const WindowFeatures& windows) {
+  if (windows.values.rows() == 0) return MotionCues{};
+  return MotionCuesOfMean(windows.values.colwise().mean().transpose());
+}
+
+MotionCues MotionCuesOfMean(const Eigen::VectorXd& mean_features) {
   MotionCues cues;
-  cues.hand_speed = 0.5 * (ColumnMean(windows, "hand_speed_left.mean") +
-                           ColumnMean(windows, "hand_speed_right.mean"));
-  cues.root_speed = ColumnMean(windows, "pelvis_speed.mean");
-  cues.torso_height = ColumnMean(windows, "torso_height.mean");
+  cues.hand_speed = 0.5 * (ColumnOf(mean_features, "hand_speed_left.mean") +
+                           ColumnOf(mean_features, "hand_speed_right.mean"));
+  cues.root_speed = ColumnOf(mean_features, "pelvis_speed.mean");
+  cues.torso_height = ColumnOf(mean_features, "torso_height.mean");
   return cues;
 }
 

@@ -28,6 +28,10 @@ struct MotionCues {
 };
 
 MotionCues MeasureMotionCues(const WindowFeatures& windows);
+// The same from the windows' mean raw features (kNumDerivedFeatures
+// values, ClipPredictionBuilder::clip_mean), the values MeasureMotionCues
+// averages.
+MotionCues MotionCuesOfMean(const Eigen::VectorXd& mean_features);
 
 // Which way an edit from `from` towards `to` asks each axis to go: +1, -1,
 // or 0 when the two differ by less than `dead_zone` on that axis.

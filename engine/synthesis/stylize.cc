@@ -192,20 +192,17 @@ const char* StylizeStageName(StylizeStage stage) {
 
 namespace {
 
-// Defined below, with the report's other helpers.
-Eigen::VectorXd NormalizedMean(const FeatureNormalization& normalization,
-                               const Eigen::MatrixXd& windows);
-
 // The analysis of a pass's input: its features' prediction and what the
 // later stages read of the features. The window matrix (one row of 121
-// values per 30 Hz frame, about the decoded clip's size) and the windows'
-// clusters are released once these are taken from them: an edit holds up to
-// three analyses at once (its input's, the pass's input's, the validation's).
+// values per 30 Hz frame, about the decoded clip's size) is made and read a
+// span at a time (ExtractClipFeatureSpans), and the windows' clusters are
+// released once these are taken from them: an edit holds up to three
+// analyses at once (its input's, the pass's input's, the validation's).
 struct Analysis {
   ClipFeatures features;  // without windows.values; clusters assigned, no poses
   ClipPrediction prediction;
-  Eigen::VectorXd feature_mean;  // NormalizedMean of the windows
-  MotionCues cues;               // MeasureMotionCues of the windows
+  Eigen::VectorXd feature_mean;  // the windows' mean features, normalised
+  MotionCues cues;               // their motion cues (MotionCuesOfMean)
   // The mean normalised features of the windows in each pose cluster (by
   // their predicted cluster; zero for a cluster without windows): the
   // `mean_row` of ExemplarShift. Empty unless the model's predictor is the
@@ -230,39 +227,50 @@ Result<Analysis> Analyse(const Model& model, const Clip& clip,
   Analysis a;
   ClipExtractionOptions assigned = extraction;
   assigned.assign_clusters = &model.clusters;
-  CIRCUMPLEX_ASSIGN_OR_RETURN(a.features, ExtractClipFeatures(clip, assigned));
-  a.prediction = PredictClip(model, a.features);
-  const WindowFeatures& windows = a.features.windows;
-  a.feature_mean = NormalizedMean(model.normalization, windows.values);
-  a.cues = MeasureMotionCues(windows);
+  ClipPredictionBuilder builder(model);
+  // Everything the analysis keeps of the window rows is taken span by span,
+  // so the whole clip's matrix is never held: only a probe of a model
+  // other than the cue ridge reads every row.
+  const auto take = [&](const ClipFeatures& f, int first, const Eigen::MatrixXd& rows) {
+    if (first == 0 && keyframe_stride > 0) {
+      const int frames = f.analysed_frames;
+      a.keyframe_stride = keyframe_stride;
+      a.keyframes = ChooseKeyframes(frames, keyframe_stride, f.windows.num_windows(),
+                                    std::min(kWindowFrames, frames));
+      a.keyframe_features.resize(kNumDerivedFeatures,
+                                 static_cast<Eigen::Index>(a.keyframes.size()));
+    }
+    builder.Add(f, first, rows);
+    for (size_t k = 0; k < a.keyframes.size(); ++k) {
+      const int w = a.keyframes[k].window;
+      if (w >= first && w < first + rows.rows()) {
+        a.keyframe_features.col(static_cast<Eigen::Index>(k)) = rows.row(w - first).transpose();
+      }
+    }
+    return Status::Ok();
+  };
+  const bool whole =
+      with_probe == WithProbe::kYes && model.options.predictor != Predictor::kCueRidge;
+  if (whole) {
+    CIRCUMPLEX_ASSIGN_OR_RETURN(a.features, ExtractClipFeatures(clip, assigned));
+    CIRCUMPLEX_RETURN_IF_ERROR(take(a.features, 0, a.features.windows.values));
+  } else {
+    CIRCUMPLEX_ASSIGN_OR_RETURN(a.features, ExtractClipFeatureSpans(clip, assigned, take));
+  }
+  a.prediction = builder.Finish(a.features);
+  a.feature_mean = model.normalization.ApplyRow(builder.clip_mean());
+  a.cues = MotionCuesOfMean(builder.clip_mean());
   // Only exemplar-guided passes read the cluster means, and only the
   // exemplar predictor has exemplars to guide them (Stylize).
   if (model.options.predictor == Predictor::kExemplars) {
-    const int num_clusters = model.clusters.num_clusters();
-    a.cluster_means.assign(num_clusters, Eigen::VectorXd::Zero(kNumDerivedFeatures));
-    std::vector<int> counts(num_clusters, 0);
-    for (int w = 0; w < windows.num_windows(); ++w) {
-      const int c = a.prediction.windows[w].cluster;
-      a.cluster_means[c] += model.normalization.ApplyRow(windows.values.row(w).transpose());
-      ++counts[c];
-    }
-    for (int c = 0; c < num_clusters; ++c) {
-      if (counts[c] > 0) a.cluster_means[c] /= counts[c];
-    }
-  }
-  if (keyframe_stride > 0) {
-    const int frames = a.features.analysed_frames;
-    a.keyframe_stride = keyframe_stride;
-    a.keyframes = ChooseKeyframes(frames, keyframe_stride, windows.num_windows(),
-                                  std::min(kWindowFrames, frames));
-    a.keyframe_features.resize(kNumDerivedFeatures, static_cast<Eigen::Index>(a.keyframes.size()));
-    for (size_t k = 0; k < a.keyframes.size(); ++k) {
-      a.keyframe_features.col(static_cast<Eigen::Index>(k)) =
-          windows.values.row(a.keyframes[k].window).transpose();
+    a.cluster_means = builder.cluster_sums();
+    for (size_t c = 0; c < a.cluster_means.size(); ++c) {
+      if (builder.cluster_counts()[c] > 0) a.cluster_means[c] /= builder.cluster_counts()[c];
     }
   }
   if (with_probe == WithProbe::kYes) {
-    CIRCUMPLEX_ASSIGN_OR_RETURN(FeatureProbe probe, FeatureProbe::Create(model, a.features));
+    CIRCUMPLEX_ASSIGN_OR_RETURN(FeatureProbe probe,
+                                FeatureProbe::Create(model, a.features, builder.clip_mean()));
     a.probe.emplace(std::move(probe));
   }
   a.features.windows.values = Eigen::MatrixXd();
@@ -482,12 +490,6 @@ void RecordRuleDiagnostics(const RuleStats& stats,
   diag->right_hand = spread([](const KeyframeCoefficients& c, auto add) {
     for (int i = 4; i < 8; ++i) add(c.hands[i]);
   });
-}
-
-// The mean of each column over the windows, normalized.
-Eigen::VectorXd NormalizedMean(const FeatureNormalization& normalization,
-                               const Eigen::MatrixXd& windows) {
-  return normalization.ApplyRow(windows.colwise().mean().transpose());
 }
 
 // The keyframes' selected features ranked by their mean desired change

@@ -69,5 +69,49 @@ TEST(WindowStats, SumsWithOffset) {
   EXPECT_EQ(sums, (std::vector<double>{5, 7, 9, 11}));
 }
 
+// Spans of windows taken in order give the whole call's values to the bit,
+// whatever the span length, stride or window (the means' sums carry from
+// span to span); a span taken out of order restarts the carry and still
+// gives them.
+TEST(WindowStats, SpansInOrderEqualTheWholeCallExactly) {
+  std::vector<double> x(203);
+  for (size_t i = 0; i < x.size(); ++i) x[i] = 1e3 + std::sin(0.37 * i) + 1e-4 * i * i;
+  x[50] = -0.0;
+  x[51] = 0.0;  // equal extremes of either sign are selected as the whole call does
+  for (int stride : {1, 3})
+    for (int window : {2, 11, 35})
+      for (int span : {1, 3, 4, 7, 64}) {
+        SCOPED_TRACE("stride " + std::to_string(stride) + " window " + std::to_string(window) +
+                     " span " + std::to_string(span));
+        const WindowLayout layout = MakeWindowLayout(static_cast<int>(x.size()), window, stride);
+        const int n = layout.count;
+        std::vector<double> mx(n), mn(n), sd(n), mean(n), sums(n);
+        WindowStats(x.data(), layout, mx.data(), mn.data(), sd.data(), mean.data());
+        WindowSums(x.data(), layout, 1, layout.length - 1, sums.data());
+        std::vector<double> smx(n), smn(n), ssd(n), smean(n), ssums(n);
+        MeanCarry carry;
+        for (int first = 0; first < n; first += span) {
+          const WindowRange range{first, std::min(span, n - first)};
+          WindowStats(x.data(), layout, range, &carry, smx.data() + first, smn.data() + first,
+                      ssd.data() + first, smean.data() + first);
+          WindowSums(x.data(), layout, range, 1, layout.length - 1, ssums.data() + first);
+        }
+        for (int k = 0; k < n; ++k) {
+          ASSERT_EQ(std::signbit(smx[k]), std::signbit(mx[k])) << "window " << k;
+          ASSERT_EQ(smx[k], mx[k]) << "window " << k;
+          ASSERT_EQ(smn[k], mn[k]) << "window " << k;
+          ASSERT_EQ(smean[k], mean[k]) << "window " << k;
+          ASSERT_EQ(ssd[k], sd[k]) << "window " << k;
+          ASSERT_EQ(ssums[k], sums[k]) << "window " << k;
+        }
+        // Back to an earlier span: the carry restarts from frame 0.
+        const int back = n / 3;
+        const WindowRange range{back, std::min(span, n - back)};
+        std::vector<double> again(range.count);
+        WindowStats(x.data(), layout, range, &carry, nullptr, nullptr, nullptr, again.data());
+        for (int k = 0; k < range.count; ++k) ASSERT_EQ(again[k], mean[back + k]);
+      }
+}
+
 }  // namespace
 }  // namespace circumplex::features_internal

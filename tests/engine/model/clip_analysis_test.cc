@@ -97,5 +97,99 @@ TEST(ClipAnalysis, AProbeRefusesClustersAnotherModelAssigned) {
       << probe.status().message();
 }
 
+// The window matrix made and predicted a span at a time: every row is the
+// whole matrix's to the bit whatever the span; one span of every window
+// predicts exactly as PredictClip does, and more spans give the same
+// windows and a clip point and mean equal to rounding.
+TEST(ClipAnalysis, SpansOfWindowsPredictAsTheWholeMatrixDoes) {
+  Result<std::shared_ptr<const Model>> loaded =
+      LoadBundle(testing::SourceDir() + "/models/default.bundle");
+  ASSERT_TRUE(loaded.ok()) << loaded.status().ToString();
+  const Model& model = **loaded;
+  Result<Clip> clip = LoadBvhClip(testing::SourceDir() + "/samples/131_01.bvh");
+  ASSERT_TRUE(clip.ok()) << clip.status().ToString();
+  const Result<ClipFeatures> whole = Extract(*clip, &model.clusters);
+  ASSERT_TRUE(whole.ok()) << whole.status().ToString();
+  const Eigen::MatrixXd& values = whole->windows.values;
+  const int windows = whole->windows.num_windows();
+  const ClipPrediction expected = PredictClip(model, *whole);
+  const Eigen::VectorXd expected_mean = values.colwise().mean().transpose();
+
+  for (const int span : {windows, 1, 7, 64, 100000}) {
+    SCOPED_TRACE("span " + std::to_string(span));
+    ClipExtractionOptions options;
+    options.assign_clusters = &model.clusters;
+    options.span_windows = span;
+    ClipPredictionBuilder builder(model);
+    int next = 0;
+    Result<ClipFeatures> spans = ExtractClipFeatureSpans(
+        *clip, options, [&](const ClipFeatures& f, int first, const Eigen::MatrixXd& rows) {
+          EXPECT_EQ(first, next) << "spans in window order";
+          EXPECT_LE(rows.rows(), span);
+          EXPECT_EQ(f.window_clusters.size(), static_cast<size_t>(windows));
+          EXPECT_TRUE(rows == values.middleRows(first, rows.rows())) << "rows from " << first;
+          next = first + static_cast<int>(rows.rows());
+          builder.Add(f, first, rows);
+          return Status::Ok();
+        });
+    ASSERT_TRUE(spans.ok()) << spans.status().ToString();
+    EXPECT_EQ(next, windows);
+    EXPECT_EQ(spans->windows.values.size(), 0) << "no whole matrix";
+    EXPECT_EQ(spans->windows.center_frames, whole->windows.center_frames);
+    EXPECT_EQ(spans->window_clusters, whole->window_clusters);
+    const ClipPrediction got = builder.Finish(*spans);
+    if (span >= windows) {
+      ExpectSamePrediction(got, expected);
+      EXPECT_TRUE(builder.clip_mean() == expected_mean);
+      EXPECT_EQ(got.novelty, expected.novelty);
+    } else {
+      EXPECT_EQ(got.occupancy, expected.occupancy);
+      ASSERT_EQ(got.windows.size(), expected.windows.size());
+      for (int w = 0; w < windows; ++w) {
+        ASSERT_EQ(got.windows[w].point.valence, expected.windows[w].point.valence);
+        ASSERT_EQ(got.windows[w].point.arousal, expected.windows[w].point.arousal);
+        ASSERT_EQ(got.windows[w].cluster, expected.windows[w].cluster);
+      }
+      EXPECT_LT((builder.clip_mean() - expected_mean).cwiseAbs().maxCoeff(),
+                1e-12 * (1.0 + expected_mean.cwiseAbs().maxCoeff()));
+      EXPECT_NEAR(got.point.valence, expected.point.valence, 1e-12);
+      EXPECT_NEAR(got.point.arousal, expected.point.arousal, 1e-12);
+      EXPECT_NEAR(got.novelty, expected.novelty, 1e-9);
+    }
+    // The cue ridge's probe needs only the clip mean, not the matrix.
+    Result<FeatureProbe> probe = FeatureProbe::Create(model, *spans, builder.clip_mean());
+    ASSERT_TRUE(probe.ok()) << probe.status().ToString();
+    EXPECT_NEAR(probe->point().valence, expected.point.valence, 1e-12);
+  }
+
+  // A model that reads every row still needs them, and says so; a sink's
+  // error stops the extraction and comes back.
+  Model rbf = model;
+  rbf.options.predictor = Predictor::kRbf;
+  ClipExtractionOptions options;
+  options.assign_clusters = &model.clusters;
+  options.span_windows = 16;
+  int calls = 0;
+  Result<ClipFeatures> stopped = ExtractClipFeatureSpans(
+      *clip, options, [&](const ClipFeatures&, int, const Eigen::MatrixXd&) {
+        return ++calls == 2 ? CancelledError("enough") : Status::Ok();
+      });
+  ASSERT_FALSE(stopped.ok());
+  EXPECT_EQ(stopped.status().message(), "enough");
+  EXPECT_EQ(calls, 2);
+  const Result<ClipFeatures> rbf_whole = Extract(*clip, &rbf.clusters);
+  ASSERT_TRUE(rbf_whole.ok());
+  const Result<FeatureProbe> rows = FeatureProbe::Create(rbf, *rbf_whole, expected_mean);
+  EXPECT_TRUE(rows.ok()) << rows.status().ToString();
+  ClipFeatures without = *rbf_whole;
+  without.windows.values = Eigen::MatrixXd();
+  EXPECT_FALSE(FeatureProbe::Create(rbf, without, expected_mean).ok());
+  options.span_windows = 0;
+  EXPECT_FALSE(
+      ExtractClipFeatureSpans(*clip, options, [](const ClipFeatures&, int, const Eigen::MatrixXd&) {
+        return Status::Ok();
+      }).ok());
+}
+
 }  // namespace
 }  // namespace circumplex

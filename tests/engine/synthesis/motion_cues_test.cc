@@ -21,6 +21,14 @@ TEST(MotionCues, AreTheWindowMeansOfSpeedsAndTorsoHeight) {
   EXPECT_DOUBLE_EQ(c.hand_speed, 0.5);
   EXPECT_DOUBLE_EQ(c.root_speed, 0.8);
   EXPECT_DOUBLE_EQ(c.torso_height, 0.3);
+  // The same from the windows' mean features (an analysis made a span at a
+  // time keeps only those), and nothing from none.
+  const WindowFeatures w = Windows(0.5, 0.8, 0.3);
+  const MotionCues m = MotionCuesOfMean(w.values.colwise().mean().transpose());
+  EXPECT_EQ(m.hand_speed, c.hand_speed);
+  EXPECT_EQ(m.root_speed, c.root_speed);
+  EXPECT_EQ(m.torso_height, c.torso_height);
+  EXPECT_EQ(MeasureMotionCues(WindowFeatures{}).root_speed, 0.0);
 }
 
 TEST(MotionCues, RequestFollowsTheTargetOutsideTheDeadZone) {
