@@ -45,10 +45,12 @@ Result<ClipFeatures> Extract(const Clip& clip, const ClipExtractionOptions& opti
 
   // What needs the world positions (the body, its track, the poses) takes
   // them first. They and the track (each about half the decoded clip) are
-  // allocated one after the other and released together once the per-frame
-  // series are made, just before the window matrix (about the decoded
-  // size), which then reuses their memory rather than adding to the peak.
-  // The centre frames come first, so nothing small lies between the two.
+  // allocated one after the other. For a whole matrix (about the decoded
+  // size) both are released together once the per-frame series are made,
+  // just before the matrix, which then reuses their memory rather than
+  // adding to the peak. Span by span there is no such matrix, and the world
+  // positions go before the series come. The centre frames come first, so
+  // nothing small lies between the two.
   FeatureOptions feature_options;
   feature_options.window_stride = options.window_stride;
   const std::vector<int> centers = WindowCenterFrames(out.analysed_frames, feature_options);
@@ -96,9 +98,10 @@ Result<ClipFeatures> Extract(const Clip& clip, const ClipExtractionOptions& opti
     return out;
   }
   out.windows.center_frames = centers;
+  release();
   CIRCUMPLEX_RETURN_IF_ERROR(ComputeWindowFeatureSpans(
       std::move(track), feature_options, options.span_windows,
-      [&](int first, const Eigen::MatrixXd& rows) { return (*sink)(out, first, rows); }, release));
+      [&](int first, const Eigen::MatrixXd& rows) { return (*sink)(out, first, rows); }));
   return out;
 }
 
