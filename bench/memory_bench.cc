@@ -13,14 +13,17 @@
 //
 // What Stylize returns counts too. Its output clip (quaternions and
 // translations, 56 bytes a joint-frame against the 48 decoded of a
-// 6-channel joint) is alive at the peak, and a slower edit returns more
-// frames than it was given: this "sad" edit plays at about x0.5, so its
-// output alone is about 2.3 times the decoded input. output_frames gives
-// its length, and resident_per_decoded_in_out divides the rise by the
-// decoded values of the input and the output together, the figure that
-// stays comparable whatever the tempo. The window features are made and
-// read a span of windows at a time (ExtractClipFeatureSpans), so no
-// analysis holds the whole clip's 121-column matrix.
+// 6-channel joint, so 1.17x the decoded input at the same tempo) is alive
+// at the peak, and a slower edit returns more frames than it was given
+// (this one keeps the tempo; output_frames says). resident_per_decoded_in_out
+// divides the rise by the decoded values of the input and the output
+// together, the figure that stays comparable whatever the tempo. The
+// window features are made and read a span of windows at a time
+// (ExtractClipFeatureSpans), so no analysis holds the whole clip's
+// 121-column matrix. What remains at Stylize's peak (valgrind massif):
+// the second pass's output beside its input (the first pass's output),
+// both passes' keyframe changes (full poses per keyframe), the keyframe
+// feature rows of two analyses and the input's foot positions.
 #include <benchmark/benchmark.h>
 #include <malloc.h>
 

@@ -67,6 +67,16 @@ KeyframeDelta DeltaFromPoses(const Clip& input, int frame,
 
 Result<Clip> ApplyKeyframeDeltas(const Clip& clip, Span<const KeyframeDelta> keyframes,
                                  DeltaInterpolation interpolation) {
+  Clip out = clip.Copy();
+  CIRCUMPLEX_RETURN_IF_ERROR(ApplyKeyframeDeltasInPlace(keyframes, interpolation, &out));
+  return out;
+}
+
+Status ApplyKeyframeDeltasInPlace(Span<const KeyframeDelta> keyframes,
+                                  DeltaInterpolation interpolation, Clip* edited) {
+  if (edited == nullptr) return InvalidArgumentError("keyframe interpolation: no clip");
+  Clip& out = *edited;
+  const Clip& clip = *edited;
   if (keyframes.empty()) return InvalidArgumentError("keyframe interpolation: no keyframes");
   const int n = clip.num_joints();
   const int slots = clip.skeleton().num_translated_joints();
@@ -110,8 +120,7 @@ Result<Clip> ApplyKeyframeDeltas(const Clip& clip, Span<const KeyframeDelta> key
     }
   }
 
-  Clip out = clip.Copy();
-  if (joints.empty() && changed_slots.empty()) return out;
+  if (joints.empty() && changed_slots.empty()) return Status::Ok();
   const size_t num_keys = keyframes.size();
   // Rotation vectors of the changes (cubic only), [joint index * keys + k].
   std::vector<Eigen::Vector3d> logs;
@@ -171,39 +180,76 @@ Result<Clip> ApplyKeyframeDeltas(const Clip& clip, Span<const KeyframeDelta> key
                                               b.translation[s], keyframes[next].translation[s]);
     }
   }
-  return out;
+  return Status::Ok();
+}
+
+Result<FootPins> MeasureFootPins(const Clip& input, const IkRig& rig) {
+  if (!rig.Fits(input.skeleton())) {
+    return InvalidArgumentError("foot pins: the rig does not fit the clip's skeleton");
+  }
+  const int frames = input.num_frames();
+  const int n = input.num_joints();
+  FootPins pins;
+  pins.num_frames = frames;
+  pins.end.resize(2 * static_cast<size_t>(frames));
+  pins.tip.assign(2 * static_cast<size_t>(frames), Eigen::Vector3d::Zero());
+  pins.end_rotation.resize(2 * static_cast<size_t>(frames));
+  std::vector<Eigen::Vector3d> pos(n);
+  std::vector<Eigen::Quaterniond> rot(n);
+  for (int f = 0; f < frames; ++f) {
+    ComputeFramePose(input, f, Span<Eigen::Vector3d>(pos), Span<Eigen::Quaterniond>(rot));
+    for (int side = 0; side < 2; ++side) {
+      const LimbJoints& leg = rig.limb(2 + side);
+      const size_t i = static_cast<size_t>(f) * 2 + side;
+      pins.end[i] = pos[leg.end];
+      if (leg.tip >= 0) pins.tip[i] = pos[leg.tip];
+      pins.end_rotation[i] = rot[leg.end];
+    }
+  }
+  return pins;
 }
 
 Status LockFeet(const Clip& input, const FootContacts& contacts, const IkRig& rig, Clip* edited) {
-  if (edited == nullptr) return InvalidArgumentError("LockFeet: no clip");
-  const int frames = input.num_frames();
-  const int n = input.num_joints();
-  if (edited->num_frames() != frames || edited->num_joints() != n ||
-      contacts.num_frames() != frames || static_cast<int>(contacts.right.size()) != frames ||
-      !rig.Fits(input.skeleton()) || !rig.Fits(edited->skeleton())) {
+  if (!rig.Fits(input.skeleton())) {
     return InvalidArgumentError(
         "LockFeet: the clips, contacts and rig must share frames and skeleton");
   }
-  std::vector<Eigen::Vector3d> in_pos(n), out_pos(n);
-  std::vector<Eigen::Quaterniond> in_rot(n), out_rot(n);
+  CIRCUMPLEX_ASSIGN_OR_RETURN(const FootPins pins, MeasureFootPins(input, rig));
+  return LockFeet(pins, contacts, rig, edited);
+}
+
+Status LockFeet(const FootPins& pins, const FootContacts& contacts, const IkRig& rig,
+                Clip* edited) {
+  if (edited == nullptr) return InvalidArgumentError("LockFeet: no clip");
+  const int frames = pins.num_frames;
+  const int n = edited->num_joints();
+  const size_t held = 2 * static_cast<size_t>(frames);
+  if (edited->num_frames() != frames || pins.end.size() != held || pins.tip.size() != held ||
+      pins.end_rotation.size() != held || contacts.num_frames() != frames ||
+      static_cast<int>(contacts.right.size()) != frames || !rig.Fits(edited->skeleton())) {
+    return InvalidArgumentError(
+        "LockFeet: the clips, contacts and rig must share frames and skeleton");
+  }
+  std::vector<Eigen::Vector3d> out_pos(n);
+  std::vector<Eigen::Quaterniond> out_rot(n);
   std::vector<Eigen::Quaterniond> local(n);
   for (int f = 0; f < frames; ++f) {
     const bool planted[2] = {contacts.left[f] != 0, contacts.right[f] != 0};
     if (!planted[0] && !planted[1]) continue;
-    ComputeFramePose(input, f, Span<Eigen::Vector3d>(in_pos), Span<Eigen::Quaterniond>(in_rot));
     ComputeFramePose(*edited, f, Span<Eigen::Vector3d>(out_pos), Span<Eigen::Quaterniond>(out_rot));
     for (int j = 0; j < n; ++j) local[j] = edited->local_rotation(f, j);
     bool changed = false;
     for (int side = 0; side < 2; ++side) {
       if (!planted[side]) continue;
       const LimbJoints& leg = rig.limb(2 + side);
-      const bool at_pin = out_pos[leg.end] == in_pos[leg.end] &&
-                          (leg.tip < 0 || out_pos[leg.tip] == in_pos[leg.tip]);
+      const size_t i = static_cast<size_t>(f) * 2 + side;
+      const bool at_pin =
+          out_pos[leg.end] == pins.end[i] && (leg.tip < 0 || out_pos[leg.tip] == pins.tip[i]);
       if (at_pin) continue;
       LimbGoal goal;
-      goal.end = in_pos[leg.end];
-      if (leg.tip >= 0) goal.tip = in_pos[leg.tip];
-      goal.end_world_rotation = in_rot[leg.end];
+      goal.end = pins.end[i];
+      if (leg.tip >= 0) goal.tip = pins.tip[i];
+      goal.end_world_rotation = pins.end_rotation[i];
       ReachRange(Span<const Eigen::Vector3d>(out_pos), leg, &goal.min_reach_units,
                  &goal.max_reach_units);
       SolveTwoBoneIk(edited->skeleton(), leg, goal, Span<const Eigen::Vector3d>(out_pos),

@@ -77,6 +77,11 @@ enum class DeltaInterpolation {
 // or not finite, non-finite changes.
 Result<Clip> ApplyKeyframeDeltas(const Clip& clip, Span<const KeyframeDelta> keyframes,
                                  DeltaInterpolation interpolation = DeltaInterpolation::kCubic);
+// The same changes made to *clip itself, frame by frame (each output frame
+// reads only the same input frame): the edit of a clip its caller no longer
+// needs, without a second clip alive. Errors as above, before any change.
+Status ApplyKeyframeDeltasInPlace(Span<const KeyframeDelta> keyframes,
+                                  DeltaInterpolation interpolation, Clip* clip);
 
 // For every frame of `edited` on which `contacts` (detected on `input`,
 // same skeleton, rate and frame count) marks a foot planted, turns that
@@ -84,6 +89,22 @@ Result<Clip> ApplyKeyframeDeltas(const Clip& clip, Span<const KeyframeDelta> key
 // world positions and the foot keeps its input orientation. The rig gives
 // the legs (IkRig::limb(2), limb(3)); reach limits as the IK's defaults.
 Status LockFeet(const Clip& input, const FootContacts& contacts, const IkRig& rig, Clip* edited);
+
+// What LockFeet reads of the input: on every frame, each leg's ankle and toe
+// world positions and the ankle's world rotation (rig limbs 2 and 3, left
+// then right). Taken before the input is edited in place, they let LockFeet
+// hold the feet of an edit that overwrote its input.
+struct FootPins {
+  int num_frames = 0;
+  // [frame * 2 + side]; tip is zero for a leg without a toe.
+  std::vector<Eigen::Vector3d> end, tip;
+  std::vector<Eigen::Quaterniond> end_rotation;
+};
+// Errors: a rig that does not fit the clip's skeleton.
+Result<FootPins> MeasureFootPins(const Clip& input, const IkRig& rig);
+// LockFeet with the input's feet as `pins` measured them (the same result,
+// bit for bit, as LockFeet on that input).
+Status LockFeet(const FootPins& pins, const FootContacts& contacts, const IkRig& rig, Clip* edited);
 
 }  // namespace circumplex
 

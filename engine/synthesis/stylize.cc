@@ -705,11 +705,13 @@ FootWorld FootWorldPositions(const Clip& clip, const HumanoidMap& map) {
 }
 
 // The input frames on which LockFeet holds each foot of `edited` (the
-// interpolated output, at the input's tempo; the pass plays it at `tempo`).
-Result<FootContacts> FeetToHold(const PassContext& p, double tempo, const Clip& edited) {
+// interpolated output, at the input's tempo; the pass plays it at `tempo`),
+// given the input's foot positions (FootWorldPositions of p.clip, taken
+// before an edit in place overwrites it).
+Result<FootContacts> FeetToHold(const PassContext& p, double tempo, const FootWorld& input_world,
+                                const Clip& edited) {
   const Clip& clip = p.clip;
   const ClipFeatures& features = p.input.features;
-  const FootWorld input_world = FootWorldPositions(clip, features.map);
   // Contacts as the input shows them and as it plays at the new tempo:
   // slowed down, a foot that barely moved counts as planted in the
   // output's time (speeds scale by c4), so it is held there too. A held
@@ -776,20 +778,40 @@ Result<Clip> RemakeOutput(const Clip& input, const PassRecipe& recipe) {
 // The keyframes' changes interpolated to every input frame, the feet
 // locked, then the tempo applied: result->clip and its duration. With
 // `recipe`, what made it goes there (the deltas and the rig move out of p).
-Status InterpolateAndLockFeet(PassContext& p, StylizeResult* result, PassRecipe* recipe) {
+// With `consumable` (the pass's input itself, p.clip, which its caller no
+// longer needs), the changes are made to it in place rather than to a copy,
+// once what the feet need of the input is measured; it is left with no
+// frames when that happens.
+Status InterpolateAndLockFeet(PassContext& p, StylizeResult* result, PassRecipe* recipe,
+                              Clip* consumable) {
   StylizeDiagnostics& diag = result->diagnostics;
   const DeltaInterpolation interpolation =
       p.options.cubic_interpolation ? DeltaInterpolation::kCubic : DeltaInterpolation::kSlerp;
   std::optional<FootContacts> held;
   if (diag.edited_keyframes > 0) {
-    CIRCUMPLEX_ASSIGN_OR_RETURN(
-        result->clip,
-        ApplyKeyframeDeltas(p.clip, Span<const KeyframeDelta>(p.deltas), interpolation));
+    const Span<const KeyframeDelta> deltas(p.deltas);
+    std::optional<FootWorld> input_feet;
+    std::optional<FootPins> pins;
     if (p.options.pin_feet) {
-      CIRCUMPLEX_ASSIGN_OR_RETURN(held, FeetToHold(p, diag.tempo, result->clip));
+      input_feet.emplace(FootWorldPositions(p.clip, p.input.features.map));
+      CIRCUMPLEX_ASSIGN_OR_RETURN(pins, MeasureFootPins(p.clip, *p.rig));
+    }
+    if (consumable != nullptr) {
+      CIRCUMPLEX_ASSIGN_OR_RETURN(
+          Clip no_frames,
+          Clip::Create(consumable->skeleton(), consumable->frame_time_s(), 0, {}, {}));
+      result->clip = std::move(*consumable);
+      *consumable = std::move(no_frames);
+      CIRCUMPLEX_RETURN_IF_ERROR(ApplyKeyframeDeltasInPlace(deltas, interpolation, &result->clip));
+    } else {
+      CIRCUMPLEX_ASSIGN_OR_RETURN(result->clip, ApplyKeyframeDeltas(p.clip, deltas, interpolation));
+    }
+    if (p.options.pin_feet) {
+      CIRCUMPLEX_ASSIGN_OR_RETURN(held, FeetToHold(p, diag.tempo, *input_feet, result->clip));
+      input_feet.reset();
       diag.planted_left_frames = held->CountLeft();
       diag.planted_right_frames = held->CountRight();
-      CIRCUMPLEX_RETURN_IF_ERROR(LockFeet(p.clip, *held, *p.rig, &result->clip));
+      CIRCUMPLEX_RETURN_IF_ERROR(LockFeet(*pins, *held, *p.rig, &result->clip));
     }
   }
   // Unedited keyframes leave the input as it is: it is warped, or copied,
@@ -849,7 +871,8 @@ Result<StylizeResult> StylizePass(const Model& model, const RcmFunctions& rcm, c
                                   const StylizeControl& control, const PassProgress& progress,
                                   const PassSteering& steering, Analysis* output,
                                   PassRecipe* recipe = nullptr,
-                                  const std::function<void()>& input_done = nullptr) {
+                                  const std::function<void()>& input_done = nullptr,
+                                  Clip* consumable_input = nullptr) {
   const Clock::time_point start = Clock::now();
   CIRCUMPLEX_RETURN_IF_ERROR(control.stop.Check("stylize"));
   PassContext p(model, rcm, clip, input, options, extraction, control, progress, steering);
@@ -889,7 +912,7 @@ Result<StylizeResult> StylizePass(const Model& model, const RcmFunctions& rcm, c
   //--- Interpolation to every input frame, feet locked, tempo.
   CIRCUMPLEX_RETURN_IF_ERROR(control.stop.Check("stylize"));
   progress(StylizeStage::kInterpolation, kStageStart[3]);
-  CIRCUMPLEX_RETURN_IF_ERROR(InterpolateAndLockFeet(p, &result, recipe));
+  CIRCUMPLEX_RETURN_IF_ERROR(InterpolateAndLockFeet(p, &result, recipe, consumable_input));
   ReleaseEditState(&p);
   // The input is not read again: a caller that can remake it frees it
   // before validation, the pass's largest transient.
@@ -1067,30 +1090,42 @@ Status RunPasses(const Model& model, const RcmFunctions& rcm, const Clip& clip,
   const StylizeOptions edit_options = CueGuardedOptions(options, request);
   // The first pass is the best until a later one beats it, and it is the
   // second pass's input too. What made it is kept so that the second pass
-  // can free its clip once it has read it, before validating its own
-  // output; it is remade from `clip` (bit for bit) if it is still the
-  // best when the loop ends.
+  // can take its clip (editing it in place) or free it once it has read it,
+  // before validating its own output; it is remade from `clip` (bit for
+  // bit) if it is still the best when the loop ends.
   std::optional<PassRecipe> first_recipe;
   bool best_released = false;
   const auto release_best = [&] {
-    Result<Clip> empty =
-        Clip::Create(loop->best->clip.skeleton(), loop->best->clip.frame_time_s(), 0, {}, {});
-    if (!empty.ok()) return;  // keep it
-    loop->best->clip = std::move(*empty);
+    // A pass that edited it in place has left it without frames already.
+    if (loop->best->clip.num_frames() > 0) {
+      Result<Clip> empty =
+          Clip::Create(loop->best->clip.skeleton(), loop->best->clip.frame_time_s(), 0, {}, {});
+      if (!empty.ok()) return;  // keep it
+      loop->best->clip = std::move(*empty);
+    }
     best_released = true;
   };
   for (int pass = 0; pass < options.max_passes; ++pass) {
     const Clip& pass_input = pass == 0 ? clip : *previous;
     const StylizeOptions pass_options = PassOptions(edit_options, pass_tempos);
     PassRecipe* recipe = pass == 0 && options.max_passes > 1 ? &first_recipe.emplace() : nullptr;
+    // A best pass that can be remade gives its clip to the next pass: edited
+    // in place, it becomes that pass's output (no second clip alive), or it
+    // is freed before validation. So does a previous output the loop owns.
     std::function<void()> input_done;
-    if (pass > 0 && first_recipe && previous == &loop->best->clip) input_done = release_best;
+    Clip* consumable = nullptr;
+    if (pass > 0 && first_recipe && previous == &loop->best->clip) {
+      input_done = release_best;
+      consumable = &loop->best->clip;
+    } else if (pass > 0 && previous_owned && previous == &*previous_owned) {
+      consumable = &*previous_owned;
+    }
     Analysis output;
     CIRCUMPLEX_ASSIGN_OR_RETURN(
-        StylizeResult r,
-        StylizePass(model, rcm, pass_input, *analysis, pass_options, extraction, control,
-                    PassProgress{control, pass, options.max_passes},
-                    PassSteering{guided, options.cue_guard, request}, &output, recipe, input_done));
+        StylizeResult r, StylizePass(model, rcm, pass_input, *analysis, pass_options, extraction,
+                                     control, PassProgress{control, pass, options.max_passes},
+                                     PassSteering{guided, options.cue_guard, request}, &output,
+                                     recipe, input_done, consumable));
     Accumulate(r.timings, &loop->timings);
     ++loop->passes;
     loop->guided += guided ? 1 : 0;

@@ -203,6 +203,25 @@ TEST(KeyframeInterpolationTest, LockFeetRestoresPlantedFeet) {
   }
   EXPECT_LT(worst, 1e-6);              // cm: planted feet exactly back
   EXPECT_NEAR(moved_swing, 2.0, 0.1);  // swinging feet just follow the body
+
+  // An edit in place, its feet held from pins measured before the input was
+  // overwritten, is the same clip to the bit (what a later stylize pass
+  // does with its input, the previous pass's output, to hold one clip
+  // instead of two).
+  Result<FootPins> pins = MeasureFootPins(*clip, *rig);
+  ASSERT_TRUE(pins.ok()) << pins.status().ToString();
+  Clip in_place = clip->Copy();
+  ASSERT_TRUE(ApplyKeyframeDeltasInPlace(std::vector<KeyframeDelta>{lower},
+                                         DeltaInterpolation::kCubic, &in_place)
+                  .ok());
+  ASSERT_TRUE(LockFeet(*pins, *contacts, *rig, &in_place).ok());
+  EXPECT_TRUE(in_place.local_rotations() == edited->local_rotations());
+  EXPECT_TRUE(in_place.translations() == edited->translations());
+  // Pins of another length are refused, as a clip of another length is.
+  FootPins short_pins = *pins;
+  short_pins.num_frames -= 1;
+  EXPECT_FALSE(LockFeet(short_pins, *contacts, *rig, &in_place).ok());
+  EXPECT_FALSE(ApplyKeyframeDeltasInPlace({}, DeltaInterpolation::kCubic, &in_place).ok());
 }
 
 }  // namespace
