@@ -104,7 +104,7 @@ void BM_PredictClip(benchmark::State& state) {
     return;
   }
   for (auto _ : state) {
-    ClipPrediction p = PredictClip(*in.model, *features);
+    Result<ClipPrediction> p = PredictClip(*in.model, *features);
     benchmark::DoNotOptimize(p);
   }
   state.SetLabel(std::to_string(features->windows.num_windows()) + " windows");

@@ -19,10 +19,9 @@ Result<AnalysisReport> AnalyzeClip(const Model& model, const Clip& clip,
                               ExtractClipFeatureSpans(clip, extraction,
                                                       [&builder](const ClipFeatures& f, int first,
                                                                  const Eigen::MatrixXd& rows) {
-                                                        builder.Add(f, first, rows);
-                                                        return Status::Ok();
+                                                        return builder.Add(f, first, rows);
                                                       }));
-  ClipPrediction prediction = builder.Finish(features);
+  CIRCUMPLEX_ASSIGN_OR_RETURN(ClipPrediction prediction, builder.Finish(features));
 
   AnalysisReport report;
   report.point = prediction.point;

@@ -117,8 +117,10 @@ Result<ClipFeatures> ExtractClipFeatureSpans(const Clip& clip, const ClipExtract
 }
 
 int ClipFeatures::ClusterOf(const PoseClusters& clusters, int w) const {
-  if (assigned_by == &clusters) return window_clusters[w];
-  return AssignCluster(clusters, window_poses[w]);
+  if (w < 0) return -1;
+  const size_t i = static_cast<size_t>(w);
+  if (assigned_by == &clusters) return i < window_clusters.size() ? window_clusters[i] : -1;
+  return i < window_poses.size() ? AssignCluster(clusters, window_poses[i]) : -1;
 }
 
 ClipPredictionBuilder::ClipPredictionBuilder(const Model& model) : model_(&model) {
@@ -128,14 +130,29 @@ ClipPredictionBuilder::ClipPredictionBuilder(const Model& model) : model_(&model
   cluster_counts_.assign(num_clusters, 0);
 }
 
-void ClipPredictionBuilder::Add(const ClipFeatures& features, int first_window,
-                                const Eigen::MatrixXd& rows) {
+Status ClipPredictionBuilder::Add(const ClipFeatures& features, int first_window,
+                                  const Eigen::MatrixXd& rows) {
   const Model& model = *model_;
   const bool cue_ridge = model.options.predictor == Predictor::kCueRidge;
-  out_.windows.resize(features.windows.num_windows());
+  const int num_windows = features.windows.num_windows();
+  if (first_window != added_ || rows.rows() > num_windows - first_window ||
+      rows.cols() != kNumDerivedFeatures) {
+    return InvalidArgumentError(
+        "clip prediction: rows for windows " + std::to_string(first_window) + " to " +
+        std::to_string(first_window + rows.rows() - 1) + " (" + std::to_string(rows.cols()) +
+        " features) after " + std::to_string(added_) + " of " + std::to_string(num_windows) +
+        " windows");
+  }
+  out_.windows.resize(num_windows);
   for (Eigen::Index r = 0; r < rows.rows(); ++r) {
     const int w = first_window + static_cast<int>(r);
     const int c = features.ClusterOf(model.clusters, w);
+    if (c < 0) {
+      return InvalidArgumentError(
+          "clip prediction: window " + std::to_string(w) +
+          " has no cluster of this model (another model's clusters assigned them, and the "
+          "poses were not kept)");
+    }
     // Row by row rather than one normalised copy of the whole matrix: a big
     // temporary per call costs page faults that dwarf the arithmetic.
     const Eigen::VectorXd row = model.normalization.ApplyRow(rows.row(r).transpose());
@@ -157,12 +174,17 @@ void ClipPredictionBuilder::Add(const ClipFeatures& features, int first_window,
     column_sums_ += rows.colwise().sum().transpose();
   }
   added_ += static_cast<int>(rows.rows());
+  return Status::Ok();
 }
 
-ClipPrediction ClipPredictionBuilder::Finish(const ClipFeatures& features) {
+Result<ClipPrediction> ClipPredictionBuilder::Finish(const ClipFeatures& features) {
   const Model& model = *model_;
   const int num_clusters = model.clusters.num_clusters();
   const int num_windows = features.windows.num_windows();
+  if (num_windows < 1 || added_ != num_windows) {
+    return InvalidArgumentError("clip prediction: " + std::to_string(added_) + " of " +
+                                std::to_string(num_windows) + " windows given");
+  }
   ClipPrediction out = std::move(out_);
   out_ = ClipPrediction();
   for (int c = 0; c < num_clusters; ++c) {
@@ -196,9 +218,9 @@ ClipPrediction ClipPredictionBuilder::Finish(const ClipFeatures& features) {
   return out;
 }
 
-ClipPrediction PredictClip(const Model& model, const ClipFeatures& features) {
+Result<ClipPrediction> PredictClip(const Model& model, const ClipFeatures& features) {
   ClipPredictionBuilder builder(model);
-  builder.Add(features, 0, features.windows.values);
+  CIRCUMPLEX_RETURN_IF_ERROR(builder.Add(features, 0, features.windows.values));
   return builder.Finish(features);
 }
 

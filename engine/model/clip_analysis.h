@@ -74,8 +74,8 @@ struct ClipFeatures {
   std::vector<PoseDescriptor> sampled_poses;  // every pose_stride-th frame
 
   // Window w's cluster of `clusters`: the assigned one when these assigned
-  // it, else the nearest to its centre pose (the features must then hold
-  // the poses).
+  // it, else the nearest to its centre pose; -1 when neither is here (other
+  // clusters assigned them and the poses were not kept, or no window w).
   int ClusterOf(const PoseClusters& clusters, int w) const;
 };
 
@@ -112,10 +112,10 @@ struct ClipPrediction {
 };
 
 // `model` must be valid (ValidateModel) and `features` from
-// ExtractClipFeatures, with either every window's pose or clusters the
-// model's assigned (ClipExtractionOptions::assign_clusters); a clip always
-// has at least one window.
-ClipPrediction PredictClip(const Model& model, const ClipFeatures& features);
+// ExtractClipFeatures; a clip always has at least one window. Errors:
+// features with neither every window's pose nor clusters the model's
+// assigned (ClipExtractionOptions::assign_clusters), or no window matrix.
+Result<ClipPrediction> PredictClip(const Model& model, const ClipFeatures& features);
 
 // PredictClip's arithmetic folded over the window rows a span at a time
 // (ExtractClipFeatureSpans' sink), and what else analysis reads of every
@@ -129,10 +129,13 @@ class ClipPredictionBuilder {
   // `model` as PredictClip's; it must outlive the builder.
   explicit ClipPredictionBuilder(const Model& model);
 
-  // Windows [first_window, first_window + rows.rows()) of `features`.
-  void Add(const ClipFeatures& features, int first_window, const Eigen::MatrixXd& rows);
-  // After every window has been added (at least one).
-  ClipPrediction Finish(const ClipFeatures& features);
+  // Windows [first_window, first_window + rows.rows()) of `features`, the
+  // next in order. Errors: rows out of order, past the windows or not of
+  // kNumDerivedFeatures columns, and a window without a cluster of the
+  // model (ClipFeatures::ClusterOf), as PredictClip's.
+  Status Add(const ClipFeatures& features, int first_window, const Eigen::MatrixXd& rows);
+  // Once every window has been added. Errors: windows missing.
+  Result<ClipPrediction> Finish(const ClipFeatures& features);
 
   // Valid after Finish: the mean raw features of the windows, and per
   // cluster the sum of its windows' normalised rows and their count.

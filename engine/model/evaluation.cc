@@ -67,7 +67,9 @@ Result<FoldResult> RunFold(const TrainingSet& set, int group, const TrainingOpti
   fold.baseline.valence /= training.size();
   fold.baseline.arousal /= training.size();
   for (const int i : fold.clips) {
-    fold.predicted.push_back(PredictClip(*model, set.clips[i].features).point);
+    CIRCUMPLEX_ASSIGN_OR_RETURN(const ClipPrediction prediction,
+                                PredictClip(*model, set.clips[i].features));
+    fold.predicted.push_back(prediction.point);
   }
   return fold;
 }

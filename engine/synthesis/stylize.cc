@@ -240,7 +240,7 @@ Result<Analysis> Analyse(const Model& model, const Clip& clip,
       a.keyframe_features.resize(kNumDerivedFeatures,
                                  static_cast<Eigen::Index>(a.keyframes.size()));
     }
-    builder.Add(f, first, rows);
+    CIRCUMPLEX_RETURN_IF_ERROR(builder.Add(f, first, rows));
     for (size_t k = 0; k < a.keyframes.size(); ++k) {
       const int w = a.keyframes[k].window;
       if (w >= first && w < first + rows.rows()) {
@@ -257,7 +257,7 @@ Result<Analysis> Analyse(const Model& model, const Clip& clip,
   } else {
     CIRCUMPLEX_ASSIGN_OR_RETURN(a.features, ExtractClipFeatureSpans(clip, assigned, take));
   }
-  a.prediction = builder.Finish(a.features);
+  CIRCUMPLEX_ASSIGN_OR_RETURN(a.prediction, builder.Finish(a.features));
   a.feature_mean = model.normalization.ApplyRow(builder.clip_mean());
   a.cues = MotionCuesOfMean(builder.clip_mean());
   // Only exemplar-guided passes read the cluster means, and only the

@@ -68,7 +68,7 @@ TEST(ClipAnalysis, ClustersAssignedDuringExtractionPredictAsThePosesDo) {
     // The copy's clusters are other clusters: its features must be its own.
     const Result<ClipFeatures> own = Extract(*clip, &model.clusters);
     ASSERT_TRUE(own.ok());
-    ExpectSamePrediction(PredictClip(model, *own), PredictClip(model, *posed));
+    ExpectSamePrediction(PredictClip(model, *own).value(), PredictClip(model, *posed).value());
     Result<FeatureProbe> from_clusters = FeatureProbe::Create(model, *own);
     ASSERT_TRUE(from_clusters.ok()) << from_clusters.status().ToString();
     Result<FeatureProbe> from_poses = FeatureProbe::Create(model, *posed);
@@ -80,7 +80,8 @@ TEST(ClipAnalysis, ClustersAssignedDuringExtractionPredictAsThePosesDo) {
 }
 
 // Clusters assigned by another model's clusters are not taken for this
-// one's: without poses to assign again, the probe refuses the features.
+// one's: without poses to assign again, the probe and the prediction refuse
+// the features.
 TEST(ClipAnalysis, AProbeRefusesClustersAnotherModelAssigned) {
   Result<std::shared_ptr<const Model>> loaded =
       LoadBundle(testing::SourceDir() + "/models/default.bundle");
@@ -95,6 +96,17 @@ TEST(ClipAnalysis, AProbeRefusesClustersAnotherModelAssigned) {
   ASSERT_FALSE(probe.ok());
   EXPECT_NE(probe.status().message().find("0 poses for"), std::string::npos)
       << probe.status().message();
+  // Nor does the prediction take them (it would have no cluster to read),
+  // and features made span by span have no matrix to predict from whole.
+  const Result<ClipPrediction> prediction = PredictClip(other, *assigned);
+  ASSERT_FALSE(prediction.ok());
+  EXPECT_NE(prediction.status().message().find("window 0 has no cluster of this model"),
+            std::string::npos)
+      << prediction.status().message();
+  ClipFeatures no_rows = *assigned;
+  no_rows.windows.values = Eigen::MatrixXd();
+  EXPECT_FALSE(PredictClip(**loaded, no_rows).ok());
+  EXPECT_TRUE(PredictClip(**loaded, *assigned).ok());
 }
 
 // The window matrix made and predicted a span at a time: every row is the
@@ -112,7 +124,7 @@ TEST(ClipAnalysis, SpansOfWindowsPredictAsTheWholeMatrixDoes) {
   ASSERT_TRUE(whole.ok()) << whole.status().ToString();
   const Eigen::MatrixXd& values = whole->windows.values;
   const int windows = whole->windows.num_windows();
-  const ClipPrediction expected = PredictClip(model, *whole);
+  const ClipPrediction expected = PredictClip(model, *whole).value();
   const Eigen::VectorXd expected_mean = values.colwise().mean().transpose();
 
   for (const int span : {windows, 1, 7, 64, 100000}) {
@@ -129,15 +141,14 @@ TEST(ClipAnalysis, SpansOfWindowsPredictAsTheWholeMatrixDoes) {
           EXPECT_EQ(f.window_clusters.size(), static_cast<size_t>(windows));
           EXPECT_TRUE(rows == values.middleRows(first, rows.rows())) << "rows from " << first;
           next = first + static_cast<int>(rows.rows());
-          builder.Add(f, first, rows);
-          return Status::Ok();
+          return builder.Add(f, first, rows);
         });
     ASSERT_TRUE(spans.ok()) << spans.status().ToString();
     EXPECT_EQ(next, windows);
     EXPECT_EQ(spans->windows.values.size(), 0) << "no whole matrix";
     EXPECT_EQ(spans->windows.center_frames, whole->windows.center_frames);
     EXPECT_EQ(spans->window_clusters, whole->window_clusters);
-    const ClipPrediction got = builder.Finish(*spans);
+    const ClipPrediction got = builder.Finish(*spans).value();
     if (span >= windows) {
       ExpectSamePrediction(got, expected);
       EXPECT_TRUE(builder.clip_mean() == expected_mean);

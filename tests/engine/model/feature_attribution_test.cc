@@ -112,7 +112,7 @@ TEST_F(FeatureAttributionTest, UneditedItIsTheAnalysedPoint) {
                {Predictor::kRbf, FitTarget::kWindows}};
   for (const auto& c : cases) {
     const Model m = WithPredictor(c.predictor, c.fit);
-    const ClipPrediction prediction = PredictClip(m, features);
+    const ClipPrediction prediction = PredictClip(m, features).value();
     Result<FeatureProbe> probe = FeatureProbe::Create(m, features);
     ASSERT_TRUE(probe.ok()) << probe.status().ToString();
     EXPECT_EQ(probe->point().valence, prediction.point.valence) << static_cast<int>(c.predictor);
@@ -134,7 +134,7 @@ TEST_F(FeatureAttributionTest, UneditedItIsTheAnalysedPoint) {
   const Model rbf = WithPredictor(Predictor::kRbf, FitTarget::kClipMeans);
   Result<FeatureProbe> selected = FeatureProbe::Create(rbf, features);
   ASSERT_TRUE(selected.ok());
-  const ClipPrediction prediction = PredictClip(rbf, features);
+  const ClipPrediction prediction = PredictClip(rbf, features).value();
   for (size_t c = 0; c < prediction.occupancy.size(); ++c) {
     if (prediction.occupancy[c] == 0) continue;
     for (const int f : rbf.ModelForCluster(static_cast<int>(c)).selection.selected) {
@@ -198,7 +198,7 @@ TEST_F(FeatureAttributionTest, AttributionsExplainAnEnergeticAndATiredWalk) {
   double kinematic_arousal[2] = {0.0, 0.0};
   int slot = 0;
   for (const ClipFeatures* features : {&active, &tired}) {
-    const ClipPrediction prediction = PredictClip(*model_, *features);
+    const ClipPrediction prediction = PredictClip(*model_, *features).value();
     Result<ClipAttribution> top = AttributeClip(*model_, *features);
     Result<ClipAttribution> all = AttributeClip(*model_, *features, kNumDerivedFeatures);
     Result<ClipAttribution> again = AttributeClip(*model_, *features);
