@@ -600,7 +600,7 @@ void SummaryToProto(const StylizeResult& result, const std::string& clip_id,
   out->set_guided_passes(result.diagnostics.guided_passes);
   out->set_cue_rejected_passes(result.diagnostics.cue_rejected_passes);
   out->set_reversed_cue(result.diagnostics.reversed_cue);
-  out->set_tempo_held(result.diagnostics.tempo_held);
+  out->set_tempo_held(TempoHoldText(result.diagnostics.tempo_held));
   for (const CurveKey& k : curve.keys) {
     pb::EmotionCurveKey* key = out->add_asked_curve();
     key->set_time_s(EmotionCurve::OutputTime(k.time_s, result.diagnostics.tempo));

@@ -224,8 +224,8 @@ Status RunStylize(StylizeArgs& args) {
                Distance(r.achieved, r.target));
   std::fprintf(out, "duration   %.3f s -> %.3f s (tempo x%.3f%s%s), %d frames at %.3f Hz\n",
                r.input_duration_s, r.output_duration_s, d.tempo,
-               d.tempo_held.empty() ? "" : ", held: ", d.tempo_held.c_str(), r.clip.num_frames(),
-               r.clip.frame_rate_hz());
+               d.tempo_held == TempoHold::kFree ? "" : ", held: ", TempoHoldText(d.tempo_held),
+               r.clip.num_frames(), r.clip.frame_rate_hz());
   std::fprintf(out,
                "edit       %d of %d keyframes, %d pass(es) (%d exemplar-guided), %d rejected "
                "as unnatural\n",

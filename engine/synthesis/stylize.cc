@@ -179,6 +179,14 @@ Status StylizeOptions::Validate(const OptionNamer& name) const {
   return Status::Ok();
 }
 
+const char* TempoHoldText(TempoHold hold) {
+  switch (hold) {
+    case TempoHold::kFree: return "";
+    case TempoHold::kByRegion: return "a partial edit keeps the input's timing";
+  }
+  return "";
+}
+
 const char* StylizeStageName(StylizeStage stage) {
   switch (stage) {
     case StylizeStage::kAnalysis: return "analysis";
@@ -1304,7 +1312,7 @@ Result<StylizeResult> Stylize(const Model& model, const Clip& clip, const Styliz
       best.diagnostics.read_feature_changes,
       ExplainReadFeatures(input_probe, input_feature_mean, best.output_feature_mean,
                           best.diagnostics.feature_changes));
-  if (tempo_held_by_region) best.diagnostics.tempo_held = kTempoHeldByRegion;
+  if (tempo_held_by_region) best.diagnostics.tempo_held = TempoHold::kByRegion;
   best.input = input_point;
   best.input_duration_s = clip.duration_s();
   best.output_duration_s = best.clip.duration_s();

@@ -150,6 +150,15 @@ struct FeatureChange {
 };
 
 // What the rules and the IK did, for reports and tests.
+// Why an edit held the tempo at 1 when the request let it move.
+enum class TempoHold {
+  kFree,      // nothing held it
+  kByRegion,  // a partial edit (StylizeOptions::region) blends into the
+              // input frame by frame, so it keeps the input's timing
+};
+// The reason in words for a summary ("" for kFree).
+const char* TempoHoldText(TempoHold hold);
+
 struct StylizeDiagnostics {
   int keyframes = 0;         // 30 Hz keyframes (every keyframe_stride-th frame and the last)
   int edited_keyframes = 0;  // keyframes whose coefficients are not all 1 (IK solved)
@@ -188,19 +197,15 @@ struct StylizeDiagnostics {
   // Set when the returned pass (the first, always kept) moved a cue
   // against the request: which, and how far (ReversedCue).
   std::string reversed_cue;
-  // Set when the tempo was asked to move (edit_tempo) but was held at 1:
-  // why, in words (a partial edit blends into the input frame by frame, so
-  // it keeps the input's timing).
-  std::string tempo_held;
+  // Why the tempo stayed at 1 although it was asked to move (edit_tempo);
+  // kFree when it was free to move (TempoHoldText gives the words).
+  TempoHold tempo_held = TempoHold::kFree;
   // The point each keyframe of the returned pass was solved towards (the
   // target, or the curve at the keyframe's input time).
   std::vector<AffectPoint> keyframe_targets;
 };
 
 constexpr int kMaxFeatureChanges = 8;
-
-// StylizeDiagnostics::tempo_held of a partial edit (StylizeOptions::region).
-inline constexpr char kTempoHeldByRegion[] = "a partial edit keeps the input's timing";
 
 struct StylizeResult {
   Clip clip;             // the edited clip, same skeleton and rate

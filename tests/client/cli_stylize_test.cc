@@ -159,7 +159,7 @@ TEST_F(CliStylize, APartialEditKeepsTheInputOutsideItsRegionOnBothClis) {
       << "the server's partial edit differs from the offline engine's";
   // The tempo the edit may not change is reported as held, not as a 1.00
   // the edit chose.
-  const std::string held = std::string("held: ") + kTempoHeldByRegion;
+  const std::string held = std::string("held: ") + TempoHoldText(TempoHold::kByRegion);
   EXPECT_NE(r.out.find(held), std::string::npos) << r.out;
   EXPECT_NE(o.out.find(held), std::string::npos) << o.out;
 

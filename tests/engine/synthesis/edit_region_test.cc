@@ -138,7 +138,9 @@ TEST(EditRegion, AStylizedClipIsItsInputBitForBitOutsideTheRegion) {
   const Result<StylizeResult> result = Stylize(*model, *clip, options);
   ASSERT_TRUE(result.ok()) << result.status().ToString();
   EXPECT_EQ(result->diagnostics.tempo, 1.0) << "a partial edit keeps the timing";
-  EXPECT_EQ(result->diagnostics.tempo_held, kTempoHeldByRegion) << "and says so";
+  EXPECT_EQ(result->diagnostics.tempo_held, TempoHold::kByRegion) << "and says so";
+  EXPECT_STREQ(TempoHoldText(result->diagnostics.tempo_held),
+               "a partial edit keeps the input's timing");
   const Result<RawBvh> out = EditedRawBvh(result->clip, *raw, options.region);
   ASSERT_TRUE(out.ok()) << out.status().ToString();
   ASSERT_EQ(out->num_frames, raw->num_frames);

@@ -269,7 +269,9 @@ TEST_F(StylizeTest, StrengthZeroReturnsTheInput) {
   ExpectSameClip(r->clip, clip, 1e-5);
   EXPECT_EQ(r->diagnostics.edited_keyframes, 0);
   EXPECT_EQ(r->diagnostics.tempo, 1.0);
-  EXPECT_EQ(r->diagnostics.tempo_held, "") << "a whole edit may move the tempo: nothing held it";
+  EXPECT_EQ(r->diagnostics.tempo_held, TempoHold::kFree)
+      << "a whole edit may move the tempo: nothing held it";
+  EXPECT_STREQ(TempoHoldText(TempoHold::kFree), "");
   EXPECT_NEAR(Distance(r->achieved, r->input), 0.0, 1e-9);
   EXPECT_DOUBLE_EQ(r->output_duration_s, r->input_duration_s);
 }
