@@ -74,12 +74,6 @@ std::string ExplainHelp() {
          "\"towards\"}]}";
 }
 
-// One analysed clip: its report, and with --explain its attribution.
-struct AnalyzedClip {
-  AnalysisReport report;
-  std::optional<ClipAttribution> attribution;
-};
-
 nlohmann::ordered_json PointJson(const AffectPoint& p) {
   nlohmann::ordered_json j;
   j["valence"] = p.valence;
@@ -111,13 +105,13 @@ nlohmann::ordered_json AttributionToJson(const ClipAttribution& a, const Model& 
 // printed the same way, so one script reads both; then "file", the path as
 // given ("<stdin>"). The clip id is the file's name, as the client sends it.
 // With --explain, "explanation" last.
-nlohmann::ordered_json ReportToJson(const std::string& file, const AnalyzedClip& clip,
+nlohmann::ordered_json ReportToJson(const std::string& file, const AnalysisReport& report,
                                     const Model& model) {
   pb::AnalyzeEmotionResponse message;
-  server::ReportToProto(clip.report, file.substr(file.find_last_of('/') + 1), &message);
+  server::ReportToProto(report, file.substr(file.find_last_of('/') + 1), &message);
   nlohmann::ordered_json j = nlohmann::ordered_json::parse(client::ToJson(message));
   j["file"] = file;
-  if (clip.attribution) j["explanation"] = AttributionToJson(*clip.attribution, model);
+  if (report.attribution) j["explanation"] = AttributionToJson(*report.attribution, model);
   return j;
 }
 
@@ -138,9 +132,9 @@ void PrintAttribution(const ClipAttribution& a, const Model& model) {
   }
 }
 
-void PrintReport(const std::string& file, const AnalyzedClip& clip, const Model& model,
+void PrintReport(const std::string& file, const AnalysisReport& report, const Model& model,
                  double step_s) {
-  const AnalysisReport& r = clip.report;
+  const AnalysisReport& r = report;
   std::printf("%s\n", file.c_str());
   std::printf("  source     %d frames at %.3f Hz (%.2f s), %s units, body %.2f m\n",
               r.source_frames, r.source_rate_hz, r.duration_s, r.body.unit_name.c_str(),
@@ -158,7 +152,7 @@ void PrintReport(const std::string& file, const AnalyzedClip& clip, const Model&
     std::printf(" %zu:%.0f%%", c, 100 * r.cluster_occupancy[c]);
   }
   std::printf("\n");
-  if (clip.attribution) PrintAttribution(*clip.attribution, model);
+  if (report.attribution) PrintAttribution(*report.attribution, model);
   std::printf("  timeline   %zu windows%s\n", r.timeline.size(), step_s > 0 ? " (sampled)" : "");
   std::printf("  %9s %8s %8s %7s\n", "time_s", "valence", "arousal", "cluster");
   double next_s = -1e300;
@@ -183,7 +177,7 @@ Status RunAnalyze(const AnalyzeArgs& args) {
   int exit_code = 0;
   for (const std::string& path : args.files) {
     const std::string file = client::InputName(path);
-    Result<AnalyzedClip> report = [&]() -> Result<AnalyzedClip> {
+    Result<AnalysisReport> report = [&]() -> Result<AnalysisReport> {
       Result<RawBvh> raw = client::ReadBvhInput(path);
       Result<Clip> clip = raw.ok() ? BuildClip(*raw) : Result<Clip>(raw.status());
       if (!clip.ok()) {
@@ -194,21 +188,11 @@ Status RunAnalyze(const AnalyzeArgs& args) {
         return named ? clip.status() : clip.status().WithContext(file);
       }
       clip->set_humanoid_overrides(overrides);
-      auto r = AnalyzeClip(*model, *clip, options);
+      AnalyzeOptions explained = options;
+      if (args.explain) explained.explain_features = kDefaultAttributions;
+      Result<AnalysisReport> r = AnalyzeClip(*model, *clip, explained);
       if (!r.ok()) return r.status().WithContext(file);
-      AnalyzedClip analyzed{std::move(r).value(), std::nullopt};
-      if (args.explain) {
-        // The analysis's windows again (AnalyzeClip keeps no features), so
-        // the attribution's point is the analysed one.
-        ClipExtractionOptions extraction;
-        extraction.window_stride = options.window_stride;
-        auto features = ExtractClipFeatures(*clip, extraction);
-        if (!features.ok()) return features.status().WithContext(file);
-        auto attribution = AttributeClip(*model, *features);
-        if (!attribution.ok()) return attribution.status().WithContext(file);
-        analyzed.attribution = std::move(attribution).value();
-      }
-      return analyzed;
+      return r;
     }();
     if (!report.ok()) {
       // stdout holds nothing unwritten here (flushed after each clip), so

@@ -3,8 +3,10 @@
 namespace circumplex {
 
 Status AnalyzeOptions::Validate(const OptionNamer& name) const {
-  return CheckIn(NameOption(name, "AnalyzeOptions", "window_stride"), window_stride,
-                 kWindowStrideLimits);
+  CIRCUMPLEX_RETURN_IF_ERROR(CheckIn(NameOption(name, "AnalyzeOptions", "window_stride"),
+                                     window_stride, kWindowStrideLimits));
+  return CheckIn(NameOption(name, "AnalyzeOptions", "explain_features"), explain_features,
+                 kExplainFeaturesLimits);
 }
 
 Result<AnalysisReport> AnalyzeClip(const Model& model, const Clip& clip,
@@ -12,16 +14,15 @@ Result<AnalysisReport> AnalyzeClip(const Model& model, const Clip& clip,
   CIRCUMPLEX_RETURN_IF_ERROR(options.Validate());
   ClipExtractionOptions extraction;
   extraction.window_stride = options.window_stride;
-  extraction.assign_clusters = &model.clusters;
-  // The rows are predicted a span at a time, never held whole.
-  ClipPredictionBuilder builder(model);
-  CIRCUMPLEX_ASSIGN_OR_RETURN(const ClipFeatures features,
-                              ExtractClipFeatureSpans(clip, extraction,
-                                                      [&builder](const ClipFeatures& f, int first,
-                                                                 const Eigen::MatrixXd& rows) {
-                                                        return builder.Add(f, first, rows);
-                                                      }));
-  CIRCUMPLEX_ASSIGN_OR_RETURN(ClipPrediction prediction, builder.Finish(features));
+  // The rows are predicted a span at a time, never held whole, unless an
+  // explanation reads every row (a model other than the cue ridge).
+  const bool explain = options.explain_features > 0;
+  CIRCUMPLEX_ASSIGN_OR_RETURN(
+      PredictedFeatures predicted,
+      ExtractAndPredict(model, clip, extraction,
+                        /*keep_rows=*/explain && model.options.predictor != Predictor::kCueRidge));
+  const ClipFeatures& features = predicted.features;
+  ClipPrediction& prediction = predicted.prediction;
 
   AnalysisReport report;
   report.point = prediction.point;
@@ -36,6 +37,12 @@ Result<AnalysisReport> AnalyzeClip(const Model& model, const Clip& clip,
   report.analysed_frames = features.analysed_frames;
   report.duration_s = clip.duration_s();
   report.body = features.body;
+  if (explain) {
+    CIRCUMPLEX_ASSIGN_OR_RETURN(const FeatureProbe probe,
+                                FeatureProbe::Create(model, features, predicted.clip_mean));
+    CIRCUMPLEX_ASSIGN_OR_RETURN(report.attribution,
+                                AttributeClip(model, probe, options.explain_features));
+  }
   return report;
 }
 

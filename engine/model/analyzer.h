@@ -12,6 +12,7 @@
 #define CIRCUMPLEX_ENGINE_MODEL_ANALYZER_H_
 
 #include <functional>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -20,6 +21,7 @@
 #include "engine/common/status.h"
 #include "engine/model/clip_analysis.h"
 #include "engine/model/emotion_space.h"
+#include "engine/model/feature_attribution.h"
 #include "engine/model/model.h"
 #include "engine/motion/clip.h"
 #include "engine/motion/humanoid.h"
@@ -29,9 +31,15 @@ namespace circumplex {
 // The limit of AnalyzeOptions::window_stride, defined once (the server and
 // the CLIs name their own field or flag in the error).
 inline constexpr Interval<int> kWindowStrideLimits{1, 1000};
+// And of AnalyzeOptions::explain_features.
+inline constexpr Interval<int> kExplainFeaturesLimits{0, kNumDerivedFeatures};
 
 struct AnalyzeOptions {
   int window_stride = 1;  // 30 Hz frames between timeline windows
+  // > 0: also say which features put the clip where it is, this many of
+  // those that move its point most (AttributeClip), from the same windows
+  // as the point (AnalysisReport::attribution).
+  int explain_features = 0;
 
   // An error names the option as `name` maps its field ("window_stride");
   // by default "AnalyzeOptions.window_stride".
@@ -55,6 +63,8 @@ struct AnalysisReport {
   int analysed_frames = 0;  // at 30 Hz
   double duration_s = 0.0;
   BodyMetrics body;  // detected unit, up axis, height
+  // With AnalyzeOptions::explain_features; its point is `point`.
+  std::optional<ClipAttribution> attribution;
 };
 
 // `model` must come from LoadBundle or FitModel (validated).

@@ -218,6 +218,29 @@ Result<ClipPrediction> ClipPredictionBuilder::Finish(const ClipFeatures& feature
   return out;
 }
 
+Result<PredictedFeatures> ExtractAndPredict(const Model& model, const Clip& clip,
+                                            ClipExtractionOptions options, bool keep_rows,
+                                            const ClipRowsSink& also) {
+  options.assign_clusters = &model.clusters;
+  ClipPredictionBuilder builder(model);
+  const auto take = [&](const ClipFeatures& f, int first, const Eigen::MatrixXd& rows) {
+    CIRCUMPLEX_RETURN_IF_ERROR(builder.Add(f, first, rows));
+    return also ? also(f, first, rows) : Status::Ok();
+  };
+  PredictedFeatures out;
+  if (keep_rows) {
+    CIRCUMPLEX_ASSIGN_OR_RETURN(out.features, ExtractClipFeatures(clip, options));
+    CIRCUMPLEX_RETURN_IF_ERROR(take(out.features, 0, out.features.windows.values));
+  } else {
+    CIRCUMPLEX_ASSIGN_OR_RETURN(out.features, ExtractClipFeatureSpans(clip, options, take));
+  }
+  CIRCUMPLEX_ASSIGN_OR_RETURN(out.prediction, builder.Finish(out.features));
+  out.clip_mean = builder.clip_mean();
+  out.cluster_sums = builder.cluster_sums();
+  out.cluster_counts = builder.cluster_counts();
+  return out;
+}
+
 Result<ClipPrediction> PredictClip(const Model& model, const ClipFeatures& features) {
   ClipPredictionBuilder builder(model);
   CIRCUMPLEX_RETURN_IF_ERROR(builder.Add(features, 0, features.windows.values));

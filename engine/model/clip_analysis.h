@@ -124,6 +124,30 @@ Result<ClipPrediction> PredictClip(const Model& model, const ClipFeatures& featu
 // PredictClip's prediction to the bit; more spans give the same per-window
 // points and clusters, and a clip mean that sums the spans' column sums
 // (differing from one span's by rounding only).
+class ClipPredictionBuilder;
+
+// A clip's features and their prediction, with what ClipPredictionBuilder
+// gives beside it.
+struct PredictedFeatures {
+  ClipFeatures features;  // clusters assigned; windows.values empty unless kept
+  ClipPrediction prediction;
+  Eigen::VectorXd clip_mean;                  // raw, over the windows
+  std::vector<Eigen::VectorXd> cluster_sums;  // normalised rows, per cluster
+  std::vector<int> cluster_counts;
+};
+
+// ExtractClipFeatureSpans and the prediction in one, as analysis runs them:
+// the model's clusters are assigned as the poses are made
+// (options.assign_clusters is set here), each span of rows goes to the
+// prediction and then to `also` (when set). With `keep_rows` the whole
+// matrix is made instead (ExtractClipFeatures, one span), and kept in
+// features.windows.values for what reads every row (FeatureProbe of a
+// model other than the cue ridge). Errors: the extraction's, the
+// prediction's and `also`'s.
+Result<PredictedFeatures> ExtractAndPredict(const Model& model, const Clip& clip,
+                                            ClipExtractionOptions options, bool keep_rows,
+                                            const ClipRowsSink& also = nullptr);
+
 class ClipPredictionBuilder {
  public:
   // `model` as PredictClip's; it must outlive the builder.

@@ -201,6 +201,15 @@ Result<ClipAttribution> AttributeClip(const Model& model, const ClipFeatures& fe
                                 std::to_string(max_features));
   }
   CIRCUMPLEX_ASSIGN_OR_RETURN(const FeatureProbe probe, FeatureProbe::Create(model, features));
+  return AttributeClip(model, probe, max_features);
+}
+
+Result<ClipAttribution> AttributeClip(const Model& model, const FeatureProbe& probe,
+                                      int max_features) {
+  if (max_features < 1) {
+    return InvalidArgumentError("feature attribution: max_features must be >= 1, got " +
+                                std::to_string(max_features));
+  }
   const Eigen::VectorXd training_mean = TrainingMean(model);
   ClipAttribution out;
   out.point = probe.point();

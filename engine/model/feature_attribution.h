@@ -143,6 +143,9 @@ Eigen::VectorXd TrainingMean(const Model& model);
 // or max_features < 1. Costs one prediction per read feature, plus two.
 Result<ClipAttribution> AttributeClip(const Model& model, const ClipFeatures& features,
                                       int max_features = kDefaultAttributions);
+// The same from the clip's probe (`model` is the probe's).
+Result<ClipAttribution> AttributeClip(const Model& model, const FeatureProbe& probe,
+                                      int max_features = kDefaultAttributions);
 
 }  // namespace circumplex
 

@@ -233,13 +233,10 @@ Result<Analysis> Analyse(const Model& model, const Clip& clip,
                          const ClipExtractionOptions& extraction, int keyframe_stride,
                          WithProbe with_probe = WithProbe::kNo) {
   Analysis a;
-  ClipExtractionOptions assigned = extraction;
-  assigned.assign_clusters = &model.clusters;
-  ClipPredictionBuilder builder(model);
-  // Everything the analysis keeps of the window rows is taken span by span,
-  // so the whole clip's matrix is never held: only a probe of a model
-  // other than the cue ridge reads every row.
-  const auto take = [&](const ClipFeatures& f, int first, const Eigen::MatrixXd& rows) {
+  // Besides the prediction, the analysis keeps the keyframes' rows only,
+  // taken span by span, so the whole clip's matrix is never held: only a
+  // probe of a model other than the cue ridge reads every row.
+  const auto keep_keyframes = [&](const ClipFeatures& f, int first, const Eigen::MatrixXd& rows) {
     if (first == 0 && keyframe_stride > 0) {
       const int frames = f.analysed_frames;
       a.keyframe_stride = keyframe_stride;
@@ -248,7 +245,6 @@ Result<Analysis> Analyse(const Model& model, const Clip& clip,
       a.keyframe_features.resize(kNumDerivedFeatures,
                                  static_cast<Eigen::Index>(a.keyframes.size()));
     }
-    CIRCUMPLEX_RETURN_IF_ERROR(builder.Add(f, first, rows));
     for (size_t k = 0; k < a.keyframes.size(); ++k) {
       const int w = a.keyframes[k].window;
       if (w >= first && w < first + rows.rows()) {
@@ -257,28 +253,26 @@ Result<Analysis> Analyse(const Model& model, const Clip& clip,
     }
     return Status::Ok();
   };
-  const bool whole =
+  const bool keep_rows =
       with_probe == WithProbe::kYes && model.options.predictor != Predictor::kCueRidge;
-  if (whole) {
-    CIRCUMPLEX_ASSIGN_OR_RETURN(a.features, ExtractClipFeatures(clip, assigned));
-    CIRCUMPLEX_RETURN_IF_ERROR(take(a.features, 0, a.features.windows.values));
-  } else {
-    CIRCUMPLEX_ASSIGN_OR_RETURN(a.features, ExtractClipFeatureSpans(clip, assigned, take));
-  }
-  CIRCUMPLEX_ASSIGN_OR_RETURN(a.prediction, builder.Finish(a.features));
-  a.feature_mean = model.normalization.ApplyRow(builder.clip_mean());
-  a.cues = MotionCuesOfMean(builder.clip_mean());
+  CIRCUMPLEX_ASSIGN_OR_RETURN(
+      PredictedFeatures predicted,
+      ExtractAndPredict(model, clip, extraction, keep_rows, keep_keyframes));
+  a.features = std::move(predicted.features);
+  a.prediction = std::move(predicted.prediction);
+  a.feature_mean = model.normalization.ApplyRow(predicted.clip_mean);
+  a.cues = MotionCuesOfMean(predicted.clip_mean);
   // Only exemplar-guided passes read the cluster means, and only the
   // exemplar predictor has exemplars to guide them (Stylize).
   if (model.options.predictor == Predictor::kExemplars) {
-    a.cluster_means = builder.cluster_sums();
+    a.cluster_means = std::move(predicted.cluster_sums);
     for (size_t c = 0; c < a.cluster_means.size(); ++c) {
-      if (builder.cluster_counts()[c] > 0) a.cluster_means[c] /= builder.cluster_counts()[c];
+      if (predicted.cluster_counts[c] > 0) a.cluster_means[c] /= predicted.cluster_counts[c];
     }
   }
   if (with_probe == WithProbe::kYes) {
     CIRCUMPLEX_ASSIGN_OR_RETURN(FeatureProbe probe,
-                                FeatureProbe::Create(model, a.features, builder.clip_mean()));
+                                FeatureProbe::Create(model, a.features, predicted.clip_mean));
     a.probe.emplace(std::move(probe));
   }
   a.features.windows.values = Eigen::MatrixXd();

@@ -59,6 +59,10 @@ TEST(AnalyzerValidity, RefusesBadOptionsAndClips) {
   AnalyzeOptions bad;
   bad.window_stride = 0;
   EXPECT_EQ(bad.Validate().message(), "AnalyzeOptions.window_stride must be in [1, 1000], got 0");
+  AnalyzeOptions too_many;
+  too_many.explain_features = kNumDerivedFeatures + 1;
+  EXPECT_EQ(too_many.Validate().message(),
+            "AnalyzeOptions.explain_features must be in [0, 121], got 122");
   // A skeleton that is not a humanoid.
   std::vector<JointDesc> joints(1);
   joints[0].name = "Box";
@@ -178,6 +182,34 @@ TEST_F(AnalyzerOnRealData, RepositorySample) {
   auto r = AnalyzeClip(*model_, clip);
   ASSERT_TRUE(r.ok()) << r.status().ToString();
   ExpectSane(*r, *model_);
+  EXPECT_FALSE(r->attribution) << "not asked for";
+
+  // Asked for, the explanation comes from the same windows as the point
+  // (no second extraction), for the cue ridge (which reads the clip mean
+  // only) and for a predictor that reads every window's row.
+  for (const Predictor predictor : {Predictor::kCueRidge, Predictor::kRbf}) {
+    SCOPED_TRACE(static_cast<int>(predictor));
+    Model model = *model_;
+    model.options.predictor = predictor;
+    AnalyzeOptions options;
+    options.explain_features = 5;
+    auto explained = AnalyzeClip(model, clip, options);
+    ASSERT_TRUE(explained.ok()) << explained.status().ToString();
+    ASSERT_TRUE(explained->attribution);
+    EXPECT_EQ(explained->attribution->point.valence, explained->point.valence);
+    EXPECT_EQ(explained->attribution->point.arousal, explained->point.arousal);
+    EXPECT_EQ(explained->attribution->features.size(), 5u);
+    const Result<ClipFeatures> features = ExtractClipFeatures(clip);
+    ASSERT_TRUE(features.ok());
+    const Result<ClipAttribution> separate = AttributeClip(model, *features, 5);
+    ASSERT_TRUE(separate.ok()) << separate.status().ToString();
+    ASSERT_EQ(separate->features.size(), 5u);
+    for (size_t i = 0; i < separate->features.size(); ++i) {
+      EXPECT_EQ(explained->attribution->features[i].feature, separate->features[i].feature);
+      EXPECT_EQ(explained->attribution->features[i].contribution.valence,
+                separate->features[i].contribution.valence);
+    }
+  }
 }
 
 }  // namespace
