@@ -13,17 +13,21 @@
 //
 // What Stylize returns counts too. Its output clip (quaternions and
 // translations, 56 bytes a joint-frame against the 48 decoded of a
-// 6-channel joint, so 1.17x the decoded input at the same tempo) is alive
-// at the peak, and a slower edit returns more frames than it was given
-// (this one keeps the tempo; output_frames says). resident_per_decoded_in_out
-// divides the rise by the decoded values of the input and the output
+// 6-channel joint, so 1.17x the decoded input at the same tempo) is in the
+// rise, as is each pass's input and output, and a slower edit returns more
+// frames than it was given (this one keeps the tempo; output_frames says).
+// resident_per_decoded_in_out divides the rise by the decoded values of the input and the output
 // together, the figure that stays comparable whatever the tempo. The
 // window features are made and read a span of windows at a time
 // (ExtractClipFeatureSpans), so no analysis holds the whole clip's
-// 121-column matrix. What remains at Stylize's peak (valgrind massif):
-// the second pass's output beside its input (the first pass's output),
-// both passes' keyframe changes (full poses per keyframe), the keyframe
-// feature rows of two analyses and the input's foot positions.
+// 121-column matrix, and a later pass edits its input in place. What
+// remains at Stylize's heap peak (valgrind massif), in the second pass's
+// rules: its input (the first pass's output, 1.17x), its body track, the
+// rule targets (two feature vectors per keyframe), the keyframe rows of two
+// analyses, the tempo rule's state and the first pass's keyframe changes
+// (kept to remake that pass). The resident peak is above the heap's by the
+// allocator's fragmentation under the server's tuning (freed blocks stay
+// mapped for the next call).
 #include <benchmark/benchmark.h>
 #include <malloc.h>
 

@@ -173,6 +173,24 @@ TEST(ClipAnalysis, SpansOfWindowsPredictAsTheWholeMatrixDoes) {
     EXPECT_NEAR(probe->point().valence, expected.point.valence, 1e-12);
   }
 
+  // Windows every 3 frames (Analyze's window_stride) span by span too.
+  {
+    ClipExtractionOptions options;
+    options.window_stride = 3;
+    const Result<ClipFeatures> strided = ExtractClipFeatures(*clip, options);
+    ASSERT_TRUE(strided.ok());
+    options.span_windows = 5;
+    Eigen::MatrixXd rows_seen(strided->windows.values.rows(), kNumDerivedFeatures);
+    Result<ClipFeatures> spans = ExtractClipFeatureSpans(
+        *clip, options, [&](const ClipFeatures&, int first, const Eigen::MatrixXd& rows) {
+          rows_seen.middleRows(first, rows.rows()) = rows;
+          return Status::Ok();
+        });
+    ASSERT_TRUE(spans.ok());
+    EXPECT_EQ(spans->windows.center_frames, strided->windows.center_frames);
+    EXPECT_TRUE(rows_seen == strided->windows.values);
+  }
+
   // A model that reads every row still needs them, and says so; a sink's
   // error stops the extraction and comes back.
   Model rbf = model;
