@@ -104,11 +104,11 @@ void FillRows(RowSource* src, WindowRange range, Eigen::MatrixXd* values) {
   }
   // 30: hands level, the mean of each share over the window (unitless).
   const int hands = FirstColumn(30);
-  for (const auto share : {features_internal::kHandsUp, features_internal::kHandsMiddle,
-                           features_internal::kHandsDown}) {
-    features_internal::WindowStats(
-        series[share], layout, range, carry++, nullptr, nullptr, nullptr,
-        values->col(hands + (share - features_internal::kHandsUp)).data());
+  const Series shares[] = {features_internal::kHandsUp, features_internal::kHandsMiddle,
+                           features_internal::kHandsDown};  // in column order
+  for (int i = 0; i < 3; ++i) {
+    features_internal::WindowStats(series[shares[i]], layout, range, carry++, nullptr, nullptr,
+                                   nullptr, values->col(hands + i).data());
   }
 
   // 15: deceleration peaks per second: peaks whose frame lies in the

@@ -5,7 +5,9 @@
 //        -> MeasureBody -> ComputeWindowFeatures (raw, 121 per window)
 //        -> pose descriptor of each window's centre frame
 //
-// ExtractClipFeatures does that part; it needs no model (analysis passes
+// ExtractClipFeatures does that part (ExtractClipFeatureSpans hands the
+// window rows over a span at a time instead of as one matrix, the way
+// analysis runs: ExtractAndPredict); it needs no model (analysis passes
 // the model's clusters so that each centre pose is assigned at once rather
 // than kept). PredictClip then normalises each window, assigns its centre
 // pose to the nearest medoid (unless that is done), and runs that cluster's
@@ -123,31 +125,7 @@ Result<ClipPrediction> PredictClip(const Model& model, const ClipFeatures& featu
 // rows. Spans must come in window order. One span of every window gives
 // PredictClip's prediction to the bit; more spans give the same per-window
 // points and clusters, and a clip mean that sums the spans' column sums
-// (differing from one span's by rounding only).
-class ClipPredictionBuilder;
-
-// A clip's features and their prediction, with what ClipPredictionBuilder
-// gives beside it.
-struct PredictedFeatures {
-  ClipFeatures features;  // clusters assigned; windows.values empty unless kept
-  ClipPrediction prediction;
-  Eigen::VectorXd clip_mean;                  // raw, over the windows
-  std::vector<Eigen::VectorXd> cluster_sums;  // normalised rows, per cluster
-  std::vector<int> cluster_counts;
-};
-
-// ExtractClipFeatureSpans and the prediction in one, as analysis runs them:
-// the model's clusters are assigned as the poses are made
-// (options.assign_clusters is set here), each span of rows goes to the
-// prediction and then to `also` (when set). With `keep_rows` the whole
-// matrix is made instead (ExtractClipFeatures, one span), and kept in
-// features.windows.values for what reads every row (FeatureProbe of a
-// model other than the cue ridge). Errors: the extraction's, the
-// prediction's and `also`'s.
-Result<PredictedFeatures> ExtractAndPredict(const Model& model, const Clip& clip,
-                                            ClipExtractionOptions options, bool keep_rows,
-                                            const ClipRowsSink& also = nullptr);
-
+// (differing from one span's by rounding only). One builder per clip.
 class ClipPredictionBuilder {
  public:
   // `model` as PredictClip's; it must outlive the builder.
@@ -177,6 +155,28 @@ class ClipPredictionBuilder {
   double sum_v_ = 0.0, sum_a_ = 0.0;
   int added_ = 0;
 };
+
+// A clip's features and their prediction, with what ClipPredictionBuilder
+// gives beside it.
+struct PredictedFeatures {
+  ClipFeatures features;  // clusters assigned; windows.values empty unless kept
+  ClipPrediction prediction;
+  Eigen::VectorXd clip_mean;                  // raw, over the windows
+  std::vector<Eigen::VectorXd> cluster_sums;  // normalised rows, per cluster
+  std::vector<int> cluster_counts;
+};
+
+// ExtractClipFeatureSpans and the prediction in one, as analysis runs them:
+// the model's clusters are assigned as the poses are made
+// (options.assign_clusters is set here), each span of rows goes to the
+// prediction and then to `also` (when set). With `keep_rows` the whole
+// matrix is made instead (ExtractClipFeatures, one span), and kept in
+// features.windows.values for what reads every row (FeatureProbe of a
+// model other than the cue ridge). Errors: the extraction's, the
+// prediction's and `also`'s.
+Result<PredictedFeatures> ExtractAndPredict(const Model& model, const Clip& clip,
+                                            ClipExtractionOptions options, bool keep_rows,
+                                            const ClipRowsSink& also = nullptr);
 
 }  // namespace circumplex
 
