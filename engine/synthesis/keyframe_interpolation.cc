@@ -183,20 +183,24 @@ Status ApplyKeyframeDeltasInPlace(Span<const KeyframeDelta> keyframes,
   return Status::Ok();
 }
 
-Result<FootPins> MeasureFootPins(const Clip& input, const IkRig& rig) {
-  if (!rig.Fits(input.skeleton())) {
-    return InvalidArgumentError("foot pins: the rig does not fit the clip's skeleton");
-  }
+Result<FootPins> MeasureFootPins(const Clip& input, const IkRig& rig, const FootContacts* planted) {
   const int frames = input.num_frames();
+  if (!rig.Fits(input.skeleton()) ||
+      (planted != nullptr &&
+       (planted->num_frames() != frames || static_cast<int>(planted->right.size()) != frames))) {
+    return InvalidArgumentError(
+        "LockFeet: the clips, contacts and rig must share frames and skeleton");
+  }
   const int n = input.num_joints();
   FootPins pins;
   pins.num_frames = frames;
-  pins.end.resize(2 * static_cast<size_t>(frames));
+  pins.end.assign(2 * static_cast<size_t>(frames), Eigen::Vector3d::Zero());
   pins.tip.assign(2 * static_cast<size_t>(frames), Eigen::Vector3d::Zero());
-  pins.end_rotation.resize(2 * static_cast<size_t>(frames));
+  pins.end_rotation.assign(2 * static_cast<size_t>(frames), Eigen::Quaterniond::Identity());
   std::vector<Eigen::Vector3d> pos(n);
   std::vector<Eigen::Quaterniond> rot(n);
   for (int f = 0; f < frames; ++f) {
+    if (planted != nullptr && planted->left[f] == 0 && planted->right[f] == 0) continue;
     ComputeFramePose(input, f, Span<Eigen::Vector3d>(pos), Span<Eigen::Quaterniond>(rot));
     for (int side = 0; side < 2; ++side) {
       const LimbJoints& leg = rig.limb(2 + side);
@@ -210,11 +214,8 @@ Result<FootPins> MeasureFootPins(const Clip& input, const IkRig& rig) {
 }
 
 Status LockFeet(const Clip& input, const FootContacts& contacts, const IkRig& rig, Clip* edited) {
-  if (!rig.Fits(input.skeleton())) {
-    return InvalidArgumentError(
-        "LockFeet: the clips, contacts and rig must share frames and skeleton");
-  }
-  CIRCUMPLEX_ASSIGN_OR_RETURN(const FootPins pins, MeasureFootPins(input, rig));
+  // The planted frames only, as LockFeet reads no other.
+  CIRCUMPLEX_ASSIGN_OR_RETURN(const FootPins pins, MeasureFootPins(input, rig, &contacts));
   return LockFeet(pins, contacts, rig, edited);
 }
 

@@ -100,8 +100,13 @@ struct FootPins {
   std::vector<Eigen::Vector3d> end, tip;
   std::vector<Eigen::Quaterniond> end_rotation;
 };
-// Errors: a rig that does not fit the clip's skeleton.
-Result<FootPins> MeasureFootPins(const Clip& input, const IkRig& rig);
+// With `planted`, only the frames on which it plants a foot are measured
+// (the others stay zero, and identity rotations): all that LockFeet with
+// those contacts reads.
+// Errors: a rig that does not fit the clip's skeleton, contacts of another
+// length.
+Result<FootPins> MeasureFootPins(const Clip& input, const IkRig& rig,
+                                 const FootContacts* planted = nullptr);
 // LockFeet with the input's feet as `pins` measured them (the same result,
 // bit for bit, as LockFeet on that input).
 Status LockFeet(const FootPins& pins, const FootContacts& contacts, const IkRig& rig, Clip* edited);

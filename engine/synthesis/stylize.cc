@@ -793,10 +793,14 @@ Status InterpolateAndLockFeet(PassContext& p, StylizeResult* result, PassRecipe*
   if (diag.edited_keyframes > 0) {
     const Span<const KeyframeDelta> deltas(p.deltas);
     std::optional<FootWorld> input_feet;
+    // What LockFeet reads of an input that the edit will overwrite, on every
+    // frame (which ones it holds is known only once the edit is made).
     std::optional<FootPins> pins;
     if (p.options.pin_feet) {
       input_feet.emplace(FootWorldPositions(p.clip, p.input.features.map));
-      CIRCUMPLEX_ASSIGN_OR_RETURN(pins, MeasureFootPins(p.clip, *p.rig));
+      if (consumable != nullptr) {
+        CIRCUMPLEX_ASSIGN_OR_RETURN(pins, MeasureFootPins(p.clip, *p.rig));
+      }
     }
     if (consumable != nullptr) {
       CIRCUMPLEX_ASSIGN_OR_RETURN(
@@ -813,7 +817,8 @@ Status InterpolateAndLockFeet(PassContext& p, StylizeResult* result, PassRecipe*
       input_feet.reset();
       diag.planted_left_frames = held->CountLeft();
       diag.planted_right_frames = held->CountRight();
-      CIRCUMPLEX_RETURN_IF_ERROR(LockFeet(*pins, *held, *p.rig, &result->clip));
+      CIRCUMPLEX_RETURN_IF_ERROR(pins ? LockFeet(*pins, *held, *p.rig, &result->clip)
+                                      : LockFeet(p.clip, *held, *p.rig, &result->clip));
     }
   }
   // Unedited keyframes leave the input as it is: it is warped, or copied,
