@@ -358,12 +358,23 @@ Result<double> SolveTempoRule(const BodyTrack& track, const RuleBody& body,
                               Span<const RuleKeyframe> targets,
                               const FeatureNormalization& normalization,
                               const RuleSolveOptions& options, RuleStats* stats) {
-  if (!options.tempo || targets.empty()) return 1.0;
   if (coefficients.size() != targets.size()) {
     return InvalidArgumentError("tempo rule: " + std::to_string(coefficients.size()) +
                                 " keyframe coefficients for " + std::to_string(targets.size()) +
                                 " keyframes");
   }
+  return SolveTempoRule(
+      track, body, coefficients, [&targets](int k, RuleKeyframe* out) { *out = targets[k]; },
+      normalization, options, stats);
+}
+
+Result<double> SolveTempoRule(const BodyTrack& track, const RuleBody& body,
+                              Span<const KeyframeCoefficients> coefficients,
+                              const RuleKeyframeSource& targets,
+                              const FeatureNormalization& normalization,
+                              const RuleSolveOptions& options, RuleStats* stats) {
+  const int num_keyframes = static_cast<int>(coefficients.size());
+  if (!options.tempo || num_keyframes == 0) return 1.0;
   CIRCUMPLEX_RETURN_IF_ERROR(options.stop.Check(kStopWhat));
   std::vector<int> columns;
   for (int column = 0; column < kNumDerivedFeatures; ++column) {
@@ -373,28 +384,31 @@ Result<double> SolveTempoRule(const BodyTrack& track, const RuleBody& body,
   if (columns.empty()) return 1.0;
   const int context = WindowContextFrames(Span<const int>(columns), track.frame_time_s);
 
-  std::vector<TempoResidual> residuals;
-  residuals.reserve(targets.size() * columns.size());
+  TempoSums sums;
   std::vector<double> values(columns.size());
   double worst = 0.0;
-  for (size_t k = 0; k < targets.size(); ++k) {
+  RuleKeyframe target;
+  for (int k = 0; k < num_keyframes; ++k) {
     if (k % 16 == 0) CIRCUMPLEX_RETURN_IF_ERROR(options.stop.Check(kStopWhat));
+    targets(k, &target);
+    if (target.desired.size() != kNumDerivedFeatures ||
+        target.current.size() != kNumDerivedFeatures) {
+      return InvalidArgumentError("tempo rule: keyframe " + std::to_string(k) +
+                                  "'s desired and current features must have " +
+                                  std::to_string(kNumDerivedFeatures) + " values");
+    }
     // The keyframe's window after its spatial rules, with the tempo
     // columns' context frames.
-    CIRCUMPLEX_ASSIGN_OR_RETURN(WindowTrack w, MakeWindowTrack(track, targets[k].window_begin,
-                                                               targets[k].window_end, context));
+    CIRCUMPLEX_ASSIGN_OR_RETURN(
+        WindowTrack w, MakeWindowTrack(track, target.window_begin, target.window_end, context));
     if (!coefficients[k].IsIdentity()) ApplyToWindow(body, coefficients[k], &w);
     EvaluateWindowFeatures(w, Span<const int>(columns), values.data());
     for (size_t i = 0; i < columns.size(); ++i) {
       const int column = columns[i];
-      TempoResidual r;
-      r.base_value = values[i];
-      r.order = TempoOrder(column);
-      r.desired = targets[k].desired[column];
-      r.min = normalization.min[column];
-      r.inv_range = 1.0 / (normalization.max[column] - normalization.min[column]);
-      worst = std::max(worst, std::abs(r.desired - targets[k].current[column]));
-      residuals.push_back(r);
+      const double desired = target.desired[column];
+      sums.Add(values[i], TempoOrder(column), desired, normalization.min[column],
+               1.0 / (normalization.max[column] - normalization.min[column]));
+      worst = std::max(worst, std::abs(desired - target.current[column]));
     }
   }
   if (!(worst > kNoChange)) return 1.0;
@@ -402,9 +416,9 @@ Result<double> SolveTempoRule(const BodyTrack& track, const RuleBody& body,
   double c4 = 1.0;
   RuleStats local;
   // The prior as strong per keyframe as the spatial rules' is.
-  const double prior = std::sqrt(kCoefficientPrior * static_cast<double>(targets.size()));
+  const double prior = std::sqrt(kCoefficientPrior * static_cast<double>(num_keyframes));
   ceres::Problem problem;
-  problem.AddResidualBlock(RuleTempoCost::Create(std::move(residuals), prior), nullptr, &c4);
+  problem.AddResidualBlock(RuleTempoCost::Create(sums, prior), nullptr, &c4);
   problem.SetParameterLowerBound(&c4, 0, options.bounds.tempo.min);
   problem.SetParameterUpperBound(&c4, 0, options.bounds.tempo.max);
   CIRCUMPLEX_RETURN_IF_ERROR(

@@ -45,6 +45,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <functional>
 #include <vector>
 
 #include <Eigen/Core>
@@ -358,10 +359,26 @@ std::array<Eigen::Vector3d, kNumBodyParts> EditFrame(const BodyTrack& track, con
 // a walk and a bow than between emotions), yet the relative edit only
 // shifts each window's own speeds, and a sadder motion that keeps its speed
 // looks wrong; the tempo changes no spatial feature, so it cannot undo the
-// other rules.
+// other rules. The solve holds three sums per time order, not a residual
+// per keyframe and column (costs/rule_tempo_cost.h).
 Result<double> SolveTempoRule(const BodyTrack& track, const RuleBody& body,
                               Span<const KeyframeCoefficients> coefficients,
                               Span<const RuleKeyframe> targets,
+                              const FeatureNormalization& normalization,
+                              const RuleSolveOptions& options, RuleStats* stats);
+
+// Writes keyframe k's problem (0 <= k < the keyframe count) into *out,
+// whose vectors it may reuse. A long clip's problems are two feature
+// vectors per keyframe, together a third of its decoded values: a caller
+// that can make them again from what it holds anyway (stylize.cc) makes
+// them one at a time instead of keeping them all.
+using RuleKeyframeSource = std::function<void(int k, RuleKeyframe* out)>;
+
+// SolveTempoRule over coefficients.size() keyframes made by `targets`,
+// each once, in keyframe order.
+Result<double> SolveTempoRule(const BodyTrack& track, const RuleBody& body,
+                              Span<const KeyframeCoefficients> coefficients,
+                              const RuleKeyframeSource& targets,
                               const FeatureNormalization& normalization,
                               const RuleSolveOptions& options, RuleStats* stats);
 

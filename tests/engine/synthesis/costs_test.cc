@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <cmath>
 #include <memory>
 #include <random>
 #include <vector>
@@ -13,6 +14,7 @@
 #include "engine/synthesis/costs/kinematic_chain.h"
 #include "engine/synthesis/costs/limb_reach_cost.h"
 #include "engine/synthesis/costs/pose_regularization_cost.h"
+#include "engine/synthesis/costs/rule_tempo_cost.h"
 #include "engine/synthesis/joint_limits.h"
 
 namespace circumplex {
@@ -332,6 +334,79 @@ TEST(LimbReachCost, GradientCheckOutsideTheRange) {
     ++checked;
   }
   EXPECT_EQ(checked, 20);
+}
+
+// ---------------------------------------------------------------------------
+// RuleTempoCost
+
+// Random tempo residuals r_i = desired_i - (base_i c4^k_i - min_i) inv_range_i.
+struct TempoResidualForTest {
+  double base, desired, min, inv_range;
+  int order;
+  double At(double c4) const { return desired - (base * std::pow(c4, order) - min) * inv_range; }
+};
+
+std::vector<TempoResidualForTest> RandomTempoResiduals(int n, std::mt19937* rng) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<TempoResidualForTest> out;
+  for (int i = 0; i < n; ++i) {
+    const double min = u(*rng), range = 0.5 + 3.0 * u(*rng);
+    out.push_back({min + range * u(*rng), 1.5 * u(*rng) - 0.25, min, 1.0 / range, 1 + i % 3});
+  }
+  return out;
+}
+
+// The three sums per order hold the cost of the residuals one by one: at
+// any c4, what Ceres minimises is the sum of their squares (plus the
+// prior), and so is its derivative.
+TEST(RuleTempoCost, SumsHoldTheCostOfEveryResidual) {
+  std::mt19937 rng(7);
+  const std::vector<TempoResidualForTest> residuals = RandomTempoResiduals(3000, &rng);
+  TempoSums sums;
+  for (const TempoResidualForTest& r : residuals) {
+    sums.Add(r.base, r.order, r.desired, r.min, r.inv_range);
+  }
+  sums.Add(1.0, 4, 0.5, 0.0, 1.0);  // no such order: ignored
+  EXPECT_EQ(sums.count(), 3000);
+  constexpr double kPrior = 0.3;
+  std::unique_ptr<ceres::CostFunction> cost(RuleTempoCost::Create(sums, kPrior));
+  for (const double c4 : {0.5, 0.8, 1.0, 1.27, 2.0}) {
+    double direct = 0.0, slope = 0.0;
+    for (const TempoResidualForTest& r : residuals) {
+      const double v = r.At(c4);
+      direct += v * v;
+      slope += 2.0 * v * -(r.base * r.order * std::pow(c4, r.order - 1) * r.inv_range);
+    }
+    EXPECT_NEAR(sums.SquaredSum(c4), direct, 1e-9 * direct) << "c4 " << c4;
+    const double* params[] = {&c4};
+    double out[RuleTempoCost::kNumResiduals], jacobian[RuleTempoCost::kNumResiduals];
+    double* jacobians[] = {jacobian};
+    ASSERT_TRUE(cost->Evaluate(params, out, jacobians));
+    double squares = 0.0, gradient = 0.0;
+    for (int i = 0; i < RuleTempoCost::kNumResiduals; ++i) {
+      squares += out[i] * out[i];
+      gradient += 2.0 * out[i] * jacobian[i];
+    }
+    const double prior = kPrior * (c4 - 1.0);
+    EXPECT_NEAR(squares, direct + prior * prior, 1e-9 * direct) << "c4 " << c4;
+    EXPECT_NEAR(gradient, slope + 2.0 * kPrior * prior, 1e-9 * std::abs(slope) + 1e-9)
+        << "c4 " << c4;
+  }
+  ExpectGradientsMatch(*cost, {{1.1}});
+}
+
+// No residual of an order: its term is the constant it sums to.
+TEST(RuleTempoCost, AnOrderWithoutResidualsAddsNothing) {
+  TempoSums sums;
+  sums.Add(2.0, 2, 0.25, 0.0, 0.5);  // r = 0.25 - c4^2
+  std::unique_ptr<ceres::CostFunction> cost(RuleTempoCost::Create(sums, 0.0));
+  const double c4 = 0.5;
+  const double* params[] = {&c4};
+  double out[RuleTempoCost::kNumResiduals];
+  ASSERT_TRUE(cost->Evaluate(params, out, nullptr));
+  double squares = 0.0;
+  for (double r : out) squares += r * r;
+  EXPECT_NEAR(squares, 0.0, 1e-15);  // 0.25 - 0.5^2 = 0
 }
 
 }  // namespace
