@@ -356,10 +356,14 @@ struct PassContext {
   const Clip* clip30 = nullptr;   // `clip` or *resampled
   BodyTrack track;
   RuleBody rule_body;
-  // ChooseTargets: the keyframes and each one's rule problem.
+  // ChooseTargets: the keyframes, the point each aims at, and what makes
+  // each one's rule problem (MakeRuleKeyframe): the shift of every pose
+  // cluster's features when all keyframes share one target (none with a
+  // curve), and the frames of a keyframe's window.
   std::vector<Keyframe> keyframes;
-  std::vector<RuleKeyframe> targets;
-  std::vector<AffectPoint> keyframe_targets;  // the point each keyframe aims at
+  std::vector<AffectPoint> keyframe_targets;
+  std::vector<std::optional<Eigen::VectorXd>> cluster_shifts;
+  int window_frames = 0;
   // SolveRules: g1..g3 per keyframe.
   std::vector<KeyframeCoefficients> coefficients;
   // SolveKeyframeIk: the rig (LockFeet uses it too) and each keyframe's change.
@@ -388,16 +392,33 @@ Status PrepareClip30(PassContext* p) {
   return Status::Ok();
 }
 
-// The keyframes and their desired features: the RCMF shift of each
-// keyframe's window's cluster (scaled by the strength); exemplar-guided,
-// the cluster's selected columns aim at an exemplar instead.
+// The shift of the desired features of a keyframe in `cluster` that aims
+// at `target`: the cluster's RCMF shift (scaled by the strength);
+// exemplar-guided, the cluster's selected columns aim at an exemplar
+// instead.
+Eigen::VectorXd KeyframeShift(const PassContext& p, int cluster, const AffectPoint& target) {
+  Eigen::VectorXd shift = p.rcm.Shift(cluster, EditOrigin(p.input.prediction), target);
+  if (p.steering.exemplar_guided) {
+    const ClusterModel& cm = p.model.ModelForCluster(cluster);
+    const std::optional<Eigen::VectorXd> guided =
+        ExemplarShift(cm, p.model.options.predictor, p.input.cluster_means[cluster], target);
+    if (guided) {
+      for (int column : cm.selection.selected) shift[column] = (*guided)[column];
+    }
+  }
+  if (p.steering.cue_guard) AlignKinematicShift(p.steering.request, &shift);
+  return p.options.strength * shift;
+}
+
+// The keyframes, the point each aims at (the target, or the curve at the
+// keyframe's time) and, without a curve, each pose cluster's shift.
 Status ChooseTargets(PassContext* p) {
   const Model& model = p->model;
   const ClipFeatures& features = p->input.features;
   const ClipPrediction& prediction = p->input.prediction;
-  const int window_frames = std::min(kWindowFrames, p->track.num_frames);
+  p->window_frames = std::min(kWindowFrames, p->track.num_frames);
   p->keyframes = ChooseKeyframes(p->track.num_frames, p->options.keyframe_stride,
-                                 features.windows.num_windows(), window_frames);
+                                 features.windows.num_windows(), p->window_frames);
   // The analysis kept the features of these keyframes' windows only.
   const bool kept = p->input.keyframe_stride == p->options.keyframe_stride &&
                     p->input.keyframes.size() == p->keyframes.size() &&
@@ -406,47 +427,43 @@ Status ChooseTargets(PassContext* p) {
                                  return a.frame == b.frame && a.window == b.window;
                                });
   if (!kept) return InternalError("stylize: the analysis kept other keyframes' features");
-  std::vector<std::optional<Eigen::VectorXd>> shifts(model.clusters.num_clusters());
-  const std::vector<Eigen::VectorXd>& cluster_means = p->input.cluster_means;
   if (p->steering.exemplar_guided &&
-      cluster_means.size() != static_cast<size_t>(model.clusters.num_clusters())) {
+      p->input.cluster_means.size() != static_cast<size_t>(model.clusters.num_clusters())) {
     return InternalError("stylize: exemplar guidance without the clusters' mean features");
   }
-  p->targets.resize(p->keyframes.size());
-  p->keyframe_targets.resize(p->keyframes.size());
   const EmotionCurve& curve = p->options.curve;
+  p->keyframe_targets.resize(p->keyframes.size());
+  if (curve.empty()) p->cluster_shifts.resize(model.clusters.num_clusters());
   for (size_t k = 0; k < p->keyframes.size(); ++k) {
-    const int w = p->keyframes[k].window;
-    const int cluster = prediction.windows[w].cluster;
     // With a curve every keyframe has its own target, so no shift is shared.
-    const AffectPoint target = curve.empty()
-                                   ? p->options.target
-                                   : curve.At(p->keyframes[k].frame * p->clip30->frame_time_s());
-    p->keyframe_targets[k] = target;
-    if (!curve.empty()) shifts[cluster].reset();
-    if (!shifts[cluster]) {
-      Eigen::VectorXd shift = p->rcm.Shift(cluster, EditOrigin(prediction), target);
-      if (p->steering.exemplar_guided) {
-        const ClusterModel& cm = model.ModelForCluster(cluster);
-        const std::optional<Eigen::VectorXd> guided =
-            ExemplarShift(cm, model.options.predictor, cluster_means[cluster], target);
-        if (guided) {
-          for (int column : cm.selection.selected) shift[column] = (*guided)[column];
-        }
-      }
-      if (p->steering.cue_guard) AlignKinematicShift(p->steering.request, &shift);
-      shifts[cluster] = p->options.strength * shift;
+    p->keyframe_targets[k] = curve.empty()
+                                 ? p->options.target
+                                 : curve.At(p->keyframes[k].frame * p->clip30->frame_time_s());
+    const int cluster = prediction.windows[p->keyframes[k].window].cluster;
+    if (curve.empty() && !p->cluster_shifts[cluster]) {
+      p->cluster_shifts[cluster] = KeyframeShift(*p, cluster, p->options.target);
     }
-    RuleKeyframe& t = p->targets[k];
-    t.frame = p->keyframes[k].frame;
-    t.window_begin = w;  // window stride 1: window w starts at frame w
-    t.window_end = w + window_frames;
-    DesiredFeatures(model.normalization,
-                    p->input.keyframe_features.col(static_cast<Eigen::Index>(k)), *shifts[cluster],
-                    &t.current, &t.desired);
-    t.selected = &model.ModelForCluster(cluster).selection.selected;
   }
   return Status::Ok();
+}
+
+// Keyframe k's rule problem: its window, and the desired features its
+// shift gives the features the analysis kept of that window. Made again
+// whenever a stage needs it (the rules, the tempo, the report), to the
+// bit, so the pass never holds every keyframe's.
+void MakeRuleKeyframe(const PassContext& p, int k, RuleKeyframe* t) {
+  const int w = p.keyframes[k].window;
+  const int cluster = p.input.prediction.windows[w].cluster;
+  std::optional<Eigen::VectorXd> own;
+  if (p.cluster_shifts.empty()) own = KeyframeShift(p, cluster, p.keyframe_targets[k]);
+  const Eigen::VectorXd& shift = own ? *own : *p.cluster_shifts[cluster];
+  t->frame = p.keyframes[k].frame;
+  t->window_begin = w;  // window stride 1: window w starts at frame w
+  t->window_end = w + p.window_frames;
+  DesiredFeatures(p.model.normalization,
+                  p.input.keyframe_features.col(static_cast<Eigen::Index>(k)), shift, &t->current,
+                  &t->desired);
+  t->selected = &p.model.ModelForCluster(cluster).selection.selected;
 }
 
 // The Ceres statistics and the keyframes' mean coefficients (the eight
@@ -500,7 +517,9 @@ std::vector<FeatureChange> ExplainFeatures(const PassContext& p) {
   const int n = kNumDerivedFeatures;
   Eigen::VectorXd desired = Eigen::VectorXd::Zero(n);
   Eigen::VectorXi count = Eigen::VectorXi::Zero(n);
-  for (const RuleKeyframe& t : p.targets) {
+  RuleKeyframe t;
+  for (size_t k = 0; k < p.keyframes.size(); ++k) {
+    MakeRuleKeyframe(p, static_cast<int>(k), &t);
     for (const int c : *t.selected) {
       desired[c] += t.desired[c] - t.current[c];
       ++count[c];
@@ -567,16 +586,21 @@ Status SolveRules(PassContext* p, StylizeDiagnostics* diag) {
   RuleStats stats;
   std::vector<KeyframeCoefficients>& coefficients = p->coefficients;
   coefficients.reserve(p->keyframes.size());
+  const RuleKeyframeSource targets = [p](int k, RuleKeyframe* out) {
+    MakeRuleKeyframe(*p, k, out);
+  };
+  RuleKeyframe target;
   for (size_t k = 0; k < p->keyframes.size(); ++k) {
     CIRCUMPLEX_RETURN_IF_ERROR(p->control.stop.Check("stylize"));
     p->progress(StylizeStage::kRules,
                 kStageStart[1] + (kStageStart[2] - kStageStart[1]) * k / p->keyframes.size());
     const bool same_cluster = k > 0 && prediction.windows[p->keyframes[k].window].cluster ==
                                            prediction.windows[p->keyframes[k - 1].window].cluster;
+    targets(static_cast<int>(k), &target);
     CIRCUMPLEX_ASSIGN_OR_RETURN(
         KeyframeCoefficients c,
-        SolveSpatialRules(p->track, p->rule_body, p->model.normalization, p->targets[k],
-                          rule_options, same_cluster ? &coefficients.back() : nullptr, &stats));
+        SolveSpatialRules(p->track, p->rule_body, p->model.normalization, target, rule_options,
+                          same_cluster ? &coefficients.back() : nullptr, &stats));
     coefficients.push_back(c);
   }
   SmoothCoefficients(options.coefficient_smoothing_keyframes,
@@ -584,8 +608,7 @@ Status SolveRules(PassContext* p, StylizeDiagnostics* diag) {
   CIRCUMPLEX_ASSIGN_OR_RETURN(
       diag->tempo,
       SolveTempoRule(p->track, p->rule_body, Span<const KeyframeCoefficients>(coefficients),
-                     Span<const RuleKeyframe>(p->targets), p->model.normalization, rule_options,
-                     &stats));
+                     targets, p->model.normalization, rule_options, &stats));
   RecordRuleDiagnostics(stats, coefficients, diag);
   return Status::Ok();
 }
@@ -859,14 +882,32 @@ void ReleaseRuleState(PassContext* p) {
 void ReleaseEditState(PassContext* p) { p->deltas = std::vector<KeyframeDelta>(); }
 
 // Validation: the output analysed like any clip, into *output and
-// result->achieved.
-Status ValidateOutput(const PassContext& p, StylizeResult* result, Analysis* output) {
-  CIRCUMPLEX_ASSIGN_OR_RETURN(
-      *output, Analyse(p.model, result->clip, p.extraction, p.options.keyframe_stride));
+// result->achieved. The output's keyframe rows are kept for a next pass
+// only.
+Status ValidateOutput(const PassContext& p, StylizeResult* result, Analysis* output,
+                      bool next_pass_possible) {
+  CIRCUMPLEX_ASSIGN_OR_RETURN(*output, Analyse(p.model, result->clip, p.extraction,
+                                               next_pass_possible ? p.options.keyframe_stride : 0));
   result->achieved = output->prediction.point;
   result->achieved_timeline = output->prediction.windows;
   return Status::Ok();
 }
+
+// What a pass may take from, and must leave for, the loop around it
+// (RunPasses), so that no more than it needs is alive at once. All optional.
+struct PassHandover {
+  PassRecipe* recipe = nullptr;      // receives what made the output (RemakeOutput)
+  std::function<void()> input_done;  // called once the pass's input is not read again
+  // The pass's input itself, which the loop no longer needs: edited in
+  // place (InterpolateAndLockFeet).
+  Clip* consumable_input = nullptr;
+  // The loop's own analysis of the pass's input (the same object as the
+  // pass's `input`): its keyframe rows go once the rules have read them.
+  Analysis* owned_input = nullptr;
+  // False on the loop's last pass: no later pass reads the output's
+  // keyframe rows, so its analysis keeps none.
+  bool next_pass_possible = true;
+};
 
 // One pass of the pipeline (the paper's synthesis) on `clip`, whose
 // analysis is `input`: targets, rules, IK, interpolation and feet,
@@ -877,9 +918,7 @@ Result<StylizeResult> StylizePass(const Model& model, const RcmFunctions& rcm, c
                                   const ClipExtractionOptions& extraction,
                                   const StylizeControl& control, const PassProgress& progress,
                                   const PassSteering& steering, Analysis* output,
-                                  PassRecipe* recipe = nullptr,
-                                  const std::function<void()>& input_done = nullptr,
-                                  Clip* consumable_input = nullptr) {
+                                  const PassHandover& handover = {}) {
   const Clock::time_point start = Clock::now();
   CIRCUMPLEX_RETURN_IF_ERROR(control.stop.Check("stylize"));
   PassContext p(model, rcm, clip, input, options, extraction, control, progress, steering);
@@ -901,11 +940,12 @@ Result<StylizeResult> StylizePass(const Model& model, const RcmFunctions& rcm, c
 
   //--- Rules g1 -> g2 -> g3 per keyframe, then g4 over all of them.
   CIRCUMPLEX_RETURN_IF_ERROR(SolveRules(&p, &result.diagnostics));
-  // The report keeps what the rules aimed at, and nothing else reads their
-  // targets (two feature vectors per keyframe): they go before the IK and
-  // the output clip are made.
+  // The report keeps what the rules aimed at; nothing reads the keyframe
+  // rows they were made from again.
   result.diagnostics.feature_changes = ExplainFeatures(p);
-  p.targets = std::vector<RuleKeyframe>();
+  if (handover.owned_input != nullptr) {
+    handover.owned_input->keyframe_features = Eigen::MatrixXd();
+  }
   const Clock::time_point ruled = Clock::now();
   result.timings.rules_s = Seconds(analysed, ruled);
 
@@ -919,18 +959,19 @@ Result<StylizeResult> StylizePass(const Model& model, const RcmFunctions& rcm, c
   //--- Interpolation to every input frame, feet locked, tempo.
   CIRCUMPLEX_RETURN_IF_ERROR(control.stop.Check("stylize"));
   progress(StylizeStage::kInterpolation, kStageStart[3]);
-  CIRCUMPLEX_RETURN_IF_ERROR(InterpolateAndLockFeet(p, &result, recipe, consumable_input));
+  CIRCUMPLEX_RETURN_IF_ERROR(
+      InterpolateAndLockFeet(p, &result, handover.recipe, handover.consumable_input));
   ReleaseEditState(&p);
   // The input is not read again: a caller that can remake it frees it
   // before validation, the pass's largest transient.
-  if (input_done) input_done();
+  if (handover.input_done) handover.input_done();
   const Clock::time_point interpolated = Clock::now();
   result.timings.interpolation_s = Seconds(iked, interpolated);
 
   //--- Validation: the output analysed like any clip.
   CIRCUMPLEX_RETURN_IF_ERROR(control.stop.Check("stylize"));
   progress(StylizeStage::kValidation, kStageStart[4]);
-  CIRCUMPLEX_RETURN_IF_ERROR(ValidateOutput(p, &result, output));
+  CIRCUMPLEX_RETURN_IF_ERROR(ValidateOutput(p, &result, output, handover.next_pass_possible));
   result.output_feature_mean = output->feature_mean;
   const Clock::time_point end = Clock::now();
   result.timings.validation_s = Seconds(interpolated, end);
@@ -1060,20 +1101,45 @@ struct PassLoop {
   int cue_rejected = 0;  // passes discarded by the cue guard
 };
 
+// An analysis without its keyframe rows (two thirds of a feature vector per
+// 30 Hz frame at the default stride): a pass that needs them refuses it
+// (ChooseTargets).
+void DropKeyframeRows(Analysis* analysis) {
+  analysis->keyframe_stride = 0;
+  analysis->keyframes = std::vector<Keyframe>();
+  analysis->keyframe_features = Eigen::MatrixXd();
+}
+
+// The keyframe rows of `clip`'s analysis at `keyframe_stride` made again
+// where DropKeyframeRows took them (the analysis is deterministic, so they
+// are the same values): one more analysis, paid only by a second loop.
+Status RestoreKeyframeRows(const Model& model, const Clip& clip,
+                           const ClipExtractionOptions& extraction, int keyframe_stride,
+                           Analysis* analysis) {
+  if (analysis->keyframe_stride == keyframe_stride) return Status::Ok();
+  CIRCUMPLEX_ASSIGN_OR_RETURN(Analysis again, Analyse(model, clip, extraction, keyframe_stride));
+  analysis->keyframe_stride = again.keyframe_stride;
+  analysis->keyframes = std::move(again.keyframes);
+  analysis->keyframe_features = std::move(again.keyframe_features);
+  return Status::Ok();
+}
+
 // The closed loop (StylizeOptions::max_passes) from the input `clip`, whose
 // analysis is `analysis`. Pass 1 edits the input; each further pass edits
 // the previous output relative to where that output was analysed, like a
 // user repeating the edit, until a pass lands within pass_tolerance of the
 // target. With `guide_after_stall`, a pass that gains less than
 // kMinPassGain on its input switches every later pass to exemplar-guided
-// desired features (ExemplarShift).
+// desired features (ExemplarShift). The first pass, redone or not, is the
+// last to read the keyframe rows of the caller's analysis: they go after
+// it (RestoreKeyframeRows makes them again for another loop).
 Status RunPasses(const Model& model, const RcmFunctions& rcm, const Clip& clip,
-                 const Analysis& input_analysis, const StylizeOptions& options,
+                 Analysis* input_analysis, const StylizeOptions& options,
                  const ClipExtractionOptions& extraction, const StylizeControl& control,
                  bool guide_after_stall, PassLoop* loop) {
   // The analysis of the pass's input: the caller's for the first pass (not
   // copied), then the previous pass's validation, owned here.
-  const Analysis* analysis = &input_analysis;
+  const Analysis* analysis = input_analysis;
   std::optional<Analysis> last_output;
   // The last pass's output, the next pass's input: loop->best's clip when
   // that pass was the best so far, else previous_owned (never a copy).
@@ -1115,24 +1181,27 @@ Status RunPasses(const Model& model, const RcmFunctions& rcm, const Clip& clip,
   for (int pass = 0; pass < options.max_passes; ++pass) {
     const Clip& pass_input = pass == 0 ? clip : *previous;
     const StylizeOptions pass_options = PassOptions(edit_options, pass_tempos);
-    PassRecipe* recipe = pass == 0 && options.max_passes > 1 ? &first_recipe.emplace() : nullptr;
+    PassHandover handover;
+    handover.recipe = pass == 0 && options.max_passes > 1 ? &first_recipe.emplace() : nullptr;
     // A best pass that can be remade gives its clip to the next pass: edited
     // in place, it becomes that pass's output (no second clip alive), or it
     // is freed before validation. So does a previous output the loop owns.
-    std::function<void()> input_done;
-    Clip* consumable = nullptr;
     if (pass > 0 && first_recipe && previous == &loop->best->clip) {
-      input_done = release_best;
-      consumable = &loop->best->clip;
+      handover.input_done = release_best;
+      handover.consumable_input = &loop->best->clip;
     } else if (pass > 0 && previous_owned && previous == &*previous_owned) {
-      consumable = &*previous_owned;
+      handover.consumable_input = &*previous_owned;
     }
+    // The caller's analysis stays whole: a first pass may be redone below,
+    // and a second loop starts from it again.
+    if (pass > 0) handover.owned_input = &*last_output;
+    handover.next_pass_possible = pass + 1 < options.max_passes;
     Analysis output;
     CIRCUMPLEX_ASSIGN_OR_RETURN(
-        StylizeResult r, StylizePass(model, rcm, pass_input, *analysis, pass_options, extraction,
-                                     control, PassProgress{control, pass, options.max_passes},
-                                     PassSteering{guided, options.cue_guard, request}, &output,
-                                     recipe, input_done, consumable));
+        StylizeResult r,
+        StylizePass(model, rcm, pass_input, *analysis, pass_options, extraction, control,
+                    PassProgress{control, pass, options.max_passes},
+                    PassSteering{guided, options.cue_guard, request}, &output, handover));
     Accumulate(r.timings, &loop->timings);
     ++loop->passes;
     loop->guided += guided ? 1 : 0;
@@ -1147,15 +1216,19 @@ Status RunPasses(const Model& model, const RcmFunctions& rcm, const Clip& clip,
           PassAddsRotationJump(clip, r, options.max_new_step_deg * M_PI / 180.0, &warped_input));
       if (jumps) {
         warped_input.reset();
+        PassHandover redo;
+        redo.recipe = handover.recipe;
+        redo.next_pass_possible = handover.next_pass_possible;
         CIRCUMPLEX_ASSIGN_OR_RETURN(
             r, StylizePass(model, rcm, pass_input, *analysis, TempoOnly(pass_options), extraction,
                            control, PassProgress{control, pass, options.max_passes},
-                           PassSteering{guided, options.cue_guard, request}, &output, recipe));
+                           PassSteering{guided, options.cue_guard, request}, &output, redo));
         Accumulate(r.timings, &loop->timings);
         ++loop->passes;
         ++loop->rejected;
       }
     }
+    if (pass == 0) DropKeyframeRows(input_analysis);
     const double distance = Distance(r.achieved, options.target);
     // A pass that changed nothing would be repeated exactly: stop.
     const bool unchanged = r.diagnostics.edited_keyframes == 0 && r.diagnostics.tempo == 1.0;
@@ -1254,9 +1327,8 @@ Result<StylizeResult> Stylize(const Model& model, const Clip& clip, const Styliz
   Progress(control, StylizeStage::kAnalysis, 0.0);
   ClipExtractionOptions extraction;
   extraction.window_stride = 1;
-  CIRCUMPLEX_ASSIGN_OR_RETURN(
-      const Analysis analysis,
-      Analyse(model, clip, extraction, options.keyframe_stride, WithProbe::kYes));
+  CIRCUMPLEX_ASSIGN_OR_RETURN(Analysis analysis, Analyse(model, clip, extraction,
+                                                         options.keyframe_stride, WithProbe::kYes));
   CIRCUMPLEX_ASSIGN_OR_RETURN(const RcmFunctions rcm, RcmFunctions::Fit(model));
   const double analysis_s = Seconds(start, Clock::now());
   const AffectPoint input_point = analysis.prediction.point;
@@ -1269,7 +1341,7 @@ Result<StylizeResult> Stylize(const Model& model, const Clip& clip, const Styliz
   // ends closer than the input, the loop runs again with exemplar guidance
   // after its first stall; the closer of the two loops' best passes wins.
   PassLoop loop;
-  CIRCUMPLEX_RETURN_IF_ERROR(RunPasses(model, rcm, clip, analysis, options, extraction, control,
+  CIRCUMPLEX_RETURN_IF_ERROR(RunPasses(model, rcm, clip, &analysis, options, extraction, control,
                                        /*guide_after_stall=*/false, &loop));
   // Only the exemplar predictor has exemplars to aim at: with another the
   // second loop would repeat the first.
@@ -1277,7 +1349,9 @@ Result<StylizeResult> Stylize(const Model& model, const Clip& clip, const Styliz
       model.options.predictor == Predictor::kExemplars &&
       !(Distance(loop.best->achieved, options.target) < input_distance - kMinPassGain)) {
     PassLoop guided;
-    CIRCUMPLEX_RETURN_IF_ERROR(RunPasses(model, rcm, clip, analysis, options, extraction, control,
+    CIRCUMPLEX_RETURN_IF_ERROR(
+        RestoreKeyframeRows(model, clip, extraction, options.keyframe_stride, &analysis));
+    CIRCUMPLEX_RETURN_IF_ERROR(RunPasses(model, rcm, clip, &analysis, options, extraction, control,
                                          /*guide_after_stall=*/true, &guided));
     Accumulate(guided.timings, &loop.timings);
     loop.passes += guided.passes;
