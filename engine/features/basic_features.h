@@ -115,7 +115,10 @@ inline constexpr SeriesFeature kStatSeries[] = {
     {kAreaPerSecond, 36},
 };
 
+// Every series over frames [first_frame, first_frame + num_frames) of a
+// track; (*this)[s][i] is frame first_frame + i.
 struct FrameSeries {
+  int first_frame = 0;
   int num_frames = 0;
   std::vector<double> data;  // kNumSeries x num_frames, series-major
 
@@ -127,6 +130,11 @@ struct FrameSeries {
 
 // Computes every series for a track of at least 4 frames.
 FrameSeries ComputeFrameSeries(const BodyTrack& track);
+// The same over frames [first, first + count) only (clamped to the track):
+// the whole track's values at those frames, to the bit, for the price of
+// those frames (and two more either side for the deceleration peaks, one
+// second's span for the area).
+FrameSeries ComputeFrameSeries(const BodyTrack& track, int first, int count);
 
 // 15: deceleration peaks of the body-wide speed (basic_series_t.h's
 // BodySpeed) of n >= 2 frames. Its rate of change is a central difference
@@ -137,6 +145,12 @@ FrameSeries ComputeFrameSeries(const BodyTrack& track);
 // before normalising). The window code turns counts into peaks per second.
 void DecelerationPeaks(const double* body_speed, int n, double frame_time_s, double* speed_rate,
                        double* peak);
+// The same over frames [lo, hi) of an n-frame body speed (body_speed,
+// speed_rate and peak indexed by frame - lo): a frame's peak is the whole
+// speed's when two frames either side of it are in the range or past an
+// end of the speed; others are 0.
+void DecelerationPeaks(const double* body_speed, int lo, int hi, int n, double frame_time_s,
+                       double* speed_rate, double* peak);
 
 }  // namespace circumplex::features_internal
 

@@ -3,6 +3,7 @@
 #include "engine/features/features.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <iterator>
 #include <string>
@@ -24,6 +25,7 @@ using features_internal::kStatSeries;
 using features_internal::MeanCarry;
 using features_internal::Series;
 using features_internal::SeriesFeature;
+using features_internal::SeriesSpan;
 using features_internal::WindowLayout;
 using features_internal::WindowRange;
 
@@ -54,8 +56,8 @@ Status CheckOptions(int num_frames, double frame_rate_hz, const FeatureOptions& 
 
 // Writes one basic feature's statistics over `range`'s windows into its
 // columns (rows 0 .. range.count - 1 of `values`).
-void WriteStats(const double* x, const WindowLayout& layout, WindowRange range, MeanCarry* carry,
-                int basic, Eigen::MatrixXd* values) {
+void WriteStats(const SeriesSpan& x, const WindowLayout& layout, WindowRange range,
+                MeanCarry* carry, int basic, Eigen::MatrixXd* values) {
   const unsigned stats = features_internal::BasicFeature(basic).stats;
   int column = FirstColumn(basic);
   auto next = [&](unsigned bit) -> double* {
@@ -69,22 +71,28 @@ void WriteStats(const double* x, const WindowLayout& layout, WindowRange range, 
   features_internal::WindowStats(x, layout, range, carry, max_out, min_out, std_out, mean_out);
 }
 
-// What the window rows are made of once the track is gone: the per-frame
-// series, the layout, and what carries from span to span.
+// What the window rows are made of: the per-frame series (the whole
+// clip's, or the frames one span reads), each series' value at frame 0,
+// the layout, and what carries from span to span.
 struct RowSource {
   FrameSeries series;
+  std::array<double, features_internal::kNumSeries> at_frame0{};
   WindowLayout layout;
   double frame_time_s = 0.0;
   // One per statistics call of FillRows: kStatSeries, then the three
   // hands-level shares.
   std::vector<MeanCarry> carries;
+
+  SeriesSpan Span(Series s) const {
+    return SeriesSpan{series[s], series.first_frame, series.num_frames, at_frame0[s]};
+  }
 };
 
 constexpr int kNumStatCalls = static_cast<int>(std::size(kStatSeries)) + 3;
 
+// A source without series yet (FillSeries makes them).
 RowSource MakeRowSource(const BodyTrack& track, const FeatureOptions& options) {
   RowSource src;
-  src.series = features_internal::ComputeFrameSeries(track);
   src.layout = features_internal::MakeWindowLayout(track.num_frames, options.window_frames,
                                                    options.window_stride);
   src.frame_time_s = track.frame_time_s;
@@ -92,36 +100,46 @@ RowSource MakeRowSource(const BodyTrack& track, const FeatureOptions& options) {
   return src;
 }
 
+// The series over `frames` of the track into src.
+void FillSeries(const BodyTrack& track, WindowRange frames, RowSource* src) {
+  src->series = FrameSeries();  // the previous span's go first
+  src->series = features_internal::ComputeFrameSeries(track, frames.first, frames.count);
+  if (frames.first == 0 && frames.count > 0) {
+    for (int s = 0; s < features_internal::kNumSeries; ++s) {
+      src->at_frame0[s] = src->series[static_cast<Series>(s)][0];
+    }
+  }
+}
+
 // The rows of `range`'s windows, every column but 37 (the swept volume),
 // into `values` (range.count x kNumDerivedFeatures, zeroed). Ranges taken
 // in window order give the whole clip's values to the bit.
 void FillRows(RowSource* src, WindowRange range, Eigen::MatrixXd* values) {
-  const FrameSeries& series = src->series;
   const WindowLayout& layout = src->layout;
   MeanCarry* carry = src->carries.data();
   for (const SeriesFeature& sf : kStatSeries) {
-    WriteStats(series[sf.series], layout, range, carry++, sf.basic, values);
+    WriteStats(src->Span(sf.series), layout, range, carry++, sf.basic, values);
   }
   // 30: hands level, the mean of each share over the window (unitless).
   const int hands = FirstColumn(30);
   const Series shares[] = {features_internal::kHandsUp, features_internal::kHandsMiddle,
                            features_internal::kHandsDown};  // in column order
   for (int i = 0; i < 3; ++i) {
-    features_internal::WindowStats(series[shares[i]], layout, range, carry++, nullptr, nullptr,
+    features_internal::WindowStats(src->Span(shares[i]), layout, range, carry++, nullptr, nullptr,
                                    nullptr, values->col(hands + i).data());
   }
 
   // 15: deceleration peaks per second: peaks whose frame lies in the
   // window, over the window's duration (frames x frame time), 1 / s.
   double* peaks = values->col(FirstColumn(15)).data();
-  features_internal::WindowSums(series[features_internal::kDecelerationPeak], layout, range, 0,
+  features_internal::WindowSums(src->Span(features_internal::kDecelerationPeak), layout, range, 0,
                                 layout.length, peaks);
   const double inv_window_s = 1.0 / (layout.length * src->frame_time_s);
   for (int k = 0; k < range.count; ++k) peaks[k] *= inv_window_s;
 
   // 35: total horizontal distance the pelvis travels within the window (the
   // length - 1 steps between its frames), file units.
-  features_internal::WindowSums(series[features_internal::kPelvisStep], layout, range, 1,
+  features_internal::WindowSums(src->Span(features_internal::kPelvisStep), layout, range, 1,
                                 layout.length - 1, values->col(FirstColumn(35)).data());
 }
 
@@ -150,6 +168,7 @@ Result<WindowFeatures> ComputeWindowFeatures(BodyTrack track, const FeatureOptio
                                              const std::function<void()>& release) {
   CIRCUMPLEX_RETURN_IF_ERROR(CheckOptions(track.num_frames, 1.0 / track.frame_time_s, options));
   RowSource src = MakeRowSource(track, options);
+  FillSeries(track, WindowRange{0, track.num_frames}, &src);
   const WindowLayout& layout = src.layout;
   // 37: total volume, the box around every body part over every frame of
   // the window, aligned with the centre frame's heading, file units^3: the
@@ -179,19 +198,20 @@ Status ComputeWindowFeatureSpans(BodyTrack track, const FeatureOptions& options,
     return InvalidArgumentError("a span must hold at least 1 window, got " +
                                 std::to_string(span_windows));
   }
+  // The per-frame series (a third of the decoded clip for the whole clip)
+  // and the swept volumes' (37, as above) per-frame coordinates are made a
+  // span at a time from the track, which stays: each span's cover the
+  // frames its windows read (FramesRead), so its rows are the whole clip's.
   RowSource src = MakeRowSource(track, options);
   const WindowLayout& layout = src.layout;
-  std::vector<double> swept(layout.count);  // 37, as above
-  features_internal::WindowSweptVolumes(track, layout, swept.data());
-  track = BodyTrack();
   if (release) release();
 
   Eigen::MatrixXd rows;
   for (int first = 0; first < layout.count; first += span_windows) {
     const WindowRange range{first, std::min(span_windows, layout.count - first)};
+    FillSeries(track, features_internal::FramesRead(layout, range), &src);
     rows.setZero(range.count, kNumDerivedFeatures);
-    std::copy(swept.begin() + first, swept.begin() + first + range.count,
-              rows.col(FirstColumn(37)).data());
+    features_internal::WindowSweptVolumes(track, layout, range, rows.col(FirstColumn(37)).data());
     FillRows(&src, range, &rows);
     CIRCUMPLEX_RETURN_IF_ERROR(sink(first, rows));
   }

@@ -43,40 +43,58 @@ double HorizontalBoxArea(const double* x, const double* y, int count, const Eige
 }  // namespace
 
 void WindowSweptVolumes(const BodyTrack& track, const WindowLayout& layout, double* out) {
+  WindowSweptVolumes(track, layout, WindowRange{0, layout.count}, out);
+}
+
+void WindowSweptVolumes(const BodyTrack& track, const WindowLayout& layout, WindowRange range,
+                        double* out) {
+  if (range.count <= 0) return;
   // Horizontal coordinates of the present parts as flat arrays, frame-major,
   // so a window's points are one contiguous run. Extents are differences of
   // projections, so they need no origin; heights need no heading and come
-  // from per-frame extremes.
+  // from per-frame extremes. Both cover the range's frames only: the
+  // windows' frames for the boxes, what the sliding extremes read
+  // (FramesRead) for the heights.
   int parts[kNumBodyParts];
   int num_parts = 0;
   for (int p = 0; p < kNumBodyParts; ++p) {
     if (track.present[p]) parts[num_parts++] = p;
   }
-  const int n = track.num_frames;
-  const size_t total = static_cast<size_t>(n) * num_parts;
-  std::vector<double> xs(total), ys(total);
-  std::vector<double> frame_low(n), frame_high(n);
-  for (int f = 0, i = 0; f < n; ++f) {
+  const int f0 = layout.start(range.first);
+  const int f1 = layout.start(range.first + range.count - 1) + layout.length;
+  const WindowRange heights = FramesRead(layout, range);
+  std::vector<double> xs(static_cast<size_t>(f1 - f0) * num_parts), ys(xs.size());
+  std::vector<double> frame_low(heights.count), frame_high(heights.count);
+  for (int f = heights.first; f < heights.first + heights.count; ++f) {
+    const bool boxed = f >= f0 && f < f1;
+    size_t i = boxed ? static_cast<size_t>(f - f0) * num_parts : 0;
     double low = std::numeric_limits<double>::infinity();
     double high = -low;
-    for (int j = 0; j < num_parts; ++j, ++i) {
+    for (int j = 0; j < num_parts; ++j) {
       const Eigen::Vector3d& p = track.positions[static_cast<size_t>(f) * kNumBodyParts + parts[j]];
-      xs[i] = p.x();
-      ys[i] = p.y();
+      if (boxed) {
+        xs[i] = p.x();
+        ys[i] = p.y();
+        ++i;
+      }
       low = std::min(low, p.z());
       high = std::max(high, p.z());
     }
-    frame_low[f] = low;
-    frame_high[f] = high;
+    frame_low[f - heights.first] = low;
+    frame_high[f - heights.first] = high;
   }
-  std::vector<double> low(layout.count), high(layout.count);
-  WindowStats(frame_low.data(), layout, nullptr, low.data(), nullptr, nullptr);
-  WindowStats(frame_high.data(), layout, high.data(), nullptr, nullptr, nullptr);
+  std::vector<double> low(range.count), high(range.count);
+  MeanCarry unused;  // extremes only: no means
+  WindowStats(SeriesSpan{frame_low.data(), heights.first, heights.count, 0.0}, layout, range,
+              &unused, nullptr, low.data(), nullptr, nullptr);
+  WindowStats(SeriesSpan{frame_high.data(), heights.first, heights.count, 0.0}, layout, range,
+              &unused, high.data(), nullptr, nullptr, nullptr);
 
   const int run = layout.length * num_parts;
-  for (int k = 0; k < layout.count; ++k) {
-    const Eigen::Vector2d& u = track.side_axes[layout.center(k)];
-    const size_t begin = static_cast<size_t>(layout.start(k)) * num_parts;
+  for (int k = 0; k < range.count; ++k) {
+    const int window = range.first + k;
+    const Eigen::Vector2d& u = track.side_axes[layout.center(window)];
+    const size_t begin = static_cast<size_t>(layout.start(window) - f0) * num_parts;
     out[k] = HorizontalBoxArea(xs.data() + begin, ys.data() + begin, run, u) * (high[k] - low[k]);
   }
 }

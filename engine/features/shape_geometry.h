@@ -113,6 +113,10 @@ typename View::Scalar SelectedBoxVolume(const View& track, int frame, const BoxS
 // body part over every frame of the window, with axes from the window's
 // centre frame (the space the body sweeps during the window).
 void WindowSweptVolumes(const BodyTrack& track, const WindowLayout& layout, double* out);
+// The same for the windows of `range` (out[k - range.first]), reading and
+// holding only the frames they need.
+void WindowSweptVolumes(const BodyTrack& track, const WindowLayout& layout, WindowRange range,
+                        double* out);
 
 // z of (a - o) x (b - o); positive when o, a, b turn counter-clockwise.
 template <typename T>

@@ -15,8 +15,8 @@ namespace {
 // two blocks, so its extreme is better(behind[s], ahead[s + length - 1]).
 // Three passes over the series whatever the window length.
 template <typename Better>
-void SlidingExtreme(const double* x, const WindowLayout& layout, WindowRange range, Better better,
-                    double* ahead, double* behind, double* out) {
+void SlidingExtreme(const SeriesSpan& x, const WindowLayout& layout, WindowRange range,
+                    Better better, double* ahead, double* behind, double* out) {
   const int n = layout.num_frames;
   const int length = layout.length;
   // The blocks that hold the range's frames, as the whole clip's blocks
@@ -89,8 +89,13 @@ void WindowSums(const double* x, const WindowLayout& layout, int offset, int len
 
 void WindowSums(const double* x, const WindowLayout& layout, WindowRange range, int offset,
                 int length, double* sum_out) {
+  WindowSums(SeriesSpan::Whole(x, layout.num_frames), layout, range, offset, length, sum_out);
+}
+
+void WindowSums(const SeriesSpan& x, const WindowLayout& layout, WindowRange range, int offset,
+                int length, double* sum_out) {
   for (int k = range.first; k < range.first + range.count; ++k) {
-    const double* xk = x + layout.start(k) + offset;
+    const double* xk = x.at(layout.start(k) + offset);
     double sum = 0.0;
     for (int j = 0; j < length; ++j) sum += xk[j];
     sum_out[k - range.first] = sum;
@@ -103,8 +108,28 @@ void WindowStats(const double* x, const WindowLayout& layout, double* max_out, d
   WindowStats(x, layout, WindowRange{0, layout.count}, &carry, max_out, min_out, std_out, mean_out);
 }
 
+WindowRange FramesRead(const WindowLayout& layout, WindowRange range) {
+  if (range.count <= 0) return WindowRange{layout.start(range.first), 0};
+  const int length = layout.length;
+  const int f0 = layout.start(range.first);
+  const int f1 = layout.start(range.first + range.count - 1) + length;
+  // The means' carry from the previous range in order ends where that
+  // range's windows do, which is before f0 when windows leave frames
+  // between them (stride > length).
+  const int carried = range.first == 0 ? 0 : std::min(layout.start(range.first - 1) + length, f0);
+  const int first = std::min(carried, f0 / length * length);
+  return WindowRange{first, std::min(layout.num_frames, f1 + length) - first};
+}
+
 void WindowStats(const double* x, const WindowLayout& layout, WindowRange range, MeanCarry* carry,
                  double* max_out, double* min_out, double* std_out, double* mean_out) {
+  WindowStats(SeriesSpan::Whole(x, layout.num_frames), layout, range, carry, max_out, min_out,
+              std_out, mean_out);
+}
+
+void WindowStats(const SeriesSpan& x, const WindowLayout& layout, WindowRange range,
+                 MeanCarry* carry, double* max_out, double* min_out, double* std_out,
+                 double* mean_out) {
   const int n = layout.num_frames;
   const int count = range.count;
   const int length = layout.length;
@@ -132,7 +157,7 @@ void WindowStats(const double* x, const WindowLayout& layout, WindowRange range,
   // that magnitude down to the series' variation, and a constant series gets
   // its exact value. The sums run from frame 0 (through the carry), so a
   // span's means do not depend on where the span starts.
-  const double offset = x[0];
+  const double offset = x.at_frame0;
   if (carry->frame > f0) *carry = MeanCarry{};
   for (int i = carry->frame; i < f0; ++i) carry->prefix += x[i] - offset;
   double* prefix = scratch.data();  // prefix[i - f0], frames f0 .. f1: f1 - f0 + 1 values
@@ -158,7 +183,7 @@ void WindowStats(const double* x, const WindowLayout& layout, WindowRange range,
   // squares: a constant series then has a std of 0 up to the mean's rounding.
   // (Blocks of windows and single windows sum in the same order, so the
   // split between them does not change a value.)
-  const double* xs = x + f0;
+  const double* xs = x.at(f0);
   int k = 0;
   if (layout.stride == 1) {
     for (; k + kBlock <= count; k += kBlock) {

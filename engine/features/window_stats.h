@@ -43,6 +43,31 @@ struct MeanCarry {
   double prefix = 0.0;
 };
 
+// A span of a series: its values over frames [first, first + size) of the
+// clip, and its value at frame 0 (the means' offset, see MeanCarry). The
+// statistics of a range of windows read only the frames FramesRead gives,
+// so a span holding those gives the whole series' values.
+struct SeriesSpan {
+  const double* values = nullptr;  // values[f - first]
+  int first = 0;
+  int size = 0;
+  double at_frame0 = 0.0;
+
+  // The whole series of `num_frames` values.
+  static SeriesSpan Whole(const double* x, int num_frames) {
+    return SeriesSpan{x, 0, num_frames, num_frames > 0 ? x[0] : 0.0};
+  }
+  double operator[](int frame) const { return values[frame - first]; }
+  const double* at(int frame) const { return values + (frame - first); }
+};
+
+// The frames [first, first + count) that the statistics of `range`'s
+// windows read, given the carry of the previous range in order: from the
+// start of the extremes' block holding the first window (or the end of the
+// previous range's windows, if earlier) to a window past the last one
+// (never past the clip).
+WindowRange FramesRead(const WindowLayout& layout, WindowRange range);
+
 // Max, min, population std and mean of series x (num_frames values) over
 // each window; an output may be null to skip it, else it receives
 // layout.count values.
@@ -53,6 +78,12 @@ void WindowStats(const double* x, const WindowLayout& layout, double* max_out, d
 // frames they cover and `carry` (one per series, advanced here).
 void WindowStats(const double* x, const WindowLayout& layout, WindowRange range, MeanCarry* carry,
                  double* max_out, double* min_out, double* std_out, double* mean_out);
+// The same from a span of the series holding FramesRead(layout, range);
+// `carry` must come from the previous range in order (or be fresh for the
+// clip's first windows).
+void WindowStats(const SeriesSpan& x, const WindowLayout& layout, WindowRange range,
+                 MeanCarry* carry, double* max_out, double* min_out, double* std_out,
+                 double* mean_out);
 
 // Sum of x[start(k) + offset .. start(k) + offset + length - 1] for each
 // window k (of `range`: sum_out[k - range.first]); the frames read must
@@ -60,6 +91,8 @@ void WindowStats(const double* x, const WindowLayout& layout, WindowRange range,
 void WindowSums(const double* x, const WindowLayout& layout, int offset, int length,
                 double* sum_out);
 void WindowSums(const double* x, const WindowLayout& layout, WindowRange range, int offset,
+                int length, double* sum_out);
+void WindowSums(const SeriesSpan& x, const WindowLayout& layout, WindowRange range, int offset,
                 int length, double* sum_out);
 
 }  // namespace circumplex::features_internal

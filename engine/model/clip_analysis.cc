@@ -55,10 +55,21 @@ Result<ClipFeatures> Extract(const Clip& clip, const ClipExtractionOptions& opti
   feature_options.window_stride = options.window_stride;
   const std::vector<int> centers = WindowCenterFrames(out.analysed_frames, feature_options);
   if (centers.empty()) return InternalError("feature extraction gave no windows");
+  // A clip longer than one span never holds its world positions and its
+  // track together: the body and the poses are taken from the positions,
+  // which then go, and the track is made after them by forward kinematics
+  // frame by frame (BuildBodyTrack without positions: the same arithmetic,
+  // so the same values). That is a second pass of forward kinematics, which
+  // a clip of one span does not pay.
+  const bool track_after_poses =
+      sink != nullptr && centers.size() > static_cast<size_t>(options.span_windows);
   std::vector<Eigen::Vector3d> world = WorldPositions(*analysed);
   CIRCUMPLEX_ASSIGN_OR_RETURN(out.body, MeasureBody(*analysed, out.map, world));
-  CIRCUMPLEX_ASSIGN_OR_RETURN(BodyTrack track, BuildBodyTrack(*analysed, out.map, out.body,
-                                                              Span<const Eigen::Vector3d>(world)));
+  BodyTrack track;
+  if (!track_after_poses) {
+    CIRCUMPLEX_ASSIGN_OR_RETURN(
+        track, BuildBodyTrack(*analysed, out.map, out.body, Span<const Eigen::Vector3d>(world)));
+  }
 
   const int num_joints = analysed->num_joints();
   const Span<const Eigen::Vector3d> all(world);
@@ -99,6 +110,9 @@ Result<ClipFeatures> Extract(const Clip& clip, const ClipExtractionOptions& opti
   }
   out.windows.center_frames = centers;
   release();
+  if (track_after_poses) {
+    CIRCUMPLEX_ASSIGN_OR_RETURN(track, BuildBodyTrack(*analysed, out.map, out.body));
+  }
   CIRCUMPLEX_RETURN_IF_ERROR(ComputeWindowFeatureSpans(
       std::move(track), feature_options, options.span_windows,
       [&](int first, const Eigen::MatrixXd& rows) { return (*sink)(out, first, rows); }));

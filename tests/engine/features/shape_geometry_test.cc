@@ -3,7 +3,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
 #include <vector>
+
+#include "engine/features/body_track.h"
+#include "engine/features/window_stats.h"
+#include "tests/engine/features/analysed_file.h"
+#include "tests/support/test_data.h"
 
 namespace circumplex::features_internal {
 namespace {
@@ -41,6 +47,33 @@ TEST(SlidingHullAreas, MatchesHullOfEachSpan) {
   std::vector<double> areas;
   SlidingHullAreas(path, 91, &areas);
   EXPECT_TRUE(areas.empty());
+}
+
+// The swept volumes of a range of windows are the whole call's, whatever
+// the range, the window or the stride.
+TEST(WindowSweptVolumes, RangesEqualTheWholeCallExactly) {
+  CIRCUMPLEX_REQUIRE_DATA();
+  const std::string path = testing::DataDir() + "/bandai-namco-1/bvh/dataset-1_walk_normal_001.bvh";
+  Result<testing::AnalysedFile> analysed = testing::AnalyseFile(path);
+  ASSERT_TRUE(analysed.ok()) << analysed.status().ToString();
+  Result<BodyTrack> track = BuildBodyTrack(analysed->clip_30hz, analysed->map, analysed->body);
+  ASSERT_TRUE(track.ok()) << track.status().ToString();
+  for (int stride : {1, 3})
+    for (int window : {10, 60})
+      for (int span : {1, 9, 200}) {
+        SCOPED_TRACE("stride " + std::to_string(stride) + " window " + std::to_string(window) +
+                     " span " + std::to_string(span));
+        const WindowLayout layout = MakeWindowLayout(track->num_frames, window, stride);
+        std::vector<double> whole(layout.count);
+        WindowSweptVolumes(*track, layout, whole.data());
+        ASSERT_GT(whole[0], 0.0);
+        std::vector<double> spans(layout.count, -1.0);
+        for (int first = 0; first < layout.count; first += span) {
+          const WindowRange range{first, std::min(span, layout.count - first)};
+          WindowSweptVolumes(*track, layout, range, spans.data() + first);
+        }
+        for (int k = 0; k < layout.count; ++k) ASSERT_EQ(spans[k], whole[k]) << "window " << k;
+      }
 }
 
 }  // namespace

@@ -113,5 +113,48 @@ TEST(WindowStats, SpansInOrderEqualTheWholeCallExactly) {
       }
 }
 
+// A span holding only the frames FramesRead names (every other value NaN,
+// so a read outside would show) gives the whole series' statistics.
+TEST(WindowStats, ASpanOfTheFramesReadIsEnough) {
+  std::vector<double> x(157);
+  for (size_t i = 0; i < x.size(); ++i) x[i] = 2.0 + std::cos(0.21 * i) + 1e-3 * i;
+  const double nan = std::nan("");
+  for (int stride : {1, 4})
+    for (int window : {3, 30})
+      for (int span : {1, 5, 40}) {
+        SCOPED_TRACE("stride " + std::to_string(stride) + " window " + std::to_string(window) +
+                     " span " + std::to_string(span));
+        const WindowLayout layout = MakeWindowLayout(static_cast<int>(x.size()), window, stride);
+        const int n = layout.count;
+        std::vector<double> mx(n), mn(n), sd(n), mean(n), sums(n);
+        WindowStats(x.data(), layout, mx.data(), mn.data(), sd.data(), mean.data());
+        WindowSums(x.data(), layout, 0, layout.length, sums.data());
+        MeanCarry carry;
+        for (int first = 0; first < n; first += span) {
+          const WindowRange range{first, std::min(span, n - first)};
+          const WindowRange frames = FramesRead(layout, range);
+          ASSERT_GE(frames.first, 0);
+          ASSERT_LE(frames.first + frames.count, static_cast<int>(x.size()));
+          // The span's frames copied out, between NaNs.
+          std::vector<double> held(x.size() + 2, nan);
+          std::copy(x.begin() + frames.first, x.begin() + frames.first + frames.count,
+                    held.begin() + 1);
+          const SeriesSpan part{held.data() + 1, frames.first, frames.count, x[0]};
+          std::vector<double> smx(range.count), smn(range.count), ssd(range.count),
+              smean(range.count), ssums(range.count);
+          WindowStats(part, layout, range, &carry, smx.data(), smn.data(), ssd.data(),
+                      smean.data());
+          WindowSums(part, layout, range, 0, layout.length, ssums.data());
+          for (int k = 0; k < range.count; ++k) {
+            ASSERT_EQ(smx[k], mx[first + k]) << "window " << first + k;
+            ASSERT_EQ(smn[k], mn[first + k]) << "window " << first + k;
+            ASSERT_EQ(smean[k], mean[first + k]) << "window " << first + k;
+            ASSERT_EQ(ssd[k], sd[first + k]) << "window " << first + k;
+            ASSERT_EQ(ssums[k], sums[first + k]) << "window " << first + k;
+          }
+        }
+      }
+}
+
 }  // namespace
 }  // namespace circumplex::features_internal
