@@ -65,6 +65,19 @@ int64_t ResetPeak() {
 
 // `run` returns the frames of the clip it returns (0 for none), or -1 when
 // the engine failed.
+// The clips the benchmarks tile, and the word each Stylize aims at: a walk
+// whose edit keeps the tempo, and a dev-set arm raise whose edit slows it
+// and whose first pass is redone with the tempo alone (its spatial edit
+// adds a rotation jump at the tiles' seams), the loop's costliest path.
+struct PeakCase {
+  const char* clip;
+  const char* word;
+};
+constexpr PeakCase kPeakCases[] = {
+    {"bandai-namco-1/bvh/dataset-1_walk_normal_001.bvh", "sad"},
+    {"bandai-namco-2-dev/bvh/dataset-2_raise-up-left-hand_active_001.bvh", "tired"},
+};
+
 template <typename Run>
 void MeasurePeak(benchmark::State& state, Run run) {
   const std::shared_ptr<const Model> model = [] {
@@ -72,8 +85,8 @@ void MeasurePeak(benchmark::State& state, Run run) {
     return m.ok() ? *m : nullptr;
   }();
   if (model == nullptr) return state.SkipWithError("no models/default.bundle");
-  Result<Clip> source =
-      LoadBvhClip(bench::DataDir() + "/bandai-namco-1/bvh/dataset-1_walk_normal_001.bvh");
+  const PeakCase& peak_case = kPeakCases[state.range(1)];
+  Result<Clip> source = LoadBvhClip(bench::DataDir() + "/" + peak_case.clip);
   if (!source.ok()) return state.SkipWithError("no shared data");
   const Clip clip = bench::Tiled(*source, static_cast<int>(state.range(0)));
   const int64_t values = static_cast<int64_t>(clip.num_frames()) * clip.skeleton().num_channels();
@@ -81,7 +94,7 @@ void MeasurePeak(benchmark::State& state, Run run) {
   int output_frames = 0;
   for (auto _ : state) {
     const int64_t before = ResetPeak();
-    output_frames = run(*model, clip);
+    output_frames = run(*model, clip, peak_case);
     if (output_frames < 0) return state.SkipWithError("the engine failed");
     rise = StatusBytes("VmHWM") - before;
   }
@@ -96,24 +109,28 @@ void MeasurePeak(benchmark::State& state, Run run) {
 }
 
 void BM_AnalyzePeak(benchmark::State& state) {
-  MeasurePeak(state, [](const Model& model, const Clip& clip) {
+  MeasurePeak(state, [](const Model& model, const Clip& clip, const PeakCase&) {
     auto report = AnalyzeClip(model, clip, {});
     benchmark::DoNotOptimize(report);
     return report.ok() ? 0 : -1;
   });
 }
-BENCHMARK(BM_AnalyzePeak)->Arg(20000)->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_AnalyzePeak)->Args({20000, 0})->Iterations(1)->Unit(benchmark::kMillisecond);
 
 void BM_StylizePeak(benchmark::State& state) {
-  MeasurePeak(state, [](const Model& model, const Clip& clip) {
+  MeasurePeak(state, [](const Model& model, const Clip& clip, const PeakCase& peak_case) {
     StylizeOptions options;
-    options.target = WordPoint(*FindWord("sad"));
+    options.target = WordPoint(*FindWord(peak_case.word));
     auto result = Stylize(model, clip, options);
     benchmark::DoNotOptimize(result);
     return result.ok() ? result->clip.num_frames() : -1;
   });
 }
-BENCHMARK(BM_StylizePeak)->Arg(20000)->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_StylizePeak)
+    ->Args({20000, 0})
+    ->Args({20000, 1})
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace circumplex

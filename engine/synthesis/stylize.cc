@@ -366,6 +366,9 @@ struct PassContext {
   int window_frames = 0;
   // SolveRules: g1..g3 per keyframe.
   std::vector<KeyframeCoefficients> coefficients;
+  // MeasureGoalMoves: how far the rules move each edited keyframe's goal
+  // parts (kGoalParts, body frame), all the IK reads of the track.
+  std::vector<std::array<Eigen::Vector3d, 4>> goal_moves;
   // SolveKeyframeIk: the rig (LockFeet uses it too) and each keyframe's change.
   std::optional<IkRig> rig;
   std::vector<KeyframeDelta> deltas;
@@ -619,21 +622,34 @@ constexpr BodyPart kGoalParts[4] = {BodyPart::kPelvis, BodyPart::kHead, BodyPart
 constexpr IkEffector kGoalEffectors[4] = {IkEffector::kPelvis, IkEffector::kHead,
                                           IkEffector::kLeftHand, IkEffector::kRightHand};
 
-// The IK goals of one edited keyframe: the pelvis, head and hands moved as
-// the rules' edited frame moves them (body frame, carried into the world
-// frame). Fills *world with the input's pose on that frame.
-IkTargets KeyframeGoals(const PassContext& p, int frame, const KeyframeCoefficients& coefficients,
-                        std::vector<Eigen::Vector3d>* world) {
+// The move of each goal part the rules' edited frame makes at every edited
+// keyframe (unedited ones get none): the track, a third of the decoded
+// clip, goes once these are taken, before the IK.
+void MeasureGoalMoves(PassContext* p) {
+  p->goal_moves.assign(p->keyframes.size(), {});
+  for (size_t k = 0; k < p->keyframes.size(); ++k) {
+    if (p->coefficients[k].IsIdentity()) continue;
+    const int frame = p->keyframes[k].frame;
+    const std::array<Eigen::Vector3d, kNumBodyParts> edited =
+        EditFrame(p->track, p->rule_body, frame, p->coefficients[k]);
+    for (int g = 0; g < 4; ++g) {
+      p->goal_moves[k][g] =
+          edited[static_cast<int>(kGoalParts[g])] - p->track.at(frame, kGoalParts[g]);
+    }
+  }
+}
+
+// The IK goals of edited keyframe k: the pelvis, head and hands moved as
+// the rules' edited frame moves them (MeasureGoalMoves, carried into the
+// world frame). Fills *world with the input's pose on that frame.
+IkTargets KeyframeGoals(const PassContext& p, int k, std::vector<Eigen::Vector3d>* world) {
   const ClipFeatures& features = p.input.features;
-  ComputeFramePose(*p.clip30, frame, Span<Eigen::Vector3d>(*world), {});
-  const std::array<Eigen::Vector3d, kNumBodyParts> edited =
-      EditFrame(p.track, p.rule_body, frame, coefficients);
+  ComputeFramePose(*p.clip30, p.keyframes[k].frame, Span<Eigen::Vector3d>(*world), {});
   IkTargets goals;
   for (int g = 0; g < 4; ++g) {
     const int joint = features.map[kGoalParts[g]];
-    const Eigen::Vector3d move_body =
-        edited[static_cast<int>(kGoalParts[g])] - p.track.at(frame, kGoalParts[g]);
-    goals[kGoalEffectors[g]] = (*world)[joint] + BodyToWorldDelta(features.body, move_body);
+    goals[kGoalEffectors[g]] =
+        (*world)[joint] + BodyToWorldDelta(features.body, p.goal_moves[k][g]);
   }
   // Both feet stay where they were: a planted one must not slide, a
   // swinging one keeps its path (lowering the pelvis bends the knees
@@ -667,7 +683,7 @@ Status SolveKeyframeIk(PassContext* p, StylizeDiagnostics* diag) {
     CIRCUMPLEX_RETURN_IF_ERROR(p->control.stop.Check("stylize"));
     p->progress(StylizeStage::kIk,
                 kStageStart[2] + (kStageStart[3] - kStageStart[2]) * k / p->keyframes.size());
-    const IkTargets goals = KeyframeGoals(*p, frame, p->coefficients[k], &world);
+    const IkTargets goals = KeyframeGoals(*p, static_cast<int>(k), &world);
     CIRCUMPLEX_ASSIGN_OR_RETURN(IkSolution solution,
                                 SolveFrameIk(*p->rig, clip30, frame, goals, limits, ik_options,
                                              previous ? &*previous : nullptr));
@@ -865,11 +881,12 @@ Status InterpolateAndLockFeet(PassContext& p, StylizeResult* result, PassRecipe*
   return Status::Ok();
 }
 
-// Once the IK has solved the keyframes, the pass's body track and any 30 Hz
-// copy of its input are not read again (the interpolation works on the
-// input at its own rate): they go before the output clip is made.
+// Once the IK has solved the keyframes, any 30 Hz copy of the pass's input
+// is not read again (the interpolation works on the input at its own
+// rate): it goes before the output clip is made, as the track went before
+// the IK.
 void ReleaseRuleState(PassContext* p) {
-  p->track = BodyTrack();
+  p->goal_moves = {};
   if (p->resampled) {
     p->clip30 = nullptr;
     p->resampled.reset();
@@ -951,6 +968,8 @@ Result<StylizeResult> StylizePass(const Model& model, const RcmFunctions& rcm, c
 
   //--- Full-body IK on the edited keyframes.
   progress(StylizeStage::kIk, kStageStart[2]);
+  MeasureGoalMoves(&p);
+  p.track = BodyTrack();
   CIRCUMPLEX_RETURN_IF_ERROR(SolveKeyframeIk(&p, &result.diagnostics));
   ReleaseRuleState(&p);
   const Clock::time_point iked = Clock::now();
@@ -1215,7 +1234,12 @@ Status RunPasses(const Model& model, const RcmFunctions& rcm, const Clip& clip,
           const bool jumps,
           PassAddsRotationJump(clip, r, options.max_new_step_deg * M_PI / 180.0, &warped_input));
       if (jumps) {
+        // The discarded try's clip and analysis go before the redo makes
+        // its own (each as large as the input, or larger when slowed).
         warped_input.reset();
+        CIRCUMPLEX_ASSIGN_OR_RETURN(
+            r.clip, Clip::Create(r.clip.skeleton(), r.clip.frame_time_s(), 0, {}, {}));
+        output = Analysis();
         PassHandover redo;
         redo.recipe = handover.recipe;
         redo.next_pass_possible = handover.next_pass_possible;
