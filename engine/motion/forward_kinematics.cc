@@ -5,20 +5,35 @@
 namespace circumplex {
 namespace {
 
-// One frame of FK into caller buffers. Inlined into both public entry points
-// so the whole-clip loop has no per-frame call or allocation.
-inline void FramePose(const Clip& clip, int frame, Eigen::Vector3d* positions,
-                      Eigen::Quaterniond* rotations) {
-  const Skeleton& skeleton = clip.skeleton();
+// One pose of FK into caller buffers: the frame's local rotations
+// (num_joints) and translations (num_translated_joints, slot order).
+// Inlined into the public entry points so the whole-clip loop has no
+// per-frame call or allocation.
+inline void PoseFk(const Skeleton& skeleton, const Eigen::Quaterniond* local,
+                   const Eigen::Vector3d* translations, Eigen::Vector3d* positions,
+                   Eigen::Quaterniond* rotations) {
   const int joints = skeleton.num_joints();
-  const Eigen::Quaterniond* local = &clip.local_rotation(frame, 0);
-  positions[0] = clip.local_translation(frame, 0);
+  // Clip::local_translation's rule: the frame's translation where the
+  // joint has position channels, else its offset.
+  const auto translation = [&](int j) -> const Eigen::Vector3d& {
+    const int slot = skeleton.translation_slot(j);
+    return slot < 0 ? skeleton.offset(j) : translations[slot];
+  };
+  positions[0] = translation(0);
   rotations[0] = local[0];
   for (int j = 1; j < joints; ++j) {
     const int p = skeleton.parent(j);  // p < j: already computed
-    positions[j] = positions[p] + rotations[p] * clip.local_translation(frame, j);
+    positions[j] = positions[p] + rotations[p] * translation(j);
     rotations[j] = rotations[p] * local[j];
   }
+}
+
+inline void FramePose(const Clip& clip, int frame, Eigen::Vector3d* positions,
+                      Eigen::Quaterniond* rotations) {
+  const Skeleton& skeleton = clip.skeleton();
+  PoseFk(skeleton, &clip.local_rotation(frame, 0),
+         clip.translations().data() + static_cast<size_t>(frame) * skeleton.num_translated_joints(),
+         positions, rotations);
 }
 
 }  // namespace
@@ -33,6 +48,15 @@ void ComputeFramePose(const Clip& clip, int frame, Span<Eigen::Vector3d> world_p
   }
   std::vector<Eigen::Quaterniond> scratch(joints);
   FramePose(clip, frame, world_positions.data(), scratch.data());
+}
+
+void ComputePose(const Skeleton& skeleton, const Eigen::Quaterniond* local_rotations,
+                 const Eigen::Vector3d* translations, Span<Eigen::Vector3d> world_positions,
+                 Span<Eigen::Quaterniond> world_rotations) {
+  const size_t joints = static_cast<size_t>(skeleton.num_joints());
+  assert(world_positions.size() >= joints && world_rotations.size() >= joints);
+  (void)joints;
+  PoseFk(skeleton, local_rotations, translations, world_positions.data(), world_rotations.data());
 }
 
 void ComputeWorldPositions(const Clip& clip, Span<Eigen::Vector3d> out) {

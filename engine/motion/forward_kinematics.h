@@ -24,6 +24,14 @@ namespace circumplex {
 void ComputeFramePose(const Clip& clip, int frame, Span<Eigen::Vector3d> world_positions,
                       Span<Eigen::Quaterniond> world_rotations);
 
+// The same for a pose given as its local rotations (num_joints) and
+// translations (num_translated_joints, Skeleton::translation_slot order),
+// such as a sampled frame (SampleClipAt); both outputs must hold
+// skeleton.num_joints() elements.
+void ComputePose(const Skeleton& skeleton, const Eigen::Quaterniond* local_rotations,
+                 const Eigen::Vector3d* translations, Span<Eigen::Vector3d> world_positions,
+                 Span<Eigen::Quaterniond> world_rotations);
+
 // World positions of every joint at every frame, frame-major:
 // out[frame * num_joints + joint]. `out` must hold num_frames * num_joints.
 void ComputeWorldPositions(const Clip& clip, Span<Eigen::Vector3d> out);

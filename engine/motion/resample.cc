@@ -7,22 +7,39 @@
 
 namespace circumplex {
 
+FrameBlend BlendAt(double time_s, double frame_time_s, int num_frames) {
+  const int last = num_frames - 1;
+  const double pos = std::clamp(time_s / frame_time_s, 0.0, static_cast<double>(last));
+  FrameBlend b;
+  b.first = std::min(static_cast<int>(pos), last);
+  b.second = std::min(b.first + 1, last);
+  b.weight = pos - b.first;
+  return b;
+}
+
+void BlendFrames(int joints, int translated, const Eigen::Quaterniond* rotations_a,
+                 const Eigen::Quaterniond* rotations_b, const Eigen::Vector3d* translations_a,
+                 const Eigen::Vector3d* translations_b, double t, Eigen::Quaterniond* rotations,
+                 Eigen::Vector3d* translations) {
+  for (int j = 0; j < joints; ++j) {
+    // Eigen's slerp takes the shorter arc, so q and -q frames blend sanely.
+    rotations[j] = rotations_a[j].slerp(t, rotations_b[j]);
+  }
+  for (int s = 0; s < translated; ++s) {
+    translations[s] = (1.0 - t) * translations_a[s] + t * translations_b[s];
+  }
+}
+
 void SampleClipAt(const Clip& clip, double time_s, Eigen::Quaterniond* rotations,
                   Eigen::Vector3d* translations) {
   const int joints = clip.num_joints();
   const int translated = clip.skeleton().num_translated_joints();
-  const int last = clip.num_frames() - 1;
-  const double pos = std::clamp(time_s / clip.frame_time_s(), 0.0, static_cast<double>(last));
-  const int f0 = std::min(static_cast<int>(pos), last);
-  const int f1 = std::min(f0 + 1, last);
-  const double t = pos - f0;
-  for (int j = 0; j < joints; ++j) {
-    // Eigen's slerp takes the shorter arc, so q and -q frames blend sanely.
-    rotations[j] = clip.local_rotation(f0, j).slerp(t, clip.local_rotation(f1, j));
-  }
-  const Eigen::Vector3d* a = clip.translations().data() + static_cast<size_t>(f0) * translated;
-  const Eigen::Vector3d* b = clip.translations().data() + static_cast<size_t>(f1) * translated;
-  for (int s = 0; s < translated; ++s) translations[s] = (1.0 - t) * a[s] + t * b[s];
+  const FrameBlend b = BlendAt(time_s, clip.frame_time_s(), clip.num_frames());
+  const Eigen::Vector3d* a = clip.translations().data() + static_cast<size_t>(b.first) * translated;
+  const Eigen::Vector3d* c =
+      clip.translations().data() + static_cast<size_t>(b.second) * translated;
+  BlendFrames(joints, translated, &clip.local_rotation(b.first, 0),
+              &clip.local_rotation(b.second, 0), a, c, b.weight, rotations, translations);
 }
 
 Result<Clip> PlayedAtSpeed(const Clip& clip, double speed) {

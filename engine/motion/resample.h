@@ -21,9 +21,24 @@ Result<Clip> ResampleClip(const Clip& clip, double rate_hz, int max_frames = 10'
 Result<Clip> PlayedAtSpeed(const Clip& clip, double speed);
 
 // Samples the clip at an arbitrary time (seconds, clamped to the clip) into
-// rotations (num_joints) and translations (num_translated_joints).
+// rotations (num_joints) and translations (num_translated_joints): frames
+// BlendAt names, blended by BlendFrames.
 void SampleClipAt(const Clip& clip, double time_s, Eigen::Quaterniond* rotations,
                   Eigen::Vector3d* translations);
+
+// The two frames a time falls between in a clip of `num_frames` (>= 1)
+// frames, and the weight of the second (the same frame twice at the end).
+struct FrameBlend {
+  int first = 0, second = 0;
+  double weight = 0.0;
+};
+FrameBlend BlendAt(double time_s, double frame_time_s, int num_frames);
+
+// Two poses blended: rotations slerped, translations lerped by weight t.
+void BlendFrames(int joints, int translated, const Eigen::Quaterniond* rotations_a,
+                 const Eigen::Quaterniond* rotations_b, const Eigen::Vector3d* translations_a,
+                 const Eigen::Vector3d* translations_b, double t, Eigen::Quaterniond* rotations,
+                 Eigen::Vector3d* translations);
 
 }  // namespace circumplex
 

@@ -28,6 +28,7 @@
 #include "engine/synthesis/rcm_functions.h"
 #include "engine/synthesis/rules.h"
 #include "engine/synthesis/time_warp.h"
+#include "engine/synthesis/warped_reference.h"
 
 namespace circumplex {
 namespace {
@@ -719,7 +720,11 @@ struct FootWorld {
   Span<const Eigen::Vector3d> span() const { return Span<const Eigen::Vector3d>(positions); }
 };
 
-FootWorld FootWorldPositions(const Clip& clip, const HumanoidMap& map) {
+// The feet's world positions over `frames` frames of `skeleton`, each
+// frame's whole pose from pose_at(f, positions, rotations).
+template <typename PoseAt>
+FootWorld FootWorldOf(const Skeleton& skeleton, int frames, const HumanoidMap& map,
+                      PoseAt pose_at) {
   FootWorld out;
   out.map.joint.fill(-1);
   std::vector<int> columns;  // clip joint of each column
@@ -732,17 +737,34 @@ FootWorld FootWorldPositions(const Clip& clip, const HumanoidMap& map) {
     if (it == columns.end()) columns.push_back(joint);
   }
   out.joints = static_cast<int>(columns.size());
-  const int frames = clip.num_frames();
   out.positions.resize(static_cast<size_t>(frames) * columns.size());
-  std::vector<Eigen::Vector3d> position(clip.num_joints());
-  std::vector<Eigen::Quaterniond> rotation(clip.num_joints());
+  std::vector<Eigen::Vector3d> position(skeleton.num_joints());
+  std::vector<Eigen::Quaterniond> rotation(skeleton.num_joints());
   for (int f = 0; f < frames; ++f) {
-    ComputeFramePose(clip, f, Span<Eigen::Vector3d>(position), Span<Eigen::Quaterniond>(rotation));
+    pose_at(f, Span<Eigen::Vector3d>(position), Span<Eigen::Quaterniond>(rotation));
     for (size_t c = 0; c < columns.size(); ++c) {
       out.positions[static_cast<size_t>(f) * columns.size() + c] = position[columns[c]];
     }
   }
   return out;
+}
+
+FootWorld FootWorldPositions(const Clip& clip, const HumanoidMap& map) {
+  return FootWorldOf(clip.skeleton(), clip.num_frames(), map,
+                     [&clip](int f, Span<Eigen::Vector3d> p, Span<Eigen::Quaterniond> r) {
+                       ComputeFramePose(clip, f, p, r);
+                     });
+}
+
+// The same of a warped reference, frame by frame (the arithmetic of
+// FootWorldPositions on the warped clip).
+FootWorld FootWorldPositions(WarpedReference& reference, const HumanoidMap& map) {
+  return FootWorldOf(reference.skeleton(), reference.num_frames(), map,
+                     [&reference](int f, Span<Eigen::Vector3d> p, Span<Eigen::Quaterniond> r) {
+                       const Eigen::Quaterniond* rotations = reference.rotations(f);
+                       const Eigen::Vector3d* translations = reference.translations(f);
+                       ComputePose(reference.skeleton(), rotations, translations, p, r);
+                     });
 }
 
 // The input frames on which LockFeet holds each foot of `edited` (the
@@ -1014,7 +1036,7 @@ void Accumulate(const StylizeTimings& t, StylizeTimings* sum) {
 // True when `output` has a frame-to-frame joint rotation step above
 // limit_rad at a frame and joint where `reference` (the input at the same
 // tempo, same frame count) has none.
-bool AddsRotationJump(const Clip& reference, const Clip& output, double limit_rad) {
+bool AddsRotationJump(WarpedReference& reference, const Clip& output, double limit_rad) {
   if (reference.num_frames() != output.num_frames()) return true;
   const int joints = output.num_joints();
   for (int f = 1; f < output.num_frames(); ++f) {
@@ -1022,8 +1044,9 @@ bool AddsRotationJump(const Clip& reference, const Clip& output, double limit_ra
       const double step = QuaternionAngleRad(output.local_rotation(f - 1, j).conjugate() *
                                              output.local_rotation(f, j));
       if (step <= limit_rad) continue;
-      const double ref = QuaternionAngleRad(reference.local_rotation(f - 1, j).conjugate() *
-                                            reference.local_rotation(f, j));
+      const Eigen::Quaterniond* before = reference.rotations(f - 1);
+      const Eigen::Quaterniond* after = reference.rotations(f);
+      const double ref = QuaternionAngleRad(before[j].conjugate() * after[j]);
       if (ref <= limit_rad) return true;
     }
   }
@@ -1031,15 +1054,11 @@ bool AddsRotationJump(const Clip& reference, const Clip& output, double limit_ra
 }
 
 // AddsRotationJump of a first pass: against the input played at the pass's
-// tempo, which is left in *warped_input (unset at tempo 1) for the loop to
-// reuse.
-Result<bool> PassAddsRotationJump(const Clip& input, const StylizeResult& pass, double limit_rad,
-                                  std::optional<Clip>* warped_input) {
-  warped_input->reset();
-  if (pass.diagnostics.tempo == 1.0) return AddsRotationJump(input, pass.clip, limit_rad);
-  CIRCUMPLEX_ASSIGN_OR_RETURN(const TimeWarp warp, TimeWarp::Uniform(pass.diagnostics.tempo));
-  CIRCUMPLEX_ASSIGN_OR_RETURN(*warped_input, ApplyTimeWarp(input, warp));
-  return AddsRotationJump(**warped_input, pass.clip, limit_rad);
+// tempo.
+Result<bool> PassAddsRotationJump(const Clip& input, const StylizeResult& pass, double limit_rad) {
+  WarpedReference reference(input);
+  CIRCUMPLEX_RETURN_IF_ERROR(reference.AddTempo(pass.diagnostics.tempo));
+  return AddsRotationJump(reference, pass.clip, limit_rad);
 }
 
 // Foot sliding a further pass may add over the input played at the same
@@ -1050,7 +1069,7 @@ constexpr double kMaxSlidingGrowth = 1.1;
 // True when `output` slides its planted feet more than kMaxSlidingGrowth
 // times as fast as `reference` (the input at the same tempo, same frame
 // count) does over the contacts the reference shows.
-Result<bool> AddsFootSliding(const Clip& reference, const Clip& output, const HumanoidMap& map,
+Result<bool> AddsFootSliding(WarpedReference& reference, const Clip& output, const HumanoidMap& map,
                              const BodyMetrics& body) {
   const FootWorld world_ref = FootWorldPositions(reference, map);
   CIRCUMPLEX_ASSIGN_OR_RETURN(const FootContacts contacts,
@@ -1070,7 +1089,7 @@ Result<bool> AddsFootSliding(const Clip& reference, const Clip& output, const Hu
 // A later pass is discarded when, against `reference` (the input through
 // the same warps), it adds a rotation jump or, with pinned feet, foot
 // sliding.
-Result<bool> LaterPassIsUnnatural(const Clip& reference, const Clip& output,
+Result<bool> LaterPassIsUnnatural(WarpedReference& reference, const Clip& output,
                                   const StylizeOptions& options, const HumanoidMap& map,
                                   const BodyMetrics& body) {
   if (AddsRotationJump(reference, output, options.max_new_step_deg * M_PI / 180.0)) return true;
@@ -1165,11 +1184,10 @@ Status RunPasses(const Model& model, const RcmFunctions& rcm, const Clip& clip,
   const Clip* previous = nullptr;
   std::optional<Clip> previous_owned;
   std::vector<double> pass_tempos;
-  // The input through the warps of the passes so far, once one has warped.
-  std::optional<Clip> warped_reference;
-  const auto reference = [&]() -> const Clip& {
-    return warped_reference ? *warped_reference : clip;
-  };
+  // The input through the warps of the passes so far, made frame by frame
+  // as the checks read it (never a whole clip: a slowed edit's is larger
+  // than the input).
+  WarpedReference reference(clip);
   bool guided = false;
   double input_distance = Distance(analysis->prediction.point, options.target);
   // The cue guard (motion_cues.h): which way the request moves each axis,
@@ -1224,19 +1242,16 @@ Status RunPasses(const Model& model, const RcmFunctions& rcm, const Clip& clip,
     Accumulate(r.timings, &loop->timings);
     ++loop->passes;
     loop->guided += guided ? 1 : 0;
-    std::optional<Clip> warped_input;  // the input at the first pass's tempo
     if (pass == 0 && r.diagnostics.edited_keyframes > 0) {
       // The first pass is always kept, so its spatial edit must not add a
       // rotation jump either: fast motions (a dash, a run) already turn
       // joints by nearly the limit per frame and a small IK change pushes
       // them over. Such a pass is redone with the tempo alone.
       CIRCUMPLEX_ASSIGN_OR_RETURN(
-          const bool jumps,
-          PassAddsRotationJump(clip, r, options.max_new_step_deg * M_PI / 180.0, &warped_input));
+          const bool jumps, PassAddsRotationJump(clip, r, options.max_new_step_deg * M_PI / 180.0));
       if (jumps) {
         // The discarded try's clip and analysis go before the redo makes
         // its own (each as large as the input, or larger when slowed).
-        warped_input.reset();
         CIRCUMPLEX_ASSIGN_OR_RETURN(
             r.clip, Clip::Create(r.clip.skeleton(), r.clip.frame_time_s(), 0, {}, {}));
         output = Analysis();
@@ -1274,26 +1289,16 @@ Status RunPasses(const Model& model, const RcmFunctions& rcm, const Clip& clip,
         break;
       }
     }
+    // The input through the same warps: what the output is without the
+    // spatial edits, frame for frame.
+    CIRCUMPLEX_RETURN_IF_ERROR(reference.AddTempo(pass_tempos.back()));
     if (pass > 0) {
-      // The input through the same warps: what the output is without the
-      // spatial edits, frame for frame.
-      CIRCUMPLEX_ASSIGN_OR_RETURN(const TimeWarp warp, TimeWarp::Uniform(pass_tempos.back()));
-      // At tempo 1 the warp would copy the reference unchanged: a whole
-      // clip for nothing while this pass's output and the best are alive.
-      if (!warp.IsIdentity()) {
-        CIRCUMPLEX_ASSIGN_OR_RETURN(warped_reference, ApplyTimeWarp(reference(), warp));
-      }
       CIRCUMPLEX_ASSIGN_OR_RETURN(const bool unnatural,
-                                  LaterPassIsUnnatural(reference(), r.clip, options, map, body));
+                                  LaterPassIsUnnatural(reference, r.clip, options, map, body));
       if (unnatural) {
         ++loop->rejected;
         break;
       }
-    } else if (warped_input) {
-      warped_reference = std::move(*warped_input);
-    } else if (pass_tempos.back() != 1.0) {
-      CIRCUMPLEX_ASSIGN_OR_RETURN(const TimeWarp warp, TimeWarp::Uniform(pass_tempos.back()));
-      CIRCUMPLEX_ASSIGN_OR_RETURN(warped_reference, ApplyTimeWarp(clip, warp));
     }
     const bool done =
         distance <= options.pass_tolerance || unchanged || pass + 1 == options.max_passes;
@@ -1319,7 +1324,6 @@ Status RunPasses(const Model& model, const RcmFunctions& rcm, const Clip& clip,
   if (best_released) {
     // Nothing else of the loop is read again: free it before the remake.
     previous_owned.reset();
-    warped_reference.reset();
     last_output.reset();
     CIRCUMPLEX_ASSIGN_OR_RETURN(loop->best->clip, RemakeOutput(clip, *first_recipe));
   }

@@ -94,28 +94,42 @@ double TimeWarp::InputTime(double output_s) const {
   return std::clamp(t, times_[i], times_[i + 1]);
 }
 
-Result<Clip> ApplyTimeWarp(const Clip& clip, const TimeWarp& warp, int max_frames) {
-  if (warp.IsIdentity()) return clip.Copy();
-  const double dt = clip.frame_time_s();
-  const double duration = clip.duration_s();
-  const double output_duration = warp.OutputTime(duration) - warp.OutputTime(0.0);
+double WarpTiming::InputTime(const TimeWarp& warp, int k) const {
+  return std::clamp(warp.InputTime(output_start_s + k * frame_time_s), 0.0, input_duration_s);
+}
+
+Result<WarpTiming> PlanTimeWarp(double duration_s, double frame_time_s, const TimeWarp& warp,
+                                int max_frames) {
+  WarpTiming out;
+  out.frame_time_s = frame_time_s;
+  out.input_duration_s = duration_s;
+  const double output_duration = warp.OutputTime(duration_s) - warp.OutputTime(0.0);
   // Frames at output times k dt while they show a time within the clip
   // (the tolerance keeps a last frame that lands on the end by rounding).
-  const double frames_d = std::floor(output_duration / dt + 1e-9) + 1.0;
+  const double frames_d = std::floor(output_duration / frame_time_s + 1e-9) + 1.0;
   if (!(frames_d >= 1.0) || frames_d > max_frames) {
     return OutOfRangeError("time warp would give " + std::to_string(frames_d) +
                            " frames, more than " + std::to_string(max_frames))
         .WithReason(ErrorReason::kClipTooLong);
   }
-  const int frames = static_cast<int>(frames_d);
+  out.frames = static_cast<int>(frames_d);
+  out.output_start_s = warp.OutputTime(0.0);
+  return out;
+}
+
+Result<Clip> ApplyTimeWarp(const Clip& clip, const TimeWarp& warp, int max_frames) {
+  if (warp.IsIdentity()) return clip.Copy();
+  const double dt = clip.frame_time_s();
+  CIRCUMPLEX_ASSIGN_OR_RETURN(const WarpTiming timing,
+                              PlanTimeWarp(clip.duration_s(), dt, warp, max_frames));
+  const int frames = timing.frames;
   const int joints = clip.num_joints();
   const int slots = clip.skeleton().num_translated_joints();
   std::vector<Eigen::Quaterniond> rotations(static_cast<size_t>(frames) * joints);
   std::vector<Eigen::Vector3d> translations(static_cast<size_t>(frames) * slots);
-  const double u0 = warp.OutputTime(0.0);
   for (int k = 0; k < frames; ++k) {
-    const double t = std::clamp(warp.InputTime(u0 + k * dt), 0.0, duration);
-    SampleClipAt(clip, t, rotations.data() + static_cast<size_t>(k) * joints,
+    SampleClipAt(clip, timing.InputTime(warp, k),
+                 rotations.data() + static_cast<size_t>(k) * joints,
                  translations.data() + static_cast<size_t>(k) * slots);
   }
   return Clip::Create(clip.skeleton(), dt, frames, std::move(rotations), std::move(translations));

@@ -50,6 +50,20 @@ class TimeWarp final {
   std::vector<double> outputs_;  // u at the knots
 };
 
+// The frames a clip of `duration_s` at `frame_time_s` gets played through
+// a warp (ApplyTimeWarp): how many, and the input time each shows.
+struct WarpTiming {
+  int frames = 0;
+  double frame_time_s = 0.0;
+  double input_duration_s = 0.0;
+  double output_start_s = 0.0;  // the warp's output time of input time 0
+  // Output frame k's input time, within the input.
+  double InputTime(const TimeWarp& warp, int k) const;
+};
+// Errors when the output would have more than max_frames frames.
+Result<WarpTiming> PlanTimeWarp(double duration_s, double frame_time_s, const TimeWarp& warp,
+                                int max_frames = 10'000'000);
+
 // The clip played through the warp at its own frame rate (same skeleton).
 // An identity warp returns a copy. Errors when the output would have more
 // than max_frames frames.
