@@ -25,7 +25,7 @@ bool AllocatorLeftAlone() {
 bool TuneAllocatorForEngine() {
 #if defined(__GLIBC__)
   if (AllocatorLeftAlone()) return false;
-  constexpr int kMmapThreshold = 64 << 20;   // blocks below this come from the heap
+  constexpr int kMmapThreshold = 1 << 20;    // blocks below this come from the heap
   constexpr int kTrimThreshold = 256 << 20;  // free heap top kept before trimming
   const bool mmap_ok = mallopt(M_MMAP_THRESHOLD, kMmapThreshold) == 1;
   const bool trim_ok = mallopt(M_TRIM_THRESHOLD, kTrimThreshold) == 1;

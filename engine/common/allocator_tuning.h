@@ -1,14 +1,20 @@
 // Process-wide allocator settings for programs that run the engine.
 //
-// An analysis or a stylization allocates a few buffers of 0.1-10 MB (world
-// positions, feature tracks) and frees them at the end of the call. With
-// glibc's defaults those blocks are mmapped, or trimmed back to the kernel
-// when freed, so every call pays first-touch page faults for all of them:
-// on the virtualised 2-core machines here that was two thirds of the
-// analysis time (7.9 ms against 2.6 ms CPU for a 680-frame clip). Keeping
-// freed memory in the heap makes the next call reuse warm pages; the cost is
-// that a process keeps up to its peak working set, which a long-running
-// server does anyway.
+// An analysis or a stylization allocates buffers in proportion to its clip
+// (world positions, feature tracks, window rows, output frames) and frees
+// them at the end of the call. With glibc's defaults the larger blocks are
+// mmapped, or trimmed back to the kernel when freed, so every call pays
+// first-touch page faults for all of them: on the virtualised 2-core
+// machines here that was two thirds of the analysis time (7.9 ms against
+// 2.6 ms CPU for a 680-frame clip). Blocks below 1 MiB (every buffer of a
+// clip up to about 1,000 frames) therefore come from the heap, and freed
+// heap memory is kept, so the next call reuses warm pages. Larger blocks
+// are still mmapped and go back to the kernel when freed: kept in the heap,
+// a long clip's freed buffers left holes that later, larger ones could not
+// fill, and a 20,000-frame Stylize peaked 8 MiB (0.4x its decoded clip)
+// higher (memory_bench, both of its edits). Their page faults cost little
+// against the work on so many frames: BM_Stylize at 2,720 frames 4% slower
+// (150 against 144.5 ms, Release, 2 cores), at 680 frames unchanged.
 //
 // Call once at the start of main() (the server, the CLIs, the benchmarks);
 // the engine libraries themselves never change process settings.
@@ -19,7 +25,7 @@
 
 namespace circumplex {
 
-// Raises glibc's mmap and trim thresholds (64 MiB and 256 MiB) unless the
+// Sets glibc's mmap and trim thresholds (1 MiB and 256 MiB) unless the
 // environment variable CIRCUMPLEX_DEFAULT_MALLOC is set to 1 (to measure
 // the difference) or GLIBC_TUNABLES already sets malloc parameters. Returns
 // true when it changed the settings. Elsewhere than glibc it does nothing.
