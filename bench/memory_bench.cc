@@ -1,33 +1,36 @@
 // Resident memory per decoded byte of AnalyzeClip and Stylize, the engine's
 // part of what the server charges a call against its in-flight budget
-// (server/inflight_budget.h). A Bandai-Namco walk (30 Hz, 132 channels) is
-// tiled to `frames` frames; the counter resident_per_decoded is the rise of
-// the process's peak resident set (VmHWM, reset through
-// /proc/self/clear_refs after trimming the heap) over the clip's decoded
-// size (frames x channels x 8 bytes), and bytes_per_value the same rise per
-// channel value. One iteration each: a second would reuse the heap the
-// first left. The allocator is tuned as the server tunes it
-// (bench/support/bench_main.cc); CIRCUMPLEX_DEFAULT_MALLOC=1 measures
-// glibc's defaults. Run from a Release build:
+// (server/inflight_budget.h). A clip (kPeakCases) is tiled to `frames`
+// frames; the counter resident_per_decoded is the rise of the process's
+// peak resident set (VmHWM, reset through /proc/self/clear_refs after
+// trimming the heap) over the clip's decoded size (frames x channels x 8
+// bytes), and bytes_per_value the same rise per channel value. One
+// iteration each: a second would reuse the heap the first left. The
+// allocator is tuned as the server tunes it (bench/support/bench_main.cc);
+// CIRCUMPLEX_DEFAULT_MALLOC=1 measures glibc's defaults. Run from a
+// Release build:
 //   build-release/bench/memory_bench
 //
 // What Stylize returns counts too. Its output clip (quaternions and
 // translations, 56 bytes a joint-frame against the 48 decoded of a
 // 6-channel joint, so 1.17x the decoded input at the same tempo) is in the
-// rise, as is each pass's input and output, and a slower edit returns more
-// frames than it was given (this one keeps the tempo; output_frames says).
-// resident_per_decoded_in_out divides the rise by the decoded values of the input and the output
-// together, the figure that stays comparable whatever the tempo. The
-// window features are made and read a span of windows at a time
-// (ExtractClipFeatureSpans), so no analysis holds the whole clip's
-// 121-column matrix, and a later pass edits its input in place. What
-// remains at Stylize's heap peak (valgrind massif), in the second pass's
-// rules: its input (the first pass's output, 1.17x), its body track, the
-// rule targets (two feature vectors per keyframe), the keyframe rows of two
-// analyses, the tempo rule's state and the first pass's keyframe changes
-// (kept to remake that pass). The resident peak is above the heap's by the
-// allocator's fragmentation under the server's tuning (freed blocks stay
-// mapped for the next call).
+// rise, and a slower edit returns more frames than it was given
+// (output_frames says). resident_per_decoded_in_out divides the rise by the
+// decoded values of the input and the output together, the figure that
+// stays comparable whatever the tempo.
+//
+// What an edit holds at its peak. The analyses read the clip a span of
+// windows at a time, so none holds more than the body track (0.4x) and a
+// span's buffers besides the clip (Analyze: 0.63x in all). A later pass
+// edits its input in place, the rules make each keyframe's problem when
+// they need it, the tempo rule holds three sums per order, and the warped
+// input that later passes are judged against is made frame by frame.
+// What remains: the walk (tempo kept) peaks while its first pass's output
+// is validated: that output (1.17x), the analysis, the first pass's
+// keyframe changes (kept to remake it, 0.23x) and the keyframe rows of the
+// caller's analysis and of the output's (0.18x each). The slowed edit
+// peaks while a later pass warps its edited input into its output: both
+// clips are alive for the copy (1.17x and 1.25x).
 #include <benchmark/benchmark.h>
 #include <malloc.h>
 

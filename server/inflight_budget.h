@@ -28,12 +28,13 @@ namespace circumplex::server {
 // Resident bytes per channel value of a call at its peak, measured with
 // bench/memory_bench.cc on a 20,000-frame Bandai-Namco clip (30 Hz, 132
 // channels; 120 Hz clips cost less, being analysed at 30 Hz), rounded up.
-// The engine's share has since fallen (9 and 28 bytes per value there,
-// plus the decoded clip's own 9: the analyses now read the window features
-// a span at a time); the constants keep the margin for skeletons with
-// fewer channels per frame, whose per-frame analysis buffers (the body
-// track, the per-frame series) weigh more per value, and for a slower
-// edit, whose output has more frames than its input.
+// The engine's share has since fallen (5 bytes per value for Analyze, 20
+// for an edit that keeps the tempo and 28 for one that slows the clip and
+// redoes its first pass, plus the decoded clip's own 9: the analyses read
+// the clip a span of windows at a time); the constants keep the margin for
+// skeletons with fewer channels per frame, whose per-frame analysis buffers
+// (the body track, the per-frame series) weigh more per value, and for a
+// slower edit, whose output has more frames than its input.
 inline constexpr int64_t kAnalyzeBytesPerValue = 56;
 inline constexpr int64_t kStylizeBytesPerValue = 128;
 // Charged to every call besides its values: messages, reports, small clips.
