@@ -881,7 +881,12 @@ Status InterpolateAndLockFeet(PassContext& p, StylizeResult* result, PassRecipe*
       CIRCUMPLEX_RETURN_IF_ERROR(pins ? LockFeet(*pins, *held, *p.rig, &result->clip)
                                       : LockFeet(p.clip, *held, *p.rig, &result->clip));
     }
+    pins.reset();
   }
+  // The warp below copies the clip: the keyframes' changes go first, unless
+  // the recipe keeps them to remake an edited output (an unedited one is
+  // remade from the tempo alone, RemakeOutput).
+  if (recipe == nullptr || diag.edited_keyframes == 0) p.deltas = std::vector<KeyframeDelta>();
   // Unedited keyframes leave the input as it is: it is warped, or copied,
   // straight from p.clip (one clip fewer alive than copying it first).
   const Clip& spatial = diag.edited_keyframes > 0 ? result->clip : p.clip;
