@@ -951,6 +951,11 @@ struct PassHandover {
   // False on the loop's last pass: no later pass reads the output's
   // keyframe rows, so its analysis keeps none.
   bool next_pass_possible = true;
+  // Called with the output before it is validated; true discards the pass
+  // there (it returns unvalidated, *output untouched): a check that needs
+  // only the clip then spares the validation, and what it frees is not
+  // alive during it.
+  std::function<Result<bool>(const StylizeResult&)> discard_before_validation;
 };
 
 // One pass of the pipeline (the paper's synthesis) on `clip`, whose
@@ -1013,6 +1018,13 @@ Result<StylizeResult> StylizePass(const Model& model, const RcmFunctions& rcm, c
   if (handover.input_done) handover.input_done();
   const Clock::time_point interpolated = Clock::now();
   result.timings.interpolation_s = Seconds(iked, interpolated);
+  if (handover.discard_before_validation) {
+    CIRCUMPLEX_ASSIGN_OR_RETURN(const bool discard, handover.discard_before_validation(result));
+    if (discard) {
+      result.timings.total_s = Seconds(start, Clock::now());
+      return result;
+    }
+  }
 
   //--- Validation: the output analysed like any clip.
   CIRCUMPLEX_RETURN_IF_ERROR(control.stop.Check("stylize"));
@@ -1238,6 +1250,24 @@ Status RunPasses(const Model& model, const RcmFunctions& rcm, const Clip& clip,
     // and a second loop starts from it again.
     if (pass > 0) handover.owned_input = &*last_output;
     handover.next_pass_possible = pass + 1 < options.max_passes;
+    // The first pass is always kept, so its spatial edit must not add a
+    // rotation jump either: fast motions (a dash, a run) already turn
+    // joints by nearly the limit per frame and a small IK change pushes
+    // them over. Such a pass is redone with the tempo alone, and it is
+    // found so before its validation. One that stays is the last to read
+    // the caller's keyframe rows: they go before its validation too.
+    bool redo_first_pass = false;
+    if (pass == 0) {
+      handover.discard_before_validation = [&](const StylizeResult& edited) -> Result<bool> {
+        if (edited.diagnostics.edited_keyframes > 0) {
+          CIRCUMPLEX_ASSIGN_OR_RETURN(
+              redo_first_pass,
+              PassAddsRotationJump(clip, edited, options.max_new_step_deg * M_PI / 180.0));
+        }
+        if (!redo_first_pass) DropKeyframeRows(input_analysis);
+        return redo_first_pass;
+      };
+    }
     Analysis output;
     CIRCUMPLEX_ASSIGN_OR_RETURN(
         StylizeResult r,
@@ -1247,32 +1277,23 @@ Status RunPasses(const Model& model, const RcmFunctions& rcm, const Clip& clip,
     Accumulate(r.timings, &loop->timings);
     ++loop->passes;
     loop->guided += guided ? 1 : 0;
-    if (pass == 0 && r.diagnostics.edited_keyframes > 0) {
-      // The first pass is always kept, so its spatial edit must not add a
-      // rotation jump either: fast motions (a dash, a run) already turn
-      // joints by nearly the limit per frame and a small IK change pushes
-      // them over. Such a pass is redone with the tempo alone.
+    if (redo_first_pass) {
+      // The discarded try's clip goes before the redo makes its own (as
+      // large as the input, or larger when slowed).
       CIRCUMPLEX_ASSIGN_OR_RETURN(
-          const bool jumps, PassAddsRotationJump(clip, r, options.max_new_step_deg * M_PI / 180.0));
-      if (jumps) {
-        // The discarded try's clip and analysis go before the redo makes
-        // its own (each as large as the input, or larger when slowed).
-        CIRCUMPLEX_ASSIGN_OR_RETURN(
-            r.clip, Clip::Create(r.clip.skeleton(), r.clip.frame_time_s(), 0, {}, {}));
-        output = Analysis();
-        PassHandover redo;
-        redo.recipe = handover.recipe;
-        redo.next_pass_possible = handover.next_pass_possible;
-        CIRCUMPLEX_ASSIGN_OR_RETURN(
-            r, StylizePass(model, rcm, pass_input, *analysis, TempoOnly(pass_options), extraction,
-                           control, PassProgress{control, pass, options.max_passes},
-                           PassSteering{guided, options.cue_guard, request}, &output, redo));
-        Accumulate(r.timings, &loop->timings);
-        ++loop->passes;
-        ++loop->rejected;
-      }
+          r.clip, Clip::Create(r.clip.skeleton(), r.clip.frame_time_s(), 0, {}, {}));
+      PassHandover redo;
+      redo.recipe = handover.recipe;
+      redo.next_pass_possible = handover.next_pass_possible;
+      CIRCUMPLEX_ASSIGN_OR_RETURN(
+          r, StylizePass(model, rcm, pass_input, *analysis, TempoOnly(pass_options), extraction,
+                         control, PassProgress{control, pass, options.max_passes},
+                         PassSteering{guided, options.cue_guard, request}, &output, redo));
+      Accumulate(r.timings, &loop->timings);
+      ++loop->passes;
+      ++loop->rejected;
+      DropKeyframeRows(input_analysis);
     }
-    if (pass == 0) DropKeyframeRows(input_analysis);
     const double distance = Distance(r.achieved, options.target);
     // A pass that changed nothing would be repeated exactly: stop.
     const bool unchanged = r.diagnostics.edited_keyframes == 0 && r.diagnostics.tempo == 1.0;

@@ -367,6 +367,39 @@ TEST_F(StylizeTest, ExemplarGuidanceRescuesAnEditTheRcmfPassesMiss) {
   EXPECT_EQ(a->achieved.arousal, b->achieved.arousal);
 }
 
+// A first pass whose spatial edit adds a rotation jump (here any step over
+// half a degree where the input has none) is redone with the tempo alone,
+// found so before it is validated: the result is the tempo-only edit's,
+// bit for bit, with the discarded try counted.
+TEST_F(StylizeTest, AFirstPassThatAddsARotationJumpIsRedoneWithTheTempoAlone) {
+  const Clip clip = Load(Bandai("walk_normal_001"));
+  StylizeOptions o;
+  o.target = WordPoint(*FindWord("tired"));
+  o.max_passes = 1;
+  o.max_new_step_deg = 0.5;
+  const Result<StylizeResult> redone = Stylize(*model_, clip, o);
+  ASSERT_TRUE(redone.ok()) << redone.status().ToString();
+  EXPECT_EQ(redone->diagnostics.passes, 2);
+  EXPECT_EQ(redone->diagnostics.rejected_passes, 1);
+  EXPECT_EQ(redone->diagnostics.edited_keyframes, 0);
+  EXPECT_NE(redone->diagnostics.tempo, 1.0) << "the tempo alone still moves";
+
+  StylizeOptions tempo_only = o;
+  tempo_only.pelvis_range.min = tempo_only.pelvis_range.max = 1.0;
+  tempo_only.torso_range.min = tempo_only.torso_range.max = 1.0;
+  tempo_only.hand_range.min = tempo_only.hand_range.max = 1.0;
+  const Result<StylizeResult> direct = Stylize(*model_, clip, tempo_only);
+  ASSERT_TRUE(direct.ok()) << direct.status().ToString();
+  EXPECT_EQ(direct->diagnostics.passes, 1);
+  EXPECT_EQ(direct->diagnostics.rejected_passes, 0);
+  EXPECT_EQ(redone->diagnostics.tempo, direct->diagnostics.tempo);
+  EXPECT_EQ(redone->achieved.valence, direct->achieved.valence);
+  EXPECT_EQ(redone->achieved.arousal, direct->achieved.arousal);
+  ASSERT_EQ(redone->clip.num_frames(), direct->clip.num_frames());
+  EXPECT_TRUE(redone->clip.local_rotations() == direct->clip.local_rotations());
+  EXPECT_TRUE(redone->clip.translations() == direct->clip.translations());
+}
+
 TEST_F(StylizeTest, NarrowCoefficientRangesBoundTheEdit) {
   const Clip clip = Load(Bandai("walk_normal_001"));
   StylizeOptions o;
