@@ -7,6 +7,7 @@
 #include <utility>
 #include <vector>
 
+#include "engine/features/body_track.h"
 #include "engine/features/features.h"
 #include "engine/motion/bvh.h"
 #include "engine/motion/forward_kinematics.h"
@@ -31,6 +32,12 @@ inline Result<AnalysedFile> AnalyseFile(const std::string& path) {
   CIRCUMPLEX_ASSIGN_OR_RETURN(Clip clip_30hz, ResampleClip(clip, kAnalysisRateHz));
   CIRCUMPLEX_ASSIGN_OR_RETURN(WindowFeatures features, ComputeWindowFeatures(clip_30hz, map, body));
   return AnalysedFile{std::move(clip_30hz), map, body, std::move(features)};
+}
+
+// The 30 Hz body track of a BVH file, as AnalyseFile measures it.
+inline Result<BodyTrack> TrackOfFile(const std::string& path) {
+  CIRCUMPLEX_ASSIGN_OR_RETURN(AnalysedFile analysed, AnalyseFile(path));
+  return BuildBodyTrack(analysed.clip_30hz, analysed.map, analysed.body);
 }
 
 }  // namespace circumplex::testing

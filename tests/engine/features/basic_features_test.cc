@@ -9,7 +9,6 @@
 #include <utility>
 #include <vector>
 
-#include "engine/features/body_track.h"
 #include "tests/engine/features/analysed_file.h"
 #include "tests/support/test_data.h"
 
@@ -35,9 +34,7 @@ TEST(FrameSeries, RangesEqualTheWholeTrackExactly) {
   // A dash: fast starts and stops, so the clip has deceleration peaks near
   // where ranges are cut.
   const std::string path = testing::DataDir() + "/bandai-namco-1/bvh/dataset-1_dash_active_001.bvh";
-  Result<testing::AnalysedFile> analysed = testing::AnalyseFile(path);
-  ASSERT_TRUE(analysed.ok()) << analysed.status().ToString();
-  Result<BodyTrack> track = BuildBodyTrack(analysed->clip_30hz, analysed->map, analysed->body);
+  const Result<BodyTrack> track = testing::TrackOfFile(path);
   ASSERT_TRUE(track.ok()) << track.status().ToString();
   const int n = track->num_frames;
   ASSERT_GT(n, 80);

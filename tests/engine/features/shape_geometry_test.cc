@@ -6,7 +6,6 @@
 #include <string>
 #include <vector>
 
-#include "engine/features/body_track.h"
 #include "engine/features/window_stats.h"
 #include "tests/engine/features/analysed_file.h"
 #include "tests/support/test_data.h"
@@ -54,9 +53,7 @@ TEST(SlidingHullAreas, MatchesHullOfEachSpan) {
 TEST(WindowSweptVolumes, RangesEqualTheWholeCallExactly) {
   CIRCUMPLEX_REQUIRE_DATA();
   const std::string path = testing::DataDir() + "/bandai-namco-1/bvh/dataset-1_walk_normal_001.bvh";
-  Result<testing::AnalysedFile> analysed = testing::AnalyseFile(path);
-  ASSERT_TRUE(analysed.ok()) << analysed.status().ToString();
-  Result<BodyTrack> track = BuildBodyTrack(analysed->clip_30hz, analysed->map, analysed->body);
+  const Result<BodyTrack> track = testing::TrackOfFile(path);
   ASSERT_TRUE(track.ok()) << track.status().ToString();
   for (int stride : {1, 3})
     for (int window : {10, 60})

@@ -69,6 +69,21 @@ TEST(WindowStats, SumsWithOffset) {
   EXPECT_EQ(sums, (std::vector<double>{5, 7, 9, 11}));
 }
 
+// Calls check(layout, span) for every layout of x's frames by the given
+// strides and windows, and every span length, each traced.
+template <typename Check>
+void ForEachLayoutAndSpan(int frames, std::initializer_list<int> strides,
+                          std::initializer_list<int> windows, std::initializer_list<int> spans,
+                          Check check) {
+  for (int stride : strides)
+    for (int window : windows)
+      for (int span : spans) {
+        SCOPED_TRACE("stride " + std::to_string(stride) + " window " + std::to_string(window) +
+                     " span " + std::to_string(span));
+        check(MakeWindowLayout(frames, window, stride), span);
+      }
+}
+
 // Spans of windows taken in order give the whole call's values to the bit,
 // whatever the span length, stride or window (the means' sums carry from
 // span to span); a span taken out of order restarts the carry and still
@@ -78,12 +93,9 @@ TEST(WindowStats, SpansInOrderEqualTheWholeCallExactly) {
   for (size_t i = 0; i < x.size(); ++i) x[i] = 1e3 + std::sin(0.37 * i) + 1e-4 * i * i;
   x[50] = -0.0;
   x[51] = 0.0;  // equal extremes of either sign are selected as the whole call does
-  for (int stride : {1, 3})
-    for (int window : {2, 11, 35})
-      for (int span : {1, 3, 4, 7, 64}) {
-        SCOPED_TRACE("stride " + std::to_string(stride) + " window " + std::to_string(window) +
-                     " span " + std::to_string(span));
-        const WindowLayout layout = MakeWindowLayout(static_cast<int>(x.size()), window, stride);
+  ForEachLayoutAndSpan(
+      static_cast<int>(x.size()), {1, 3}, {2, 11, 35}, {1, 3, 4, 7, 64},
+      [&](const WindowLayout& layout, int span) {
         const int n = layout.count;
         std::vector<double> mx(n), mn(n), sd(n), mean(n), sums(n);
         WindowStats(x.data(), layout, mx.data(), mn.data(), sd.data(), mean.data());
@@ -110,7 +122,7 @@ TEST(WindowStats, SpansInOrderEqualTheWholeCallExactly) {
         std::vector<double> again(range.count);
         WindowStats(x.data(), layout, range, &carry, nullptr, nullptr, nullptr, again.data());
         for (int k = 0; k < range.count; ++k) ASSERT_EQ(again[k], mean[back + k]);
-      }
+      });
 }
 
 // A span holding only the frames FramesRead names (every other value NaN,
@@ -119,41 +131,38 @@ TEST(WindowStats, ASpanOfTheFramesReadIsEnough) {
   std::vector<double> x(157);
   for (size_t i = 0; i < x.size(); ++i) x[i] = 2.0 + std::cos(0.21 * i) + 1e-3 * i;
   const double nan = std::nan("");
-  for (int stride : {1, 4})
-    for (int window : {3, 30})
-      for (int span : {1, 5, 40}) {
-        SCOPED_TRACE("stride " + std::to_string(stride) + " window " + std::to_string(window) +
-                     " span " + std::to_string(span));
-        const WindowLayout layout = MakeWindowLayout(static_cast<int>(x.size()), window, stride);
-        const int n = layout.count;
-        std::vector<double> mx(n), mn(n), sd(n), mean(n), sums(n);
-        WindowStats(x.data(), layout, mx.data(), mn.data(), sd.data(), mean.data());
-        WindowSums(x.data(), layout, 0, layout.length, sums.data());
-        MeanCarry carry;
-        for (int first = 0; first < n; first += span) {
-          const WindowRange range{first, std::min(span, n - first)};
-          const WindowRange frames = FramesRead(layout, range);
-          ASSERT_GE(frames.first, 0);
-          ASSERT_LE(frames.first + frames.count, static_cast<int>(x.size()));
-          // The span's frames copied out, between NaNs.
-          std::vector<double> held(x.size() + 2, nan);
-          std::copy(x.begin() + frames.first, x.begin() + frames.first + frames.count,
-                    held.begin() + 1);
-          const SeriesSpan part{held.data() + 1, frames.first, frames.count, x[0]};
-          std::vector<double> smx(range.count), smn(range.count), ssd(range.count),
-              smean(range.count), ssums(range.count);
-          WindowStats(part, layout, range, &carry, smx.data(), smn.data(), ssd.data(),
-                      smean.data());
-          WindowSums(part, layout, range, 0, layout.length, ssums.data());
-          for (int k = 0; k < range.count; ++k) {
-            ASSERT_EQ(smx[k], mx[first + k]) << "window " << first + k;
-            ASSERT_EQ(smn[k], mn[first + k]) << "window " << first + k;
-            ASSERT_EQ(smean[k], mean[first + k]) << "window " << first + k;
-            ASSERT_EQ(ssd[k], sd[first + k]) << "window " << first + k;
-            ASSERT_EQ(ssums[k], sums[first + k]) << "window " << first + k;
-          }
-        }
-      }
+  ForEachLayoutAndSpan(static_cast<int>(x.size()), {1, 4}, {3, 30}, {1, 5, 40},
+                       [&](const WindowLayout& layout, int span) {
+                         const int n = layout.count;
+                         std::vector<double> mx(n), mn(n), sd(n), mean(n), sums(n);
+                         WindowStats(x.data(), layout, mx.data(), mn.data(), sd.data(),
+                                     mean.data());
+                         WindowSums(x.data(), layout, 0, layout.length, sums.data());
+                         MeanCarry carry;
+                         for (int first = 0; first < n; first += span) {
+                           const WindowRange range{first, std::min(span, n - first)};
+                           const WindowRange frames = FramesRead(layout, range);
+                           ASSERT_GE(frames.first, 0);
+                           ASSERT_LE(frames.first + frames.count, static_cast<int>(x.size()));
+                           // The span's frames copied out, between NaNs.
+                           std::vector<double> held(x.size() + 2, nan);
+                           std::copy(x.begin() + frames.first,
+                                     x.begin() + frames.first + frames.count, held.begin() + 1);
+                           const SeriesSpan part{held.data() + 1, frames.first, frames.count, x[0]};
+                           std::vector<double> smx(range.count), smn(range.count), ssd(range.count),
+                               smean(range.count), ssums(range.count);
+                           WindowStats(part, layout, range, &carry, smx.data(), smn.data(),
+                                       ssd.data(), smean.data());
+                           WindowSums(part, layout, range, 0, layout.length, ssums.data());
+                           for (int k = 0; k < range.count; ++k) {
+                             ASSERT_EQ(smx[k], mx[first + k]) << "window " << first + k;
+                             ASSERT_EQ(smn[k], mn[first + k]) << "window " << first + k;
+                             ASSERT_EQ(smean[k], mean[first + k]) << "window " << first + k;
+                             ASSERT_EQ(ssd[k], sd[first + k]) << "window " << first + k;
+                             ASSERT_EQ(ssums[k], sums[first + k]) << "window " << first + k;
+                           }
+                         }
+                       });
 }
 
 }  // namespace
