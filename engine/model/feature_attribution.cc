@@ -15,6 +15,15 @@ AffectPoint Minus(const AffectPoint& a, const AffectPoint& b) {
   return AffectPoint{a.valence - b.valence, a.arousal - b.arousal};
 }
 
+// A probe of every window needs the clip's window matrix (one row each).
+Status CheckWindowMatrix(const Eigen::MatrixXd& windows) {
+  if (windows.rows() >= 1 && windows.cols() == kNumDerivedFeatures) return Status::Ok();
+  return InvalidArgumentError("feature attribution: " + std::to_string(windows.rows()) +
+                              " windows of " + std::to_string(windows.cols()) +
+                              " features, expected at least 1 window of " +
+                              std::to_string(kNumDerivedFeatures));
+}
+
 }  // namespace
 
 std::string DescribePush(const AffectPoint& push) {
@@ -26,7 +35,7 @@ std::string DescribePush(const AffectPoint& push) {
 
 Result<FeatureProbe> FeatureProbe::Create(const Model& model, const ClipFeatures& features) {
   const Eigen::MatrixXd& windows = features.windows.values;
-  if (windows.rows() < 1) return Create(model, features, Eigen::VectorXd());
+  CIRCUMPLEX_RETURN_IF_ERROR(CheckWindowMatrix(windows));
   return Create(model, features, windows.colwise().mean().transpose());
 }
 
@@ -54,12 +63,7 @@ Result<FeatureProbe> FeatureProbe::Create(const Model& model, const ClipFeatures
 
   const Eigen::MatrixXd& windows = features.windows.values;
   const Eigen::Index num_windows = windows.rows();
-  if (num_windows < 1 || windows.cols() != kNumDerivedFeatures) {
-    return InvalidArgumentError("feature attribution: " + std::to_string(num_windows) +
-                                " windows of " + std::to_string(windows.cols()) +
-                                " features, expected at least 1 window of " +
-                                std::to_string(kNumDerivedFeatures));
-  }
+  CIRCUMPLEX_RETURN_IF_ERROR(CheckWindowMatrix(windows));
   const bool assigned = features.assigned_by == &model.clusters;
   const size_t have = assigned ? features.window_clusters.size() : features.window_poses.size();
   if (have != static_cast<size_t>(num_windows)) {

@@ -69,7 +69,9 @@ TEST(FeatureAttributionValidity, RefusesBadInputAndNamesTinyPushes) {
   ASSERT_TRUE(model.ok()) << model.status().ToString();
   ClipFeatures none;
   none.windows.values.resize(0, kNumDerivedFeatures);
-  EXPECT_EQ(FeatureProbe::Create(**model, none).status().code(), StatusCode::kInvalidArgument);
+  const Status no_windows = FeatureProbe::Create(**model, none).status();
+  EXPECT_EQ(no_windows.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(no_windows.message().find("0 windows"), std::string::npos) << no_windows.message();
   ClipFeatures narrow;
   narrow.windows.values = Eigen::MatrixXd::Zero(3, 10);
   narrow.windows.center_frames = {17, 18, 19};
