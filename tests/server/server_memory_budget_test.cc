@@ -139,12 +139,17 @@ FloodResult Flood(const testing::ServerChild& child, const std::shared_ptr<grpc:
   for (int i = 0; i < kUploads; ++i) {
     uploads.emplace_back([&, i] {
       // A connection of its own (a distinct channel argument keeps gRPC
-      // from sharing one), closed when the upload ends.
+      // from sharing one), closed when the upload ends. Under TSan about
+      // one run in ten had one of its 48 connections fail to come up
+      // ("failed to connect to all addresses"), at the session's start as
+      // after; the call then waits for a connection, as a client retrying
+      // UNAVAILABLE would, and what is checked is what the server answers.
       grpc::ChannelArguments args;
       args.SetInt("circumplex.test_upload", i);
       auto own = pb::StylizerService::NewStub(
           grpc::CreateCustomChannel(child.address(), grpc::InsecureChannelCredentials(), args));
-      outcomes[i] = testing::Analyze(*own, requests, std::chrono::seconds(300));
+      outcomes[i] = testing::Analyze(*own, requests, std::chrono::seconds(300),
+                                     /*wait_for_ready=*/true);
     });
   }
   for (std::thread& t : uploads) t.join();

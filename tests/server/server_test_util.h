@@ -116,13 +116,17 @@ struct AnalyzeOutcome {
 };
 
 // Sends every request (stopping early if the server has already answered),
-// half-closes and waits for the reply.
+// half-closes and waits for the reply. With wait_for_ready, a connection
+// that fails to come up is retried until the deadline (gRPC's
+// wait-for-ready), as our clients retry UNAVAILABLE.
 inline AnalyzeOutcome Analyze(pb::StylizerService::Stub& stub,
                               const std::vector<pb::AnalyzeEmotionRequest>& requests,
-                              std::chrono::milliseconds timeout = std::chrono::seconds(120)) {
+                              std::chrono::milliseconds timeout = std::chrono::seconds(120),
+                              bool wait_for_ready = false) {
   AnalyzeOutcome out;
   grpc::ClientContext context;
   context.set_deadline(std::chrono::system_clock::now() + timeout);
+  context.set_wait_for_ready(wait_for_ready);
   auto writer = stub.AnalyzeEmotion(&context, &out.report);
   for (const pb::AnalyzeEmotionRequest& r : requests) {
     if (!writer->Write(r)) break;
