@@ -937,6 +937,15 @@ Status ValidateOutput(const PassContext& p, StylizeResult* result, Analysis* out
   return Status::Ok();
 }
 
+// An analysis without its keyframe rows (two thirds of a feature vector per
+// 30 Hz frame at the default stride): a pass that needs them refuses it
+// (ChooseTargets).
+void DropKeyframeRows(Analysis* analysis) {
+  analysis->keyframe_stride = 0;
+  analysis->keyframes = std::vector<Keyframe>();
+  analysis->keyframe_features = Eigen::MatrixXd();
+}
+
 // What a pass may take from, and must leave for, the loop around it
 // (RunPasses), so that no more than it needs is alive at once. All optional.
 struct PassHandover {
@@ -993,7 +1002,7 @@ Result<StylizeResult> StylizePass(const Model& model, const RcmFunctions& rcm, c
   // rows they were made from again.
   result.diagnostics.feature_changes = ExplainFeatures(p);
   if (handover.owned_input != nullptr) {
-    handover.owned_input->keyframe_features = Eigen::MatrixXd();
+    DropKeyframeRows(handover.owned_input);
   }
   const Clock::time_point ruled = Clock::now();
   result.timings.rules_s = Seconds(analysed, ruled);
@@ -1155,15 +1164,6 @@ struct PassLoop {
   int guided = 0;
   int cue_rejected = 0;  // passes discarded by the cue guard
 };
-
-// An analysis without its keyframe rows (two thirds of a feature vector per
-// 30 Hz frame at the default stride): a pass that needs them refuses it
-// (ChooseTargets).
-void DropKeyframeRows(Analysis* analysis) {
-  analysis->keyframe_stride = 0;
-  analysis->keyframes = std::vector<Keyframe>();
-  analysis->keyframe_features = Eigen::MatrixXd();
-}
 
 // The keyframe rows of `clip`'s analysis at `keyframe_stride` made again
 // where DropKeyframeRows took them (the analysis is deterministic, so they
