@@ -72,6 +72,29 @@ class Clip final {
   const std::vector<Eigen::Quaterniond>& local_rotations() const { return local_rotations_; }
   const std::vector<Eigen::Vector3d>& translations() const { return translations_; }
 
+  // Frames the buffers hold without reallocating: num_frames(), or more
+  // for a copy made with room (CopyWithRoom).
+  int frame_capacity() const;
+  // A copy whose buffers have room for `frames` frames (at least its own):
+  // a clip that grows in place later (slowed by ApplyTimeWarpInPlace) never
+  // holds a second buffer for it. Room never written is never resident.
+  Clip CopyWithRoom(int frames) const;
+  // Frame `frame`'s rotations (num_joints) and translations
+  // (num_translated_joints), writable: NormalizeFrame must follow a write.
+  Eigen::Quaterniond* mutable_frame_rotations(int frame) {
+    return local_rotations_.data() + static_cast<size_t>(frame) * num_joints();
+  }
+  Eigen::Vector3d* mutable_frame_translations(int frame) {
+    return translations_.data() + static_cast<size_t>(frame) * skeleton_.num_translated_joints();
+  }
+  // Sets the frame count within frame_capacity(), never reallocating (an
+  // error past it). Frames added hold identity rotations and zero
+  // translations until written.
+  Status ResizeWithinCapacity(int num_frames);
+  // Checks a frame's rotations and translations finite and normalises the
+  // rotations, the arithmetic Create applies to every frame.
+  Status NormalizeFrame(int frame);
+
  private:
   Clip(const Clip&) = default;
   Clip(Skeleton skeleton) : skeleton_(std::move(skeleton)) {}

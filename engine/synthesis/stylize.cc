@@ -818,38 +818,64 @@ struct PassRecipe {
   int edited_keyframes = 0;
 };
 
+// The frames `clip` has played at `tempo`: a copy of it made with room for
+// them is warped in place (ApplyTimeWarpInPlace).
+Result<int> FramesAtTempo(const Clip& clip, double tempo) {
+  if (tempo == 1.0) return clip.num_frames();
+  CIRCUMPLEX_ASSIGN_OR_RETURN(const TimeWarp warp, TimeWarp::Uniform(tempo));
+  CIRCUMPLEX_ASSIGN_OR_RETURN(const WarpTiming timing,
+                              PlanTimeWarp(clip.duration_s(), clip.frame_time_s(), warp));
+  return timing.frames;
+}
+
 // The output of `recipe` on `input`: InterpolateAndLockFeet's steps with the
-// contacts it found.
+// contacts it found, in one clip made with room for the warp.
 Result<Clip> RemakeOutput(const Clip& input, const PassRecipe& recipe) {
-  std::optional<Clip> spatial;
+  CIRCUMPLEX_ASSIGN_OR_RETURN(const int frames, FramesAtTempo(input, recipe.tempo));
+  Clip out = input.CopyWithRoom(frames);
   if (recipe.edited_keyframes > 0) {
-    CIRCUMPLEX_ASSIGN_OR_RETURN(
-        spatial,
-        ApplyKeyframeDeltas(input, Span<const KeyframeDelta>(recipe.deltas), recipe.interpolation));
+    CIRCUMPLEX_RETURN_IF_ERROR(ApplyKeyframeDeltasInPlace(Span<const KeyframeDelta>(recipe.deltas),
+                                                          recipe.interpolation, &out));
     if (recipe.contacts) {
-      CIRCUMPLEX_RETURN_IF_ERROR(LockFeet(input, *recipe.contacts, *recipe.rig, &*spatial));
+      CIRCUMPLEX_RETURN_IF_ERROR(LockFeet(input, *recipe.contacts, *recipe.rig, &out));
     }
   }
   if (recipe.tempo != 1.0) {
     CIRCUMPLEX_ASSIGN_OR_RETURN(const TimeWarp warp, TimeWarp::Uniform(recipe.tempo));
-    return ApplyTimeWarp(spatial ? *spatial : input, warp);
+    CIRCUMPLEX_RETURN_IF_ERROR(ApplyTimeWarpInPlace(warp, &out));
   }
-  if (spatial) return std::move(*spatial);
-  return input.Copy();
+  return out;
+}
+
+// The pass's input as the start of its output: `consumable` itself (the
+// pass's input, p.clip, which its caller no longer needs; it is left with
+// no frames), else a copy with room for `room_frames`.
+Status TakeInput(const PassContext& p, Clip* consumable, int room_frames, Clip* out) {
+  if (consumable == nullptr) {
+    *out = p.clip.CopyWithRoom(room_frames);
+    return Status::Ok();
+  }
+  CIRCUMPLEX_ASSIGN_OR_RETURN(
+      Clip no_frames, Clip::Create(consumable->skeleton(), consumable->frame_time_s(), 0, {}, {}));
+  *out = std::move(*consumable);
+  *consumable = std::move(no_frames);
+  return Status::Ok();
 }
 
 // The keyframes' changes interpolated to every input frame, the feet
 // locked, then the tempo applied: result->clip and its duration. With
 // `recipe`, what made it goes there (the deltas and the rig move out of p).
-// With `consumable` (the pass's input itself, p.clip, which its caller no
-// longer needs), the changes are made to it in place rather than to a copy,
-// once what the feet need of the input is measured; it is left with no
-// frames when that happens.
+// The output is made in one clip, warped in place: `consumable` (see
+// TakeInput), changed once what the feet need of the input is measured, or
+// a copy of the input with room for `room_frames` (at least the pass's
+// output; a later pass may slow it further).
 Status InterpolateAndLockFeet(PassContext& p, StylizeResult* result, PassRecipe* recipe,
-                              Clip* consumable) {
+                              Clip* consumable, int room_frames) {
   StylizeDiagnostics& diag = result->diagnostics;
   const DeltaInterpolation interpolation =
       p.options.cubic_interpolation ? DeltaInterpolation::kCubic : DeltaInterpolation::kSlerp;
+  CIRCUMPLEX_ASSIGN_OR_RETURN(const int output_frames, FramesAtTempo(p.clip, diag.tempo));
+  room_frames = std::max(room_frames, output_frames);
   std::optional<FootContacts> held;
   if (diag.edited_keyframes > 0) {
     const Span<const KeyframeDelta> deltas(p.deltas);
@@ -863,16 +889,8 @@ Status InterpolateAndLockFeet(PassContext& p, StylizeResult* result, PassRecipe*
         CIRCUMPLEX_ASSIGN_OR_RETURN(pins, MeasureFootPins(p.clip, *p.rig));
       }
     }
-    if (consumable != nullptr) {
-      CIRCUMPLEX_ASSIGN_OR_RETURN(
-          Clip no_frames,
-          Clip::Create(consumable->skeleton(), consumable->frame_time_s(), 0, {}, {}));
-      result->clip = std::move(*consumable);
-      *consumable = std::move(no_frames);
-      CIRCUMPLEX_RETURN_IF_ERROR(ApplyKeyframeDeltasInPlace(deltas, interpolation, &result->clip));
-    } else {
-      CIRCUMPLEX_ASSIGN_OR_RETURN(result->clip, ApplyKeyframeDeltas(p.clip, deltas, interpolation));
-    }
+    CIRCUMPLEX_RETURN_IF_ERROR(TakeInput(p, consumable, room_frames, &result->clip));
+    CIRCUMPLEX_RETURN_IF_ERROR(ApplyKeyframeDeltasInPlace(deltas, interpolation, &result->clip));
     if (p.options.pin_feet) {
       CIRCUMPLEX_ASSIGN_OR_RETURN(held, FeetToHold(p, diag.tempo, *input_feet, result->clip));
       input_feet.reset();
@@ -882,19 +900,17 @@ Status InterpolateAndLockFeet(PassContext& p, StylizeResult* result, PassRecipe*
                                       : LockFeet(p.clip, *held, *p.rig, &result->clip));
     }
     pins.reset();
+  } else {
+    // Unedited keyframes leave the input as it is, to be warped.
+    CIRCUMPLEX_RETURN_IF_ERROR(TakeInput(p, consumable, room_frames, &result->clip));
   }
-  // The warp below copies the clip: the keyframes' changes go first, unless
-  // the recipe keeps them to remake an edited output (an unedited one is
-  // remade from the tempo alone, RemakeOutput).
+  // The keyframes' changes go before the warp, unless the recipe keeps them
+  // to remake an edited output (an unedited one is remade from the tempo
+  // alone, RemakeOutput).
   if (recipe == nullptr || diag.edited_keyframes == 0) p.deltas = std::vector<KeyframeDelta>();
-  // Unedited keyframes leave the input as it is: it is warped, or copied,
-  // straight from p.clip (one clip fewer alive than copying it first).
-  const Clip& spatial = diag.edited_keyframes > 0 ? result->clip : p.clip;
   if (diag.tempo != 1.0) {
     CIRCUMPLEX_ASSIGN_OR_RETURN(const TimeWarp warp, TimeWarp::Uniform(diag.tempo));
-    CIRCUMPLEX_ASSIGN_OR_RETURN(result->clip, ApplyTimeWarp(spatial, warp));
-  } else if (diag.edited_keyframes == 0) {
-    result->clip = p.clip.Copy();
+    CIRCUMPLEX_RETURN_IF_ERROR(ApplyTimeWarpInPlace(warp, &result->clip));
   }
   result->output_duration_s = result->clip.duration_s();
   if (recipe != nullptr) {
@@ -960,6 +976,9 @@ struct PassHandover {
   // False on the loop's last pass: no later pass reads the output's
   // keyframe rows, so its analysis keeps none.
   bool next_pass_possible = true;
+  // Frames the clips the pass makes have room for (Clip::CopyWithRoom), so
+  // that this pass and later ones slow them in place.
+  int room_frames = 0;
   // Called with the output before it is validated; true discards the pass
   // there (it returns unvalidated, *output untouched): a check that needs
   // only the clip then spares the validation, and what it frees is not
@@ -1019,8 +1038,8 @@ Result<StylizeResult> StylizePass(const Model& model, const RcmFunctions& rcm, c
   //--- Interpolation to every input frame, feet locked, tempo.
   CIRCUMPLEX_RETURN_IF_ERROR(control.stop.Check("stylize"));
   progress(StylizeStage::kInterpolation, kStageStart[3]);
-  CIRCUMPLEX_RETURN_IF_ERROR(
-      InterpolateAndLockFeet(p, &result, handover.recipe, handover.consumable_input));
+  CIRCUMPLEX_RETURN_IF_ERROR(InterpolateAndLockFeet(
+      p, &result, handover.recipe, handover.consumable_input, handover.room_frames));
   ReleaseEditState(&p);
   // The input is not read again: a caller that can remake it frees it
   // before validation, the pass's largest transient.
@@ -1215,6 +1234,11 @@ Status RunPasses(const Model& model, const RcmFunctions& rcm, const Clip& clip,
   const HumanoidMap map = analysis->features.map;
   const BodyMetrics body = analysis->features.body;
   const StylizeOptions edit_options = CueGuardedOptions(options, request);
+  // The most frames a pass's output may reach: the input at the slowest
+  // tempo the edit allows, and a frame per pass for the warps' rounding.
+  CIRCUMPLEX_ASSIGN_OR_RETURN(const int slowest_frames,
+                              FramesAtTempo(clip, edit_options.tempo_range.min));
+  const int room_frames = slowest_frames + options.max_passes;
   // The first pass is the best until a later one beats it, and it is the
   // second pass's input too. What made it is kept so that the second pass
   // can take its clip (editing it in place) or free it once it has read it,
@@ -1250,6 +1274,7 @@ Status RunPasses(const Model& model, const RcmFunctions& rcm, const Clip& clip,
     // and a second loop starts from it again.
     if (pass > 0) handover.owned_input = &*last_output;
     handover.next_pass_possible = pass + 1 < options.max_passes;
+    handover.room_frames = room_frames;
     // The first pass is always kept, so its spatial edit must not add a
     // rotation jump either: fast motions (a dash, a run) already turn
     // joints by nearly the limit per frame and a small IK change pushes
@@ -1285,6 +1310,7 @@ Status RunPasses(const Model& model, const RcmFunctions& rcm, const Clip& clip,
       PassHandover redo;
       redo.recipe = handover.recipe;
       redo.next_pass_possible = handover.next_pass_possible;
+      redo.room_frames = room_frames;
       CIRCUMPLEX_ASSIGN_OR_RETURN(
           r, StylizePass(model, rcm, pass_input, *analysis, TempoOnly(pass_options), extraction,
                          control, PassProgress{control, pass, options.max_passes},

@@ -135,4 +135,123 @@ Result<Clip> ApplyTimeWarp(const Clip& clip, const TimeWarp& warp, int max_frame
   return Clip::Create(clip.skeleton(), dt, frames, std::move(rotations), std::move(translations));
 }
 
+namespace {
+
+// An input frame set aside before its slot was overwritten.
+struct SetAsideFrame {
+  int frame = 0;
+  std::vector<Eigen::Quaterniond> rotations;
+  std::vector<Eigen::Vector3d> translations;
+};
+
+// Output frames in the order ApplyTimeWarpInPlace writes them, and what
+// each reads. Output frame k goes to slot k, where input frame k was. A
+// warp that ends no longer than its input runs forwards (a faster one reads
+// at or past the slot it writes), a longer one backwards (a slower one reads
+// at or before it); a slot is set aside first when an output frame still to
+// come may read it, which a uniform warp needs for a frame or two at most.
+class InPlaceWarp {
+ public:
+  InPlaceWarp(const TimeWarp& warp, const WarpTiming& timing, Clip* clip)
+      : warp_(warp),
+        timing_(timing),
+        clip_(*clip),
+        inputs_(clip->num_frames()),
+        forward_(timing.frames <= clip->num_frames()),
+        last_(Blend(timing.frames - 1)) {}
+
+  Status Run() {
+    const int outputs = timing_.frames;
+    if (!forward_) CIRCUMPLEX_RETURN_IF_ERROR(clip_.ResizeWithinCapacity(outputs));
+    const int joints = clip_.num_joints();
+    const int slots = clip_.skeleton().num_translated_joints();
+    for (int i = 0; i < outputs; ++i) {
+      const int k = forward_ ? i : outputs - 1 - i;
+      const FrameBlend b = Blend(k);
+      DropSetAside(b);
+      if (k < inputs_ && ReadLater(k)) SetAside(k);
+      const Source first = SourceOf(b.first);
+      const Source second = SourceOf(b.second);
+      BlendFrames(joints, slots, first.rotations, second.rotations, first.translations,
+                  second.translations, b.weight, clip_.mutable_frame_rotations(k),
+                  clip_.mutable_frame_translations(k));
+      CIRCUMPLEX_RETURN_IF_ERROR(clip_.NormalizeFrame(k));
+    }
+    if (forward_) CIRCUMPLEX_RETURN_IF_ERROR(clip_.ResizeWithinCapacity(outputs));
+    return Status::Ok();
+  }
+
+ private:
+  struct Source {
+    const Eigen::Quaterniond* rotations;
+    const Eigen::Vector3d* translations;
+  };
+
+  FrameBlend Blend(int k) const {
+    return BlendAt(timing_.InputTime(warp_, k), clip_.frame_time_s(), inputs_);
+  }
+
+  // Whether an output frame written after k may read input frame k. The
+  // frames read only move one way as k does, so the next output frame's
+  // blend, and the last one's, bound them.
+  bool ReadLater(int k) const {
+    if (forward_) {
+      if (k + 1 >= timing_.frames) return false;
+      return Blend(k + 1).first <= k && last_.second >= k;
+    }
+    if (k == 0) return false;
+    return Blend(k - 1).second >= k;
+  }
+
+  void SetAside(int k) {
+    const int joints = clip_.num_joints();
+    const int slots = clip_.skeleton().num_translated_joints();
+    SetAsideFrame f;
+    f.frame = k;
+    f.rotations.assign(clip_.mutable_frame_rotations(k), clip_.mutable_frame_rotations(k) + joints);
+    f.translations.assign(clip_.mutable_frame_translations(k),
+                          clip_.mutable_frame_translations(k) + slots);
+    set_aside_.push_back(std::move(f));
+  }
+
+  // Frames set aside that no output frame from the one blending `b` on reads.
+  void DropSetAside(const FrameBlend& b) {
+    set_aside_.erase(std::remove_if(set_aside_.begin(), set_aside_.end(),
+                                    [&](const SetAsideFrame& f) {
+                                      return forward_ ? f.frame < b.first : f.frame > b.second;
+                                    }),
+                     set_aside_.end());
+  }
+
+  Source SourceOf(int frame) {
+    for (const SetAsideFrame& f : set_aside_) {
+      if (f.frame == frame) return Source{f.rotations.data(), f.translations.data()};
+    }
+    return Source{clip_.mutable_frame_rotations(frame), clip_.mutable_frame_translations(frame)};
+  }
+
+  const TimeWarp& warp_;
+  const WarpTiming& timing_;
+  Clip& clip_;
+  const int inputs_;
+  const bool forward_;
+  const FrameBlend last_;  // the last output frame's
+  std::vector<SetAsideFrame> set_aside_;
+};
+
+}  // namespace
+
+Status ApplyTimeWarpInPlace(const TimeWarp& warp, Clip* clip, int max_frames) {
+  if (clip == nullptr) return InvalidArgumentError("time warp: no clip");
+  if (warp.IsIdentity()) return Status::Ok();
+  CIRCUMPLEX_ASSIGN_OR_RETURN(
+      const WarpTiming timing,
+      PlanTimeWarp(clip->duration_s(), clip->frame_time_s(), warp, max_frames));
+  if (timing.frames > clip->frame_capacity()) {
+    CIRCUMPLEX_ASSIGN_OR_RETURN(*clip, ApplyTimeWarp(*clip, warp, max_frames));
+    return Status::Ok();
+  }
+  return InPlaceWarp(warp, timing, clip).Run();
+}
+
 }  // namespace circumplex

@@ -69,6 +69,15 @@ Result<WarpTiming> PlanTimeWarp(double duration_s, double frame_time_s, const Ti
 // than max_frames frames.
 Result<Clip> ApplyTimeWarp(const Clip& clip, const TimeWarp& warp, int max_frames = 10'000'000);
 
+// ApplyTimeWarp's clip, to the bit, made in the clip's own buffers: output
+// frames overwrite input frames that no later output frame reads (the few
+// still read are set aside first). A slower warp grows the clip within its
+// frame_capacity() (Clip::CopyWithRoom); past it, the clip is warped
+// through a copy as ApplyTimeWarp does. Errors as ApplyTimeWarp's, and the
+// clip is then left as it was only if the error came before any frame was
+// written (a non-finite sample leaves it part warped).
+Status ApplyTimeWarpInPlace(const TimeWarp& warp, Clip* clip, int max_frames = 10'000'000);
+
 }  // namespace circumplex
 
 #endif  // CIRCUMPLEX_ENGINE_SYNTHESIS_TIME_WARP_H_

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
+#include <string>
 #include <vector>
 
 #include "engine/motion/bvh.h"
@@ -137,6 +139,67 @@ TEST(TimeWarpTest, RealClipKeepsItsSkeletonAndLayout) {
   SampleClipAt(*clip, 6 * 1.2 * clip->frame_time_s(), r.data(), t.data());
   for (int j = 0; j < clip->num_joints(); ++j)
     EXPECT_QUAT_NEAR(out->local_rotation(6, j), r[j], 1e-9);
+}
+
+// ApplyTimeWarpInPlace against ApplyTimeWarp on a copy: the same bits, in
+// the clip's own buffers whenever they have room.
+void ExpectInPlaceMatchesCopy(const Clip& input, const TimeWarp& warp) {
+  const Result<Clip> copied = ApplyTimeWarp(input, warp);
+  ASSERT_TRUE(copied.ok()) << copied.status().ToString();
+  Clip clip = input.CopyWithRoom(copied->num_frames());
+  const Eigen::Quaterniond* buffer = clip.local_rotations().data();
+  const Status status = ApplyTimeWarpInPlace(warp, &clip);
+  ASSERT_TRUE(status.ok()) << status.ToString();
+  EXPECT_EQ(clip.local_rotations().data(), buffer) << "reallocated";
+  ASSERT_EQ(clip.num_frames(), copied->num_frames());
+  EXPECT_DOUBLE_EQ(clip.frame_time_s(), copied->frame_time_s());
+  // Byte for byte: a rounding difference anywhere fails.
+  ASSERT_EQ(clip.local_rotations().size(), copied->local_rotations().size());
+  EXPECT_EQ(0, std::memcmp(clip.local_rotations().data(), copied->local_rotations().data(),
+                           clip.local_rotations().size() * sizeof(Eigen::Quaterniond)));
+  ASSERT_EQ(clip.translations().size(), copied->translations().size());
+  EXPECT_EQ(0, std::memcmp(clip.translations().data(), copied->translations().data(),
+                           clip.translations().size() * sizeof(Eigen::Vector3d)));
+}
+
+TEST(TimeWarpTest, InPlaceGivesTheCopysFramesFasterSlowerAndVarying) {
+  const Clip clip = TurningClip(241, 120.0);
+  for (const double rate : {1.5, 1.0001, 0.9999, 0.8, 0.3, 3.7}) {
+    SCOPED_TRACE("rate " + std::to_string(rate));
+    ExpectInPlaceMatchesCopy(clip, *TimeWarp::Uniform(rate));
+  }
+  // Varying rates read ahead of the slot written in one part and behind it
+  // in another: the frames still read are set aside.
+  const std::vector<std::vector<double>> rates = {{0.5, 2.0, 0.7}, {2.0, 0.4, 1.6}};
+  for (const std::vector<double>& r : rates) {
+    SCOPED_TRACE("knots " + std::to_string(r[0]) + " " + std::to_string(r[1]));
+    ExpectInPlaceMatchesCopy(clip, *TimeWarp::FromKnots({0.2, 1.0, 1.8}, r));
+  }
+}
+
+TEST(TimeWarpTest, InPlaceOnARealClip) {
+  CIRCUMPLEX_REQUIRE_DATA();
+  const Result<Clip> clip = LoadBvhClip(testing::DataDir() + "/cmu-131/131_01.bvh");
+  ASSERT_TRUE(clip.ok()) << clip.status().ToString();
+  ExpectInPlaceMatchesCopy(*clip, *TimeWarp::Uniform(0.94));
+  ExpectInPlaceMatchesCopy(*clip, *TimeWarp::Uniform(1.2));
+}
+
+TEST(TimeWarpTest, InPlaceWithoutRoomWarpsThroughACopy) {
+  const Clip input = TurningClip(91, 30.0);
+  const Result<Clip> copied = ApplyTimeWarp(input, *TimeWarp::Uniform(0.7));
+  ASSERT_TRUE(copied.ok());
+  Clip clip = input.Copy();
+  ASSERT_LT(clip.frame_capacity(), copied->num_frames());
+  ASSERT_TRUE(ApplyTimeWarpInPlace(*TimeWarp::Uniform(0.7), &clip).ok());
+  ASSERT_EQ(clip.num_frames(), copied->num_frames());
+  for (int f = 0; f < clip.num_frames(); ++f) {
+    EXPECT_EQ(clip.local_rotation(f, 0).coeffs(), copied->local_rotation(f, 0).coeffs());
+  }
+  Clip too_long = input.Copy();
+  const Status refused = ApplyTimeWarpInPlace(*TimeWarp::Uniform(0.01), &too_long, 1000);
+  EXPECT_EQ(refused.code(), StatusCode::kOutOfRange);
+  EXPECT_EQ(too_long.num_frames(), 91);  // refused before any frame was written
 }
 
 }  // namespace
