@@ -17,8 +17,10 @@
 #include <cstdint>
 #include <limits>
 #include <map>
+#include <optional>
 
 #include "engine/common/ascii.h"
+#include "engine/motion/forward_kinematics.h"
 
 namespace circumplex {
 namespace {
@@ -636,16 +638,17 @@ constexpr UnitCandidate kUnits[] = {
 };
 constexpr double kTypicalHeightM = 1.7;
 
-// The map and the positions must fit the clip before anything is read.
+// The map (and the positions, when given: `num_positions` of them) must fit
+// the clip before anything is read.
 Status CheckMeasureInputs(const Clip& clip, const HumanoidMap& map,
-                          Span<const Eigen::Vector3d> world_positions) {
+                          std::optional<size_t> num_positions) {
   const int frames = clip.num_frames();
   const int joints = clip.num_joints();
   if (frames <= 0) return InvalidArgumentError("cannot measure a body in a clip with no frames");
-  if (world_positions.size() != static_cast<size_t>(frames) * joints) {
+  if (num_positions && *num_positions != static_cast<size_t>(frames) * joints) {
     return InvalidArgumentError("expected " + std::to_string(static_cast<size_t>(frames) * joints) +
                                 " world positions (frames x joints), got " +
-                                std::to_string(world_positions.size()));
+                                std::to_string(*num_positions));
   }
   for (int i = 0; i < kNumBodyParts; ++i) {
     const int j = map.joint[i];
@@ -660,41 +663,95 @@ Status CheckMeasureInputs(const Clip& clip, const HumanoidMap& map,
   return Status::Ok();
 }
 
-// World positions as frames x joints, read by (frame, joint).
-class FramePositions {
- public:
-  FramePositions(Span<const Eigen::Vector3d> world_positions, int frames, int joints)
-      : world_positions_(world_positions), frames_(frames), joints_(joints) {}
+// The candidate up directions, axis-major: index 2 * axis + (sign < 0).
+constexpr int kNumUpCandidates = 6;
+double CandidateSign(int candidate) { return candidate % 2 == 0 ? 1.0 : -1.0; }
+int CandidateOf(int up_axis, double up_sign) { return 2 * up_axis + (up_sign < 0.0 ? 1 : 0); }
 
-  const Eigen::Vector3d& operator()(int frame, int joint) const {
-    return world_positions_[static_cast<size_t>(frame) * joints_ + joint];
+// What MeasureBody reads from a clip's frames, gathered one frame at a time
+// in clip order, so a caller never needs the whole clip's world positions:
+// the summed pelvis-to-head vector, every joint's position at the frames the
+// bone lengths are sampled at, and, because the up axis is known only once
+// every frame is in, the summed hip drop and each frame's lowest foot along
+// every candidate up direction (six doubles a frame). Each is the same
+// expression, summed in the same frame order, as a read of the whole clip's
+// positions would take, so the body is the same to the bit either way.
+class BodyFrames {
+ public:
+  BodyFrames(const Clip& clip, const HumanoidMap& map)
+      : map_(map), frames_(clip.num_frames()), joints_(clip.num_joints()) {
+    const int samples = std::min(frames_, kMaxLengthSamples);
+    for (int k = 0; k < samples; ++k) {
+      sample_frames_.push_back(static_cast<int>(static_cast<int64_t>(k) * frames_ / samples));
+    }
+    sampled_.resize(sample_frames_.size() * static_cast<size_t>(joints_));
+    for (std::vector<double>& lowest : lowest_foot_) lowest.resize(frames_);
   }
+
+  // Frame `frame`'s world positions (num_joints), frames taken 0, 1, 2, ...
+  void Add(int frame, const Eigen::Vector3d* world) {
+    torso_sum_ += world[map_[BodyPart::kHead]] - world[map_[BodyPart::kPelvis]];
+    const Eigen::Vector3d mid_hips =
+        0.5 * (world[map_[BodyPart::kLeftHip]] + world[map_[BodyPart::kRightHip]]);
+    const BodyPart feet[] = {BodyPart::kLeftFoot, BodyPart::kLeftToe, BodyPart::kRightFoot,
+                             BodyPart::kRightToe};
+    for (int c = 0; c < kNumUpCandidates; ++c) {
+      const int axis = c / 2;
+      const double sign = CandidateSign(c);
+      hip_drop_sum_[c] += sign * (world[map_[BodyPart::kPelvis]] - mid_hips)[axis];
+      double low = std::numeric_limits<double>::infinity();
+      for (BodyPart p : feet) {
+        if (map_[p] >= 0) low = std::min(low, sign * world[map_[p]][axis]);
+      }
+      lowest_foot_[c][frame] = low;
+    }
+    if (next_sample_ < sample_frames_.size() && sample_frames_[next_sample_] == frame) {
+      std::copy(world, world + joints_, sampled_.begin() + next_sample_ * joints_);
+      ++next_sample_;
+    }
+  }
+
   int frames() const { return frames_; }
   int joints() const { return joints_; }
+  const Eigen::Vector3d& torso_sum() const { return torso_sum_; }
+  double hip_drop_sum(const BodyMetrics& up) const {
+    return hip_drop_sum_[CandidateOf(up.up_axis, up.up_sign)];
+  }
+  // Each frame's lowest foot or toe height along the up direction; taken.
+  std::vector<double> TakeLowestFoot(const BodyMetrics& up) {
+    std::vector<double> out = std::move(lowest_foot_[CandidateOf(up.up_axis, up.up_sign)]);
+    for (std::vector<double>& lowest : lowest_foot_) lowest = std::vector<double>();
+    return out;
+  }
+  size_t num_samples() const { return sample_frames_.size(); }
+  // Joint `joint`'s position at the k-th sampled frame.
+  const Eigen::Vector3d& sampled(size_t k, int joint) const {
+    return sampled_[k * joints_ + joint];
+  }
 
  private:
-  Span<const Eigen::Vector3d> world_positions_;
+  const HumanoidMap& map_;
   int frames_;
   int joints_;
+  Eigen::Vector3d torso_sum_ = Eigen::Vector3d::Zero();
+  std::array<double, kNumUpCandidates> hip_drop_sum_{};
+  std::array<std::vector<double>, kNumUpCandidates> lowest_foot_;
+  std::vector<int> sample_frames_;  // kMaxLengthSamples at most, evenly spaced
+  size_t next_sample_ = 0;
+  std::vector<Eigen::Vector3d> sampled_;  // [sample * joints + joint]
 };
 
 // Distances between joints as medians over up to kMaxLengthSamples evenly
 // spaced frames.
 class BoneMeter {
  public:
-  BoneMeter(const FramePositions& pos, const Skeleton& skeleton) : pos_(pos), skeleton_(skeleton) {
-    const int frames = pos.frames();
-    const int samples = std::min(frames, kMaxLengthSamples);
-    for (int k = 0; k < samples; ++k) {
-      sample_frames_.push_back(static_cast<int>(static_cast<int64_t>(k) * frames / samples));
-    }
-    scratch_.resize(sample_frames_.size());
-  }
+  BoneMeter(const BodyFrames& frames, const Skeleton& skeleton)
+      : frames_(frames), skeleton_(skeleton), scratch_(frames.num_samples()) {}
 
   // Median distance between joints a and b.
   double Distance(int a, int b) {
-    for (size_t k = 0; k < sample_frames_.size(); ++k) {
-      scratch_[k] = (pos_(sample_frames_[k], a) - pos_(sample_frames_[k], b)).norm();
+    for (size_t k = 0; k < scratch_.size(); ++k) {
+      scratch_[k] = (frames_.sampled(k, a) - frames_.sampled(k, b)).norm();
     }
     std::nth_element(scratch_.begin(), scratch_.begin() + scratch_.size() / 2, scratch_.end());
     return scratch_[scratch_.size() / 2];
@@ -704,7 +761,7 @@ class BoneMeter {
   // ancestor): the spine's length whatever its curvature in this clip.
   double ChainLength(int from, int to) {
     double len = 0.0;
-    std::vector<bool> on_path(pos_.joints(), false);
+    std::vector<bool> on_path(frames_.joints(), false);
     for (int p = to; p >= 0; p = skeleton_.parent(p)) on_path[p] = true;
     int j = from;
     for (; j >= 0 && !on_path[j]; j = skeleton_.parent(j)) {
@@ -717,19 +774,15 @@ class BoneMeter {
   }
 
  private:
-  const FramePositions& pos_;
+  const BodyFrames& frames_;
   const Skeleton& skeleton_;
-  std::vector<int> sample_frames_;
   std::vector<double> scratch_;  // one value per sampled frame
 };
 
 // Up axis and sign from the mean pelvis-to-head vector over frames.
-Status FindUpAxis(const FramePositions& pos, const HumanoidMap& map, BodyMetrics* out) {
-  Eigen::Vector3d torso = Eigen::Vector3d::Zero();
-  for (int f = 0; f < pos.frames(); ++f) {
-    torso += pos(f, map[BodyPart::kHead]) - pos(f, map[BodyPart::kPelvis]);
-  }
-  torso /= pos.frames();
+Status FindUpAxis(const BodyFrames& frames, BodyMetrics* out) {
+  Eigen::Vector3d torso = frames.torso_sum();
+  torso /= frames.frames();
   if (!torso.allFinite() || torso.norm() <= 0.0) {
     return InvalidArgumentError("head and pelvis coincide on average, so no up axis");
   }
@@ -759,14 +812,8 @@ Status MeasureLegs(BoneMeter* meter, const HumanoidMap& map, double spine, doubl
 
 // The hip joints sit below the pelvis joint; that drop is part of the
 // height (CMU: ~9 cm), measured along the up axis in the mean pose.
-double MeanHipDrop(const FramePositions& pos, const HumanoidMap& map, const BodyMetrics& up) {
-  double hip_drop = 0.0;
-  for (int f = 0; f < pos.frames(); ++f) {
-    const Eigen::Vector3d mid_hips =
-        0.5 * (pos(f, map[BodyPart::kLeftHip]) + pos(f, map[BodyPart::kRightHip]));
-    hip_drop += up.up_sign * (pos(f, map[BodyPart::kPelvis]) - mid_hips)[up.up_axis];
-  }
-  return std::max(0.0, hip_drop / pos.frames());
+double MeanHipDrop(const BodyFrames& frames, const BodyMetrics& up) {
+  return std::max(0.0, frames.hip_drop_sum(up) / frames.frames());
 }
 
 // Standing height from the measured ankle-to-head-joint length plus the
@@ -791,44 +838,57 @@ Status SetHeightAndUnit(double measured, BodyMetrics* out) {
 
 // Floor: the level the lowest foot joint comes down to, as the
 // kFloorPercentile of the per-frame lowest foot or toe height.
-double FloorHeight(const FramePositions& pos, const HumanoidMap& map, const BodyMetrics& up) {
-  const int frames = pos.frames();
-  std::vector<double> lowest(frames);
-  const BodyPart feet[] = {BodyPart::kLeftFoot, BodyPart::kLeftToe, BodyPart::kRightFoot,
-                           BodyPart::kRightToe};
-  for (int f = 0; f < frames; ++f) {
-    double low = std::numeric_limits<double>::infinity();
-    for (BodyPart p : feet) {
-      if (map[p] >= 0) low = std::min(low, up.up_sign * pos(f, map[p])[up.up_axis]);
-    }
-    lowest[f] = low;
-  }
-  const size_t k = static_cast<size_t>(kFloorPercentile * (frames - 1));
+double FloorHeight(BodyFrames* frames, const BodyMetrics& up) {
+  std::vector<double> lowest = frames->TakeLowestFoot(up);
+  const size_t k = static_cast<size_t>(kFloorPercentile * (frames->frames() - 1));
   std::nth_element(lowest.begin(), lowest.begin() + k, lowest.end());
   return lowest[k];
 }
 
-}  // namespace
-
 // Up axis first (the hip drop and the floor are measured along it), then
 // the spine and legs for the height and unit, then the floor.
-Result<BodyMetrics> MeasureBody(const Clip& clip, const HumanoidMap& map,
-                                Span<const Eigen::Vector3d> world_positions) {
-  CIRCUMPLEX_RETURN_IF_ERROR(CheckMeasureInputs(clip, map, world_positions));
-  const FramePositions pos(world_positions, clip.num_frames(), clip.num_joints());
+Result<BodyMetrics> Measure(const Skeleton& skeleton, const HumanoidMap& map, BodyFrames* frames) {
   BodyMetrics out;
-  CIRCUMPLEX_RETURN_IF_ERROR(FindUpAxis(pos, map, &out));
+  CIRCUMPLEX_RETURN_IF_ERROR(FindUpAxis(*frames, &out));
 
-  BoneMeter meter(pos, clip.skeleton());
+  BoneMeter meter(*frames, skeleton);
   const double spine = meter.ChainLength(map[BodyPart::kHead], map[BodyPart::kPelvis]);
   double legs[2];
   CIRCUMPLEX_RETURN_IF_ERROR(MeasureLegs(&meter, map, spine, legs));
-  const double hip_drop = MeanHipDrop(pos, map, out);
+  const double hip_drop = MeanHipDrop(*frames, out);
 
   const double measured = 0.5 * (legs[0] + legs[1]) + hip_drop + spine;
   CIRCUMPLEX_RETURN_IF_ERROR(SetHeightAndUnit(measured, &out));
-  out.floor_height_units = FloorHeight(pos, map, out);
+  out.floor_height_units = FloorHeight(frames, out);
   return out;
+}
+
+}  // namespace
+
+Result<BodyMetrics> MeasureBody(const Clip& clip, const HumanoidMap& map,
+                                Span<const Eigen::Vector3d> world_positions) {
+  CIRCUMPLEX_RETURN_IF_ERROR(CheckMeasureInputs(clip, map, world_positions.size()));
+  const size_t joints = static_cast<size_t>(clip.num_joints());
+  BodyFrames frames(clip, map);
+  for (int f = 0; f < clip.num_frames(); ++f) {
+    frames.Add(f, world_positions.data() + static_cast<size_t>(f) * joints);
+  }
+  return Measure(clip.skeleton(), map, &frames);
+}
+
+Result<BodyMetrics> MeasureBody(const Clip& clip, const HumanoidMap& map) {
+  CIRCUMPLEX_RETURN_IF_ERROR(CheckMeasureInputs(clip, map, std::nullopt));
+  // Forward kinematics one frame at a time into a frame-sized scratch.
+  const size_t joints = static_cast<size_t>(clip.num_joints());
+  std::vector<Eigen::Vector3d> positions(joints);
+  std::vector<Eigen::Quaterniond> rotations(joints);
+  BodyFrames frames(clip, map);
+  for (int f = 0; f < clip.num_frames(); ++f) {
+    ComputeFramePose(clip, f, Span<Eigen::Vector3d>(positions),
+                     Span<Eigen::Quaterniond>(rotations));
+    frames.Add(f, positions.data());
+  }
+  return Measure(clip.skeleton(), map, &frames);
 }
 
 }  // namespace circumplex

@@ -68,6 +68,13 @@ struct BodyMetrics {
 Result<BodyMetrics> MeasureBody(const Clip& clip, const HumanoidMap& map,
                                 Span<const Eigen::Vector3d> world_positions);
 
+// The same body from the clip alone, by forward kinematics one frame at a
+// time: the whole clip's world positions are never held (what it keeps is
+// six doubles a frame and every joint at up to 256 sampled frames), for
+// the price of its own pass of forward kinematics. The same arithmetic in
+// the same order, so the same metrics to the bit. Errors as above.
+Result<BodyMetrics> MeasureBody(const Clip& clip, const HumanoidMap& map);
+
 }  // namespace circumplex
 
 #endif  // CIRCUMPLEX_ENGINE_MOTION_HUMANOID_H_

@@ -12,7 +12,9 @@
 #include <gtest/gtest.h>
 #include <Eigen/Geometry>
 
+#include "engine/motion/bvh.h"
 #include "engine/motion/forward_kinematics.h"
+#include "tests/support/test_data.h"
 
 namespace circumplex {
 namespace {
@@ -821,6 +823,67 @@ TEST(MeasureBodyTest, UpAxisComesFromFramesNotTheRestPose) {
   EXPECT_EQ(m.metrics.unit_name, "cm");
   EXPECT_NEAR(m.metrics.height_units, kHeightCm, 0.05 * kHeightCm);
   EXPECT_NEAR(m.metrics.floor_height_units, kToeHeightCm, 1e-9);
+}
+
+// MeasureBody without positions (forward kinematics frame by frame) gives
+// the body MeasureBody gives from the whole clip's positions, to the bit,
+// whatever the up axis, sign and unit, and past the 256 frames the bone
+// lengths sample (so only some frames are sampled).
+void ExpectSameBody(const BodyMetrics& a, const BodyMetrics& b, const std::string& what) {
+  EXPECT_EQ(a.up_axis, b.up_axis) << what;
+  EXPECT_EQ(a.up_sign, b.up_sign) << what;
+  EXPECT_EQ(a.unit_name, b.unit_name) << what;
+  EXPECT_EQ(a.metres_per_unit, b.metres_per_unit) << what;
+  EXPECT_EQ(a.height_units, b.height_units) << what;
+  EXPECT_EQ(a.height_m, b.height_m) << what;
+  EXPECT_EQ(a.floor_height_units, b.floor_height_units) << what;
+}
+
+TEST(MeasureBodyTest, FrameByFrameEqualsWholeClipPositions) {
+  Eigen::Matrix3d z_up, y_down, x_down;
+  z_up << 1, 0, 0, 0, 0, -1, 0, 1, 0;
+  y_down << 1, 0, 0, 0, -1, 0, 0, 0, -1;
+  x_down << 0, -1, 0, 1, 0, 0, 0, 0, 1;  // standard Y up -> file -X
+  const std::pair<const char*, Eigen::Matrix3d> frames_of[] = {
+      {"y up cm", Eigen::Matrix3d::Identity()},
+      {"z up m", 0.01 * z_up},
+      {"y down", y_down},
+      {"x down, inch", x_down / 2.54}};
+  for (const auto& [name, file_from_std] : frames_of) {
+    for (int frames : {1, 7, 256, 601}) {
+      Result<Clip> clip = WalkingClip(frames, file_from_std);
+      ASSERT_TRUE(clip.ok()) << clip.status().ToString();
+      const Measured m = Measure(*clip);
+      Result<BodyMetrics> streamed = MeasureBody(*clip, m.map);
+      ASSERT_TRUE(streamed.ok()) << streamed.status().ToString();
+      ExpectSameBody(*streamed, m.metrics, std::string(name) + ", " + std::to_string(frames));
+    }
+  }
+  // A real clip, whose bone lengths vary a little from frame to frame.
+  Result<Clip> sample = LoadBvhClip(testing::SampleClip());
+  ASSERT_TRUE(sample.ok()) << sample.status().ToString();
+  const Measured m = Measure(*sample);
+  ASSERT_GT(sample->num_frames(), 256);
+  Result<BodyMetrics> streamed = MeasureBody(*sample, m.map);
+  ASSERT_TRUE(streamed.ok()) << streamed.status().ToString();
+  ExpectSameBody(*streamed, m.metrics, "sample clip");
+}
+
+TEST(MeasureBodyTest, FrameByFrameValidity) {
+  Result<Clip> clip = WalkingClip(4, Eigen::Matrix3d::Identity());
+  ASSERT_TRUE(clip.ok()) << clip.status().ToString();
+  Result<HumanoidMap> map = MapHumanoid(clip->skeleton());
+  ASSERT_TRUE(map.ok()) << map.status().ToString();
+  Result<Clip> empty = WalkingClip(0, Eigen::Matrix3d::Identity());
+  ASSERT_TRUE(empty.ok());
+  Result<BodyMetrics> r = MeasureBody(*empty, *map);
+  ASSERT_FALSE(r.ok());
+  ExpectContains(r.status().message(), "no frames");
+  HumanoidMap bad = *map;
+  bad.joint[static_cast<int>(BodyPart::kHead)] = clip->num_joints();
+  r = MeasureBody(*clip, bad);
+  ASSERT_FALSE(r.ok());
+  ExpectContains(r.status().message(), "head");
 }
 
 }  // namespace
