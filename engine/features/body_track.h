@@ -24,19 +24,31 @@
 namespace circumplex {
 
 struct BodyTrack {
-  int num_frames = 0;
+  int num_frames = 0;  // the clip's frames, whether or not all are held
   double frame_time_s = 0.0;
+  // The first frame held: positions and side_axes hold frames [first_frame,
+  // first_frame + held_frames()) of the clip's num_frames. 0 and every frame
+  // but for one span's track of a long clip (BuildBodyTrackSpan), whose
+  // readers must keep to the frames it holds.
+  int first_frame = 0;
   // False for a missing optional part (toes); its positions are zero.
   std::array<bool, kNumBodyParts> present{};
-  // positions[frame * kNumBodyParts + part], body heights.
+  // positions[(frame - first_frame) * kNumBodyParts + part], body heights.
   std::vector<Eigen::Vector3d> positions;
-  // Per frame: unit horizontal (x, y) vector from the right hip to the left
-  // hip, the pelvis heading's sideways axis (see ComputeSideAxes).
+  // Per frame (side_axes[frame - first_frame]): unit horizontal (x, y)
+  // vector from the right hip to the left hip, the pelvis heading's
+  // sideways axis (see ComputeSideAxes).
   std::vector<Eigen::Vector2d> side_axes;
 
-  const Eigen::Vector3d& at(int frame, BodyPart part) const {
-    return positions[static_cast<size_t>(frame) * kNumBodyParts + static_cast<int>(part)];
+  int held_frames() const { return static_cast<int>(side_axes.size()); }
+  // The parts of a held frame, kNumBodyParts of them.
+  const Eigen::Vector3d* frame_parts(int frame) const {
+    return positions.data() + static_cast<size_t>(frame - first_frame) * kNumBodyParts;
   }
+  const Eigen::Vector3d& at(int frame, BodyPart part) const {
+    return frame_parts(frame)[static_cast<int>(part)];
+  }
+  const Eigen::Vector2d& side_axis(int frame) const { return side_axes[frame - first_frame]; }
 };
 
 // Checks the map and body against the clip, runs forward kinematics and
@@ -52,13 +64,66 @@ Result<BodyTrack> BuildBodyTrack(const Clip& clip, const HumanoidMap& map, const
 Result<BodyTrack> BuildBodyTrack(const Clip& clip, const HumanoidMap& map, const BodyMetrics& body,
                                  Span<const Eigen::Vector3d> world_positions);
 
-// Fills track->side_axes. The hip-to-hip vector projected on the ground
-// defines the heading; when it is degenerate (hips one above the other,
-// shorter than 1e-6 body heights horizontally) the shoulders' vector is used,
-// and when that is degenerate too the previous frame's axis is carried
-// forward (before the first usable frame, that frame's axis; the world x axis
-// if no frame has one).
+// Fills track->side_axes (a track holding every frame). The hip-to-hip
+// vector projected on the ground defines the heading; when it is degenerate
+// (hips one above the other, shorter than 1e-6 body heights horizontally)
+// the shoulders' vector is used, and when that is degenerate too the
+// previous frame's axis is carried forward (before the first usable frame,
+// that frame's axis; the world x axis if no frame has one).
 void ComputeSideAxes(BodyTrack* track);
+
+// ComputeSideAxes' axes from a clip's frames given one at a time in order
+// (each frame's parts in track coordinates, TrackFrameConverter), so a
+// caller need not hold the whole track to have them: the same axes to the
+// bit. What it holds is the axes themselves.
+class SideAxesBuilder {
+ public:
+  explicit SideAxesBuilder(int num_frames);
+  // The next frame's kNumBodyParts parts.
+  void Add(const Eigen::Vector3d* parts);
+  // Every frame's axis, once num_frames frames are in.
+  std::vector<Eigen::Vector2d> Finish();
+
+ private:
+  std::vector<Eigen::Vector2d> axes_;
+  int next_ = 0;
+  int first_valid_ = -1;
+  int last_valid_ = -1;
+};
+
+// The conversion of one frame's world positions into the track's
+// coordinates, BuildBodyTrack's own, for callers that take the frames one at
+// a time (a long clip's analysis, which never holds its whole track).
+class TrackFrameConverter {
+ public:
+  // Errors as BuildBodyTrack's.
+  static Result<TrackFrameConverter> Make(const Clip& clip, const HumanoidMap& map,
+                                          const BodyMetrics& body);
+  // One frame's world positions (the clip's num_joints) into out[part],
+  // kNumBodyParts of them; a missing part's is zero.
+  void Convert(const Eigen::Vector3d* world, Eigen::Vector3d* out) const;
+  const std::array<bool, kNumBodyParts>& present() const { return present_; }
+
+ private:
+  TrackFrameConverter(const HumanoidMap& map, const BodyMetrics& body);
+
+  HumanoidMap map_;
+  BodyMetrics body_;
+  std::array<bool, kNumBodyParts> present_{};
+  int ax_ = 0, ay_ = 0;
+  double inv_height_ = 0.0;
+};
+
+// The track of frames [first, first + count) of the clip only (first_frame
+// = first, num_frames the clip's), by forward kinematics of those frames:
+// at every frame it holds, the whole clip's track (BuildBodyTrack) to the
+// bit. The side axes depend on the frames before (ComputeSideAxes carries
+// them), so the caller gives the whole clip's (SideAxesBuilder), of which
+// the span's are copied. Errors as BuildBodyTrack's, and for a range
+// outside the clip or side axes that do not fit it.
+Result<BodyTrack> BuildBodyTrackSpan(const Clip& clip, const HumanoidMap& map,
+                                     const BodyMetrics& body, Span<const Eigen::Vector2d> side_axes,
+                                     int first, int count);
 
 }  // namespace circumplex
 

@@ -70,8 +70,9 @@ void WindowSweptVolumes(const BodyTrack& track, const WindowLayout& layout, Wind
     size_t i = boxed ? static_cast<size_t>(f - f0) * num_parts : 0;
     double low = std::numeric_limits<double>::infinity();
     double high = -low;
+    const Eigen::Vector3d* frame = track.frame_parts(f);
     for (int j = 0; j < num_parts; ++j) {
-      const Eigen::Vector3d& p = track.positions[static_cast<size_t>(f) * kNumBodyParts + parts[j]];
+      const Eigen::Vector3d& p = frame[parts[j]];
       if (boxed) {
         xs[i] = p.x();
         ys[i] = p.y();
@@ -93,7 +94,7 @@ void WindowSweptVolumes(const BodyTrack& track, const WindowLayout& layout, Wind
   const int run = layout.length * num_parts;
   for (int k = 0; k < range.count; ++k) {
     const int window = range.first + k;
-    const Eigen::Vector2d& u = track.side_axes[layout.center(window)];
+    const Eigen::Vector2d& u = track.side_axis(layout.center(window));
     const size_t begin = static_cast<size_t>(layout.start(window) - f0) * num_parts;
     out[k] = HorizontalBoxArea(xs.data() + begin, ys.data() + begin, run, u) * (high[k] - low[k]);
   }

@@ -114,7 +114,8 @@ typename View::Scalar SelectedBoxVolume(const View& track, int frame, const BoxS
 // centre frame (the space the body sweeps during the window).
 void WindowSweptVolumes(const BodyTrack& track, const WindowLayout& layout, double* out);
 // The same for the windows of `range` (out[k - range.first]), reading and
-// holding only the frames they need.
+// holding only the frames they need: FramesRead(layout, range), which a
+// span's track (BodyTrack::first_frame) may be all that holds.
 void WindowSweptVolumes(const BodyTrack& track, const WindowLayout& layout, WindowRange range,
                         double* out);
 

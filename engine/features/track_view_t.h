@@ -131,19 +131,34 @@ struct Stencil {
 // ValueDiff(frame, a, b). The frames are treated as a whole clip:
 // derivatives use one-sided differences at its first and last frames.
 
+// Per-frame values of the frames [first_frame, ...) of a clip, read by
+// the clip's frame number (a span's track holds only some frames).
+template <typename V>
+struct FramesFrom {
+  const V* values = nullptr;  // values[frame - first_frame]
+  int first_frame = 0;
+
+  FramesFrom() = default;
+  FramesFrom(const V* v, int first = 0) : values(v), first_frame(first) {}  // NOLINT: implicit
+  const V& operator[](int frame) const { return values[frame - first_frame]; }
+};
+
 // Plain: every part's positions in one array of doubles (a BodyTrack, or a
 // window's values); no part varies.
 template <typename T>
 struct TrackViewT {
   static_assert(std::is_same_v<T, double>, "the plain view holds values");
   using Scalar = T;
-  const Vec3T<T>* positions = nullptr;  // [frame * kNumBodyParts + part], body heights
-  int num_frames = 0;
-  const bool* present = nullptr;               // kNumBodyParts flags
-  const Eigen::Vector2d* side_axes = nullptr;  // per frame
+  // [(frame - first_frame) * kNumBodyParts + part], body heights
+  const Vec3T<T>* positions = nullptr;
+  int first_frame = 0;                    // the first frame held (BodyTrack::first_frame)
+  int num_frames = 0;                     // the clip's
+  const bool* present = nullptr;          // kNumBodyParts flags
+  FramesFrom<Eigen::Vector2d> side_axes;  // per frame
 
   const Vec3T<T>& at(int frame, BodyPart part) const {
-    return positions[static_cast<size_t>(frame) * kNumBodyParts + static_cast<int>(part)];
+    return positions[static_cast<size_t>(frame - first_frame) * kNumBodyParts +
+                     static_cast<int>(part)];
   }
   Vec3T<T> Diff(int frame, BodyPart a, BodyPart b) const { return at(frame, a) - at(frame, b); }
   static constexpr bool varies(BodyPart) { return false; }
@@ -175,9 +190,10 @@ struct TrackViewT {
 inline TrackViewT<double> ViewOf(const BodyTrack& track) {
   TrackViewT<double> v;
   v.positions = track.positions.data();
+  v.first_frame = track.first_frame;
   v.num_frames = track.num_frames;
   v.present = track.present.data();
-  v.side_axes = track.side_axes.data();
+  v.side_axes = FramesFrom<Eigen::Vector2d>(track.side_axes.data(), track.first_frame);
   return v;
 }
 
