@@ -176,4 +176,22 @@ FrameSeries ComputeFrameSeries(const BodyTrack& track, int first, int count) {
   return s;
 }
 
+WindowRange FrameSeriesReads(int num_frames, double frame_time_s, int first, int count) {
+  const int n = num_frames;
+  first = std::clamp(first, 0, n);
+  count = std::clamp(count, 0, n - first);
+  if (count == 0) return WindowRange{first, 0};
+  const int end = first + count;
+  // ComputeKinematics: body speeds two frames beyond the range, each a
+  // velocity stencil one frame further out (the accelerations' and jerks'
+  // stencils, and the one-sided ones at the track's ends, stay inside that).
+  int lo = std::max(0, first - 3), hi = std::min(n, end + 3);
+  // ComputeSpace: the pelvis path from the first area span's start to the
+  // last one's end (the pelvis steps read one frame back, inside the above).
+  const int span = AreaSpanFrames(n, frame_time_s);
+  lo = std::min(lo, AreaSpanStart(first, span, n));
+  hi = std::max(hi, AreaSpanStart(end - 1, span, n) + span);
+  return WindowRange{lo, hi - lo};
+}
+
 }  // namespace circumplex::features_internal

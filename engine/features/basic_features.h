@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "engine/features/body_track.h"
+#include "engine/features/window_stats.h"
 
 namespace circumplex::features_internal {
 
@@ -135,6 +136,15 @@ FrameSeries ComputeFrameSeries(const BodyTrack& track);
 // those frames (and two more either side for the deceleration peaks, one
 // second's span for the area).
 FrameSeries ComputeFrameSeries(const BodyTrack& track, int first, int count);
+
+// The track frames [first, first + count) that ComputeFrameSeries(track,
+// first, count) reads for a track of `num_frames` frames at `frame_time_s`
+// (first and count clamped as it clamps them): the range's own, three
+// frames either side for the deceleration peaks' speeds (each a central
+// difference), and the pelvis path of the area spans the range's frames
+// take. A span's track holding these (BodyTrack::first_frame) gives the
+// whole track's series.
+WindowRange FrameSeriesReads(int num_frames, double frame_time_s, int first, int count);
 
 // 15: deceleration peaks of the body-wide speed (basic_series_t.h's
 // BodySpeed) of n >= 2 frames. Its rate of change is a central difference

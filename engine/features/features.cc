@@ -54,6 +54,30 @@ Status CheckOptions(int num_frames, double frame_rate_hz, const FeatureOptions& 
   return Status::Ok();
 }
 
+Status CheckSpan(int span_windows) {
+  if (span_windows < 1) {
+    return InvalidArgumentError("a span must hold at least 1 window, got " +
+                                std::to_string(span_windows));
+  }
+  return Status::Ok();
+}
+
+// A span's track must be of the clip and hold the frames asked for.
+Status CheckSpanTrack(const BodyTrack& track, int num_frames, WindowRange frames) {
+  const int held = track.held_frames();
+  if (track.num_frames != num_frames ||
+      track.positions.size() != static_cast<size_t>(held) * kNumBodyParts ||
+      track.first_frame > frames.first || track.first_frame + held < frames.first + frames.count) {
+    return InvalidArgumentError("span track: frames " + std::to_string(track.first_frame) + " to " +
+                                std::to_string(track.first_frame + held - 1) + " of " +
+                                std::to_string(track.num_frames) + " held, frames " +
+                                std::to_string(frames.first) + " to " +
+                                std::to_string(frames.first + frames.count - 1) + " of " +
+                                std::to_string(num_frames) + " needed");
+  }
+  return Status::Ok();
+}
+
 // Writes one basic feature's statistics over `range`'s windows into its
 // columns (rows 0 .. range.count - 1 of `values`).
 void WriteStats(const SeriesSpan& x, const WindowLayout& layout, WindowRange range,
@@ -90,12 +114,13 @@ struct RowSource {
 
 constexpr int kNumStatCalls = static_cast<int>(std::size(kStatSeries)) + 3;
 
-// A source without series yet (FillSeries makes them).
-RowSource MakeRowSource(const BodyTrack& track, const FeatureOptions& options) {
+// A source without series yet (FillSeries makes them), for a clip of
+// `num_frames` frames at `frame_time_s`.
+RowSource MakeRowSource(int num_frames, double frame_time_s, const FeatureOptions& options) {
   RowSource src;
-  src.layout = features_internal::MakeWindowLayout(track.num_frames, options.window_frames,
-                                                   options.window_stride);
-  src.frame_time_s = track.frame_time_s;
+  src.layout =
+      features_internal::MakeWindowLayout(num_frames, options.window_frames, options.window_stride);
+  src.frame_time_s = frame_time_s;
   src.carries.resize(kNumStatCalls);
   return src;
 }
@@ -167,7 +192,7 @@ std::vector<int> WindowCenterFrames(int num_frames, const FeatureOptions& option
 Result<WindowFeatures> ComputeWindowFeatures(BodyTrack track, const FeatureOptions& options,
                                              const std::function<void()>& release) {
   CIRCUMPLEX_RETURN_IF_ERROR(CheckOptions(track.num_frames, 1.0 / track.frame_time_s, options));
-  RowSource src = MakeRowSource(track, options);
+  RowSource src = MakeRowSource(track.num_frames, track.frame_time_s, options);
   FillSeries(track, WindowRange{0, track.num_frames}, &src);
   const WindowLayout& layout = src.layout;
   // 37: total volume, the box around every body part over every frame of
@@ -194,24 +219,39 @@ Result<WindowFeatures> ComputeWindowFeatures(BodyTrack track, const FeatureOptio
 Status ComputeWindowFeatureSpans(BodyTrack track, const FeatureOptions& options, int span_windows,
                                  const WindowRowsSink& sink, const std::function<void()>& release) {
   CIRCUMPLEX_RETURN_IF_ERROR(CheckOptions(track.num_frames, 1.0 / track.frame_time_s, options));
-  if (span_windows < 1) {
-    return InvalidArgumentError("a span must hold at least 1 window, got " +
-                                std::to_string(span_windows));
-  }
+  CIRCUMPLEX_RETURN_IF_ERROR(CheckSpan(span_windows));
+  if (release) release();
+  // Every span reads the whole track, which stays.
+  return ComputeWindowFeatureSpans(
+      track.num_frames, track.frame_time_s, options, span_windows,
+      [&track](int, int) -> Result<const BodyTrack*> { return &track; }, sink);
+}
+
+Status ComputeWindowFeatureSpans(int num_frames, double frame_time_s, const FeatureOptions& options,
+                                 int span_windows, const SpanTrackSource& track_of,
+                                 const WindowRowsSink& sink) {
+  CIRCUMPLEX_RETURN_IF_ERROR(CheckOptions(num_frames, 1.0 / frame_time_s, options));
+  CIRCUMPLEX_RETURN_IF_ERROR(CheckSpan(span_windows));
   // The per-frame series (a third of the decoded clip for the whole clip)
   // and the swept volumes' (37, as above) per-frame coordinates are made a
-  // span at a time from the track, which stays: each span's cover the
-  // frames its windows read (FramesRead), so its rows are the whole clip's.
-  RowSource src = MakeRowSource(track, options);
+  // span at a time: each span's cover the frames its windows read
+  // (FramesRead), so its rows are the whole clip's, and are made from a
+  // track holding the frames those read (FrameSeriesReads, a superset of
+  // what the swept volumes read).
+  RowSource src = MakeRowSource(num_frames, frame_time_s, options);
   const WindowLayout& layout = src.layout;
-  if (release) release();
 
   Eigen::MatrixXd rows;
   for (int first = 0; first < layout.count; first += span_windows) {
     const WindowRange range{first, std::min(span_windows, layout.count - first)};
-    FillSeries(track, features_internal::FramesRead(layout, range), &src);
+    const WindowRange frames = features_internal::FramesRead(layout, range);
+    const WindowRange reads =
+        features_internal::FrameSeriesReads(num_frames, frame_time_s, frames.first, frames.count);
+    CIRCUMPLEX_ASSIGN_OR_RETURN(const BodyTrack* track, track_of(reads.first, reads.count));
+    CIRCUMPLEX_RETURN_IF_ERROR(CheckSpanTrack(*track, num_frames, reads));
+    FillSeries(*track, frames, &src);
     rows.setZero(range.count, kNumDerivedFeatures);
-    features_internal::WindowSweptVolumes(track, layout, range, rows.col(FirstColumn(37)).data());
+    features_internal::WindowSweptVolumes(*track, layout, range, rows.col(FirstColumn(37)).data());
     FillRows(&src, range, &rows);
     CIRCUMPLEX_RETURN_IF_ERROR(sink(first, rows));
   }

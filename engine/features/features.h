@@ -113,11 +113,29 @@ using WindowRowsSink = std::function<Status(int first_window, const Eigen::Matri
 // to `sink` a span at a time, in window order (the memory of a span rather
 // than of the whole clip's matrix, which is about the decoded clip's size).
 // Every row equals the whole computation's to the bit, whatever the span.
-// `release` as above. Errors: as above, a span of fewer than 1 window, and
+// The whole track is held throughout (the overload after this one holds a
+// span's). `release` as above. Errors: as above, a span of fewer than 1 window, and
 // the sink's.
 Status ComputeWindowFeatureSpans(BodyTrack track, const FeatureOptions& options, int span_windows,
                                  const WindowRowsSink& sink,
                                  const std::function<void()>& release = nullptr);
+
+// One span's track for the overload below: a track holding at least
+// frames [first_frame, first_frame + num_frames) of the clip (a span's,
+// BuildBodyTrackSpan, or the whole clip's), valid until the next call.
+using SpanTrackSource = std::function<Result<const BodyTrack*>(int first_frame, int num_frames)>;
+
+// The same rows for a clip of `num_frames` frames at `frame_time_s` whose
+// track comes a span at a time from `track_of`, called once per span in
+// window order with the frames that span's series and swept volumes read:
+// a clip too long to hold its whole track (about half the decoded clip)
+// then holds a span's. Every row equals the whole computation's to the
+// bit, provided each track is the whole clip's at the frames it holds.
+// Errors: as above, the source's, and a track that does not hold the
+// frames asked for.
+Status ComputeWindowFeatureSpans(int num_frames, double frame_time_s, const FeatureOptions& options,
+                                 int span_windows, const SpanTrackSource& track_of,
+                                 const WindowRowsSink& sink);
 
 // The centre frames ComputeWindowFeatures gives a clip of `num_frames`
 // frames at kAnalysisRateHz (WindowFeatures::center_frames), without

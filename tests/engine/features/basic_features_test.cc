@@ -68,5 +68,55 @@ TEST(FrameSeries, RangesEqualTheWholeTrackExactly) {
   EXPECT_EQ(ComputeFrameSeries(*track, n + 5, 3).num_frames, 0);
 }
 
+// A span's track holding only the frames FrameSeriesReads names (sliced
+// from the whole track, BodyTrack::first_frame) gives the whole track's
+// series: ranges cut across the area spans (30 frames) and next to the
+// deceleration peaks, and at both ends of the clip.
+TEST(FrameSeries, ASpanTrackOfTheFramesReadGivesTheWholeSeries) {
+  CIRCUMPLEX_REQUIRE_DATA();
+  const std::string path = testing::DataDir() + "/bandai-namco-1/bvh/dataset-1_dash_active_001.bvh";
+  const Result<BodyTrack> track = testing::TrackOfFile(path);
+  ASSERT_TRUE(track.ok()) << track.status().ToString();
+  const int n = track->num_frames;
+  const FrameSeries whole = ComputeFrameSeries(*track);
+  std::vector<std::pair<int, int>> ranges = {{0, 1},      {0, 4},     {1, 2},     {3, 1},
+                                             {14, 3},     {15, 1},    {16, 30},   {40, 33},
+                                             {n - 16, 2}, {n - 4, 4}, {n - 1, 1}, {0, n}};
+  // Each deceleration peak, as the first, last and only frame of a range.
+  for (int f = 0; f < n; ++f) {
+    if (whole[kDecelerationPeak][f] > 0.0) {
+      ranges.push_back({f, 1});
+      if (f + 5 <= n) ranges.push_back({f, 5});
+      if (f >= 4) ranges.push_back({f - 4, 5});
+    }
+  }
+  ASSERT_GT(ranges.size(), 12u) << "no deceleration peak: the ranges test too little";
+  for (const auto& [first, count] : ranges) {
+    SCOPED_TRACE("frames " + std::to_string(first) + " + " + std::to_string(count));
+    const WindowRange reads = FrameSeriesReads(n, track->frame_time_s, first, count);
+    ASSERT_GE(reads.first, 0);
+    ASSERT_LE(reads.first, first);
+    ASSERT_GE(reads.first + reads.count, first + count);
+    ASSERT_LE(reads.first + reads.count, n);
+    BodyTrack span;
+    span.num_frames = n;
+    span.frame_time_s = track->frame_time_s;
+    span.first_frame = reads.first;
+    span.present = track->present;
+    span.positions.assign(
+        track->frame_parts(reads.first),
+        track->frame_parts(reads.first) + static_cast<size_t>(reads.count) * kNumBodyParts);
+    span.side_axes.assign(track->side_axes.begin() + reads.first,
+                          track->side_axes.begin() + reads.first + reads.count);
+    ExpectRangeOfWhole(whole, ComputeFrameSeries(span, first, count));
+  }
+  // The reads of a range in the middle: three frames either side, the
+  // area spans' half width (15 frames) beyond that.
+  const WindowRange middle = FrameSeriesReads(n, track->frame_time_s, 40, 10);
+  EXPECT_EQ(middle.first, 40 - 15);
+  EXPECT_EQ(middle.first + middle.count, 50 + 14);
+  EXPECT_EQ(FrameSeriesReads(n, track->frame_time_s, n + 3, 2).count, 0);
+}
+
 }  // namespace
 }  // namespace circumplex::features_internal
