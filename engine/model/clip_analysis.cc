@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "engine/features/body_track.h"
+#include "engine/model/clip_span_analysis.h"
 #include "engine/motion/forward_kinematics.h"
 #include "engine/motion/resample.h"
 
@@ -43,33 +44,36 @@ Result<ClipFeatures> Extract(const Clip& clip, const ClipExtractionOptions& opti
                                 " needed");
   }
 
-  // What needs the world positions (the body, its track, the poses) takes
-  // them first. They and the track (each about half the decoded clip) are
-  // allocated one after the other. For a whole matrix (about the decoded
-  // size) both are released together once the per-frame series are made,
-  // just before the matrix, which then reuses their memory rather than
-  // adding to the peak. Span by span there is no such matrix, and the world
-  // positions go before the series come. The centre frames come first, so
-  // nothing small lies between the two.
   FeatureOptions feature_options;
   feature_options.window_stride = options.window_stride;
   const std::vector<int> centers = WindowCenterFrames(out.analysed_frames, feature_options);
   if (centers.empty()) return InternalError("feature extraction gave no windows");
-  // A clip longer than one span never holds its world positions and its
-  // track together: the body and the poses are taken from the positions,
-  // which then go, and the track is made after them by forward kinematics
-  // frame by frame (BuildBodyTrack without positions: the same arithmetic,
-  // so the same values). That is a second pass of forward kinematics, which
-  // a clip of one span does not pay.
-  const bool track_after_poses =
-      sink != nullptr && centers.size() > static_cast<size_t>(options.span_windows);
+  for (const int frame : centers) {
+    if (frame < 0 || frame >= out.analysed_frames) {
+      return InternalError("window centre frame " + std::to_string(frame) + " out of range");
+    }
+  }
+  // A clip longer than one span holds neither its world positions nor its
+  // track whole (each about half the decoded clip): it is gone through by
+  // forward kinematics three times (clip_span_analysis.h), the same
+  // arithmetic, so the same values.
+  if (sink != nullptr && centers.size() > static_cast<size_t>(options.span_windows)) {
+    CIRCUMPLEX_RETURN_IF_ERROR(clip_analysis_internal::AnalyseSpanBySpan(
+        *analysed, options, feature_options, centers, *sink, &out));
+    return out;
+  }
+
+  // A clip of one span takes the body, its track and the poses from the
+  // world positions, one pass of forward kinematics. They and the track
+  // (each about half the decoded clip) are allocated one after the other.
+  // For a whole matrix (about the decoded size) both are released together
+  // once the per-frame series are made, just before the matrix, which then
+  // reuses their memory rather than adding to the peak. The centre frames
+  // come first, so nothing small lies between the two.
   std::vector<Eigen::Vector3d> world = WorldPositions(*analysed);
   CIRCUMPLEX_ASSIGN_OR_RETURN(out.body, MeasureBody(*analysed, out.map, world));
-  BodyTrack track;
-  if (!track_after_poses) {
-    CIRCUMPLEX_ASSIGN_OR_RETURN(
-        track, BuildBodyTrack(*analysed, out.map, out.body, Span<const Eigen::Vector3d>(world)));
-  }
+  CIRCUMPLEX_ASSIGN_OR_RETURN(BodyTrack track, BuildBodyTrack(*analysed, out.map, out.body,
+                                                              Span<const Eigen::Vector3d>(world)));
 
   const int num_joints = analysed->num_joints();
   const Span<const Eigen::Vector3d> all(world);
@@ -81,9 +85,6 @@ Result<ClipFeatures> Extract(const Clip& clip, const ClipExtractionOptions& opti
     out.window_poses.reserve(centers.size());
   }
   for (const int frame : centers) {
-    if (frame < 0 || frame >= out.analysed_frames) {
-      return InternalError("window centre frame " + std::to_string(frame) + " out of range");
-    }
     CIRCUMPLEX_ASSIGN_OR_RETURN(
         PoseDescriptor pose,
         ComputePoseDescriptor(all.subspan(static_cast<size_t>(frame) * num_joints, num_joints),
@@ -110,9 +111,6 @@ Result<ClipFeatures> Extract(const Clip& clip, const ClipExtractionOptions& opti
   }
   out.windows.center_frames = centers;
   release();
-  if (track_after_poses) {
-    CIRCUMPLEX_ASSIGN_OR_RETURN(track, BuildBodyTrack(*analysed, out.map, out.body));
-  }
   CIRCUMPLEX_RETURN_IF_ERROR(ComputeWindowFeatureSpans(
       std::move(track), feature_options, options.span_windows,
       [&](int first, const Eigen::MatrixXd& rows) { return (*sink)(out, first, rows); }));

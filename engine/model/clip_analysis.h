@@ -7,7 +7,9 @@
 //
 // ExtractClipFeatures does that part (ExtractClipFeatureSpans hands the
 // window rows over a span at a time instead of as one matrix, the way
-// analysis runs: ExtractAndPredict); it needs no model (analysis passes
+// analysis runs: ExtractAndPredict; for a clip longer than one span it
+// holds neither the world positions nor the body track whole, see
+// clip_span_analysis.h); it needs no model (analysis passes
 // the model's clusters so that each centre pose is assigned at once rather
 // than kept). PredictClip then normalises each window, assigns its centre
 // pose to the nearest medoid (unless that is done), and runs that cluster's

@@ -220,5 +220,61 @@ TEST(ClipAnalysis, SpansOfWindowsPredictAsTheWholeMatrixDoes) {
       }).ok());
 }
 
+void ExpectSamePose(const PoseDescriptor& a, const PoseDescriptor& b, const std::string& what) {
+  ASSERT_EQ(a.height, b.height) << what;
+  for (int bone = 0; bone < kNumPoseBones; ++bone) {
+    ASSERT_TRUE(a.bones[bone].coeffs() == b.bones[bone].coeffs()) << what << " bone " << bone;
+  }
+}
+
+// A clip longer than one span is gone through by forward kinematics frame
+// by frame, never holding its world positions or whole track: its body,
+// window poses, sampled poses and rows are the whole extraction's to the
+// bit, with or without clusters assigned, for window strides of 1 and 3.
+TEST(ClipAnalysis, ALongClipSpanBySpanHasTheWholeExtractionsPosesAndBody) {
+  Result<Clip> clip = LoadBvhClip(testing::SourceDir() + "/samples/131_01.bvh");
+  ASSERT_TRUE(clip.ok()) << clip.status().ToString();
+  for (const int stride : {1, 3}) {
+    ClipExtractionOptions options;
+    options.window_stride = stride;
+    options.pose_stride = 7;
+    const Result<ClipFeatures> whole = ExtractClipFeatures(*clip, options);
+    ASSERT_TRUE(whole.ok()) << whole.status().ToString();
+    const int windows = whole->windows.num_windows();
+    for (const int span : {1, 9, windows - 1}) {
+      SCOPED_TRACE("stride " + std::to_string(stride) + " span " + std::to_string(span));
+      options.span_windows = span;
+      Eigen::MatrixXd rows_seen(windows, kNumDerivedFeatures);
+      Result<ClipFeatures> spans = ExtractClipFeatureSpans(
+          *clip, options, [&](const ClipFeatures& f, int first, const Eigen::MatrixXd& rows) {
+            EXPECT_EQ(f.window_poses.size(), static_cast<size_t>(windows)) << "poses first";
+            rows_seen.middleRows(first, rows.rows()) = rows;
+            return Status::Ok();
+          });
+      ASSERT_TRUE(spans.ok()) << spans.status().ToString();
+      EXPECT_TRUE(rows_seen == whole->windows.values);
+      const BodyMetrics& a = spans->body;
+      const BodyMetrics& b = whole->body;
+      EXPECT_EQ(a.up_axis, b.up_axis);
+      EXPECT_EQ(a.up_sign, b.up_sign);
+      EXPECT_EQ(a.unit_name, b.unit_name);
+      EXPECT_EQ(a.height_units, b.height_units);
+      EXPECT_EQ(a.floor_height_units, b.floor_height_units);
+      EXPECT_EQ(spans->windows.center_frames, whole->windows.center_frames);
+      ASSERT_EQ(spans->window_poses.size(), whole->window_poses.size());
+      for (size_t w = 0; w < spans->window_poses.size(); ++w) {
+        ExpectSamePose(spans->window_poses[w], whole->window_poses[w],
+                       "window " + std::to_string(w));
+      }
+      ASSERT_EQ(spans->sampled_poses.size(), whole->sampled_poses.size());
+      ASSERT_GT(spans->sampled_poses.size(), 10u);
+      for (size_t k = 0; k < spans->sampled_poses.size(); ++k) {
+        ExpectSamePose(spans->sampled_poses[k], whole->sampled_poses[k],
+                       "sample " + std::to_string(k));
+      }
+    }
+  }
+}
+
 }  // namespace
 }  // namespace circumplex
