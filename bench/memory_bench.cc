@@ -19,18 +19,17 @@
 // decoded values of the input and the output together, the figure that
 // stays comparable whatever the tempo.
 //
-// What an edit holds at its peak. The analyses read the clip a span of
-// windows at a time, so none holds more than the body track (0.4x) and a
-// span's buffers besides the clip (Analyze: 0.63x in all). A later pass
-// edits its input in place, the rules make each keyframe's problem when
-// they need it, the tempo rule holds three sums per order, and the warped
-// input that later passes are judged against is made frame by frame.
-// What remains: the walk (tempo kept) peaks while its first pass's output
-// is validated: that output (1.17x), the analysis, the first pass's
-// keyframe changes (kept to remake it, 0.23x) and the keyframe rows of the
-// caller's analysis and of the output's (0.18x each). The slowed edit
-// peaks while a later pass warps its edited input into its output: both
-// clips are alive for the copy (1.17x and 1.25x).
+// What an edit holds at its peak. The analyses of a clip longer than one
+// span never hold its world positions or its whole body track: each span's
+// track is made by forward kinematics (Analyze: 0.28x in all). A later pass
+// edits its input in place, each pass warps its output in place (made with
+// room for the slowest tempo the edit allows), the rules make each
+// keyframe's problem when they need it, the tempo rule holds three sums per
+// order, and the warped input that later passes are judged against is made
+// frame by frame. What remains: both edits peak in their second pass's
+// rules, which hold its input (the first pass's output, 1.17x or 1.25x),
+// its whole body track (0.45x), the keyframe rows of its input's analysis
+// (0.18x) and the first pass's keyframe changes (kept to remake it, 0.23x).
 #include <benchmark/benchmark.h>
 #include <malloc.h>
 
