@@ -175,10 +175,12 @@ std::vector<int> AllFeatureColumns() {
 Result<WindowTrack> MakeWindowTrack(const BodyTrack& track, int window_begin, int window_end,
                                     int context_frames) {
   const int n = track.num_frames;
-  if (n < 0 || track.positions.size() != static_cast<size_t>(n) * kNumBodyParts ||
-      track.side_axes.size() != static_cast<size_t>(n)) {
-    return InvalidArgumentError("body track arrays do not match its " + std::to_string(n) +
-                                " frames");
+  const int held = track.held_frames();
+  if (n < 0 || track.first_frame < 0 || track.first_frame + held > n ||
+      track.positions.size() != static_cast<size_t>(held) * kNumBodyParts) {
+    return InvalidArgumentError("body track arrays do not match its " + std::to_string(held) +
+                                " frames held from frame " + std::to_string(track.first_frame) +
+                                " of " + std::to_string(n));
   }
   if (window_begin < 0 || window_end > n || window_begin >= window_end) {
     return InvalidArgumentError("window [" + std::to_string(window_begin) + ", " +
@@ -196,6 +198,13 @@ Result<WindowTrack> MakeWindowTrack(const BodyTrack& track, int window_begin, in
                                 std::to_string(kMinFeatureFrames) + " frames, got " +
                                 std::to_string(end - begin));
   }
+  // A span's track (BodyTrack::first_frame) must hold every frame read.
+  if (begin < track.first_frame || end > track.first_frame + held) {
+    return InvalidArgumentError("window frames [" + std::to_string(begin) + ", " +
+                                std::to_string(end) + ") are not all in the track's frames [" +
+                                std::to_string(track.first_frame) + ", " +
+                                std::to_string(track.first_frame + held) + ")");
+  }
   WindowTrack w;
   w.num_frames = end - begin;
   w.first_frame = begin;
@@ -203,9 +212,8 @@ Result<WindowTrack> MakeWindowTrack(const BodyTrack& track, int window_begin, in
   w.window_end = window_end - begin;
   w.frame_time_s = track.frame_time_s;
   w.present = track.present;
-  w.positions.assign(track.positions.begin() + static_cast<size_t>(begin) * kNumBodyParts,
-                     track.positions.begin() + static_cast<size_t>(end) * kNumBodyParts);
-  w.side_axes.assign(track.side_axes.begin() + begin, track.side_axes.begin() + end);
+  w.positions.assign(track.frame_parts(begin), track.frame_parts(end));
+  w.side_axes.assign(&track.side_axis(begin), &track.side_axis(begin) + (end - begin));
   return w;
 }
 

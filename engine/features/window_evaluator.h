@@ -182,8 +182,10 @@ int WindowContextFrames(Span<const int> columns, double frame_time_s);
 
 // Frames [window_begin - context_frames, window_end + context_frames) of
 // `track`, cut to the track, with the window [window_begin, window_end) in
-// track frames. Errors: a window outside the track or empty, a negative
-// context, a track whose arrays disagree with num_frames, fewer than
+// track frames. A span's track (BodyTrack::first_frame) gives the whole
+// track's window when it holds those frames. Errors: a window outside the
+// track or empty, a negative context, a track whose arrays disagree with
+// the frames it holds, frames to read that it does not hold, fewer than
 // kMinFeatureFrames frames held.
 Result<WindowTrack> MakeWindowTrack(const BodyTrack& track, int window_begin, int window_end,
                                     int context_frames);

@@ -181,33 +181,45 @@ bool KeyframeCoefficients::IsIdentity() const {
 Result<RuleBody> MeasureRuleBody(const Clip& clip, const HumanoidMap& map, const BodyMetrics& body,
                                  const BodyTrack& track) {
   if (track.num_frames < 1) return InvalidArgumentError("rule body: empty track");
-  std::vector<double> legs, pelvis_above_hips, ankles, arms[2];
-  double torso_reach = 0.0;
-  for (int f = 0; f < track.num_frames; ++f) {
-    torso_reach = std::max(torso_reach, (track.at(f, P::kHead) - track.at(f, P::kPelvis)).norm());
-    const P arm_parts[2][3] = {{P::kLeftShoulder, P::kLeftElbow, P::kLeftHand},
-                               {P::kRightShoulder, P::kRightElbow, P::kRightHand}};
-    for (int side = 0; side < 2; ++side) {
-      const auto& [shoulder, elbow, hand] = arm_parts[side];
-      arms[side].push_back((track.at(f, shoulder) - track.at(f, elbow)).norm() +
-                           (track.at(f, elbow) - track.at(f, hand)).norm());
-    }
-    for (const auto& [hip, knee, foot] :
-         {std::array<P, 3>{P::kLeftHip, P::kLeftKnee, P::kLeftFoot},
-          std::array<P, 3>{P::kRightHip, P::kRightKnee, P::kRightFoot}}) {
-      legs.push_back((track.at(f, hip) - track.at(f, knee)).norm() +
-                     (track.at(f, knee) - track.at(f, foot)).norm());
-    }
-    pelvis_above_hips.push_back(track.at(f, P::kPelvis).z() -
-                                0.5 *
-                                    (track.at(f, P::kLeftHip).z() + track.at(f, P::kRightHip).z()));
-    ankles.push_back(std::min(track.at(f, P::kLeftFoot).z(), track.at(f, P::kRightFoot).z()));
+  if (track.first_frame != 0 || track.held_frames() != track.num_frames) {
+    return InvalidArgumentError("rule body: the track holds " +
+                                std::to_string(track.held_frames()) + " of its " +
+                                std::to_string(track.num_frames) + " frames");
   }
+  RuleBodyMeter meter;
+  for (int f = 0; f < track.num_frames; ++f) meter.Add(track.frame_parts(f));
+  return meter.Finish(clip, map, body);
+}
+
+void RuleBodyMeter::Add(const Eigen::Vector3d* parts) {
+  const auto at = [parts](P part) -> const Eigen::Vector3d& {
+    return parts[static_cast<int>(part)];
+  };
+  torso_reach_ = std::max(torso_reach_, (at(P::kHead) - at(P::kPelvis)).norm());
+  const P arm_parts[2][3] = {{P::kLeftShoulder, P::kLeftElbow, P::kLeftHand},
+                             {P::kRightShoulder, P::kRightElbow, P::kRightHand}};
+  for (int side = 0; side < 2; ++side) {
+    const auto& [shoulder, elbow, hand] = arm_parts[side];
+    arms_[side].push_back((at(shoulder) - at(elbow)).norm() + (at(elbow) - at(hand)).norm());
+  }
+  for (const auto& [hip, knee, foot] :
+       {std::array<P, 3>{P::kLeftHip, P::kLeftKnee, P::kLeftFoot},
+        std::array<P, 3>{P::kRightHip, P::kRightKnee, P::kRightFoot}}) {
+    legs_.push_back((at(hip) - at(knee)).norm() + (at(knee) - at(foot)).norm());
+  }
+  pelvis_above_hips_.push_back(at(P::kPelvis).z() -
+                               0.5 * (at(P::kLeftHip).z() + at(P::kRightHip).z()));
+  ankles_.push_back(std::min(at(P::kLeftFoot).z(), at(P::kRightFoot).z()));
+}
+
+Result<RuleBody> RuleBodyMeter::Finish(const Clip& clip, const HumanoidMap& map,
+                                       const BodyMetrics& body) {
+  if (ankles_.empty()) return InvalidArgumentError("rule body: empty track");
   RuleBody out;
-  out.pelvis_tpose_height = Median(&legs) + Median(&pelvis_above_hips) + Median(&ankles);
-  out.torso_reach = torso_reach;
+  out.pelvis_tpose_height = Median(&legs_) + Median(&pelvis_above_hips_) + Median(&ankles_);
+  out.torso_reach = torso_reach_;
   // Just short of straight, like the IK's max_limb_extension.
-  for (int side = 0; side < 2; ++side) out.arm_reach[side] = 0.995 * Median(&arms[side]);
+  for (int side = 0; side < 2; ++side) out.arm_reach[side] = 0.995 * Median(&arms_[side]);
 
   const Skeleton& skeleton = clip.skeleton();
   const int pelvis = map[P::kPelvis];
@@ -373,6 +385,15 @@ Result<double> SolveTempoRule(const BodyTrack& track, const RuleBody& body,
                               const RuleKeyframeSource& targets,
                               const FeatureNormalization& normalization,
                               const RuleSolveOptions& options, RuleStats* stats) {
+  return SolveTempoRule([&track](int) -> Result<const BodyTrack*> { return &track; }, body,
+                        coefficients, targets, normalization, options, stats);
+}
+
+Result<double> SolveTempoRule(const RuleTrackSource& tracks, const RuleBody& body,
+                              Span<const KeyframeCoefficients> coefficients,
+                              const RuleKeyframeSource& targets,
+                              const FeatureNormalization& normalization,
+                              const RuleSolveOptions& options, RuleStats* stats) {
   const int num_keyframes = static_cast<int>(coefficients.size());
   if (!options.tempo || num_keyframes == 0) return 1.0;
   CIRCUMPLEX_RETURN_IF_ERROR(options.stop.Check(kStopWhat));
@@ -382,7 +403,8 @@ Result<double> SolveTempoRule(const BodyTrack& track, const RuleBody& body,
     if (TempoOrder(column) > 0 && range > 0.0) columns.push_back(column);
   }
   if (columns.empty()) return 1.0;
-  const int context = WindowContextFrames(Span<const int>(columns), track.frame_time_s);
+  CIRCUMPLEX_ASSIGN_OR_RETURN(const BodyTrack* first_track, tracks(0));
+  const int context = WindowContextFrames(Span<const int>(columns), first_track->frame_time_s);
 
   TempoSums sums;
   std::vector<double> values(columns.size());
@@ -399,8 +421,9 @@ Result<double> SolveTempoRule(const BodyTrack& track, const RuleBody& body,
     }
     // The keyframe's window after its spatial rules, with the tempo
     // columns' context frames.
+    CIRCUMPLEX_ASSIGN_OR_RETURN(const BodyTrack* track, tracks(k));
     CIRCUMPLEX_ASSIGN_OR_RETURN(
-        WindowTrack w, MakeWindowTrack(track, target.window_begin, target.window_end, context));
+        WindowTrack w, MakeWindowTrack(*track, target.window_begin, target.window_end, context));
     if (!coefficients[k].IsIdentity()) ApplyToWindow(body, coefficients[k], &w);
     EvaluateWindowFeatures(w, Span<const int>(columns), values.data());
     for (size_t i = 0; i < columns.size(); ++i) {

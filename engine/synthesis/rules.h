@@ -104,6 +104,20 @@ struct RuleBody {
 Result<RuleBody> MeasureRuleBody(const Clip& clip, const HumanoidMap& map, const BodyMetrics& body,
                                  const BodyTrack& track);
 
+// The per-frame part of MeasureRuleBody from a track's frames given one at
+// a time, in frame order (each frame's kNumBodyParts parts), so that a long
+// clip's whole track need not be held: Finish gives MeasureRuleBody's
+// values to the bit. What it holds is six values per frame.
+class RuleBodyMeter {
+ public:
+  void Add(const Eigen::Vector3d* parts);
+  Result<RuleBody> Finish(const Clip& clip, const HumanoidMap& map, const BodyMetrics& body);
+
+ private:
+  std::vector<double> legs_, pelvis_above_hips_, ankles_, arms_[2];
+  double torso_reach_ = 0.0;
+};
+
 // Basic-feature rows (1..37) each spatial rule changes, by its geometry
 // above (tempo: every column whose value depends on the frame time).
 bool RuleAffectsColumn(RuleId rule, int column);
@@ -377,6 +391,19 @@ using RuleKeyframeSource = std::function<void(int k, RuleKeyframe* out)>;
 // SolveTempoRule over coefficients.size() keyframes made by `targets`,
 // each once, in keyframe order.
 Result<double> SolveTempoRule(const BodyTrack& track, const RuleBody& body,
+                              Span<const KeyframeCoefficients> coefficients,
+                              const RuleKeyframeSource& targets,
+                              const FeatureNormalization& normalization,
+                              const RuleSolveOptions& options, RuleStats* stats);
+
+// The track keyframe k's window (with its context frames) is read from:
+// one track of the whole clip, or a span's holding that window
+// (BodyTrack::first_frame), which a long clip makes a few keyframes at a
+// time rather than holding its whole track. Asked for keyframes in order.
+using RuleTrackSource = std::function<Result<const BodyTrack*>(int k)>;
+
+// SolveTempoRule with each keyframe's window read from `tracks`.
+Result<double> SolveTempoRule(const RuleTrackSource& tracks, const RuleBody& body,
                               Span<const KeyframeCoefficients> coefficients,
                               const RuleKeyframeSource& targets,
                               const FeatureNormalization& normalization,

@@ -26,6 +26,7 @@
 #include "engine/synthesis/keyframe_interpolation.h"
 #include "engine/synthesis/motion_cues.h"
 #include "engine/synthesis/rcm_functions.h"
+#include "engine/synthesis/rule_tracks.h"
 #include "engine/synthesis/rules.h"
 #include "engine/synthesis/time_warp.h"
 #include "engine/synthesis/warped_reference.h"
@@ -352,11 +353,9 @@ struct PassContext {
   const PassProgress& progress;
   const PassSteering steering;
 
-  // PrepareClip30: the clip the features saw (30 Hz), its track and body.
+  // PrepareClip30: the clip the features saw (30 Hz).
   std::optional<Clip> resampled;  // when `clip` is not at 30 Hz already
   const Clip* clip30 = nullptr;   // `clip` or *resampled
-  BodyTrack track;
-  RuleBody rule_body;
   // ChooseTargets: the keyframes, the point each aims at, and what makes
   // each one's rule problem (MakeRuleKeyframe): the shift of every pose
   // cluster's features when all keyframes share one target (none with a
@@ -365,6 +364,9 @@ struct PassContext {
   std::vector<AffectPoint> keyframe_targets;
   std::vector<std::optional<Eigen::VectorXd>> cluster_shifts;
   int window_frames = 0;
+  // PrepareRuleTracks: the body track the rules read (whole, or a span of
+  // keyframes at a time) and the rule body.
+  std::optional<RuleTracks> tracks;
   // SolveRules: g1..g3 per keyframe.
   std::vector<KeyframeCoefficients> coefficients;
   // MeasureGoalMoves: how far the rules move each edited keyframe's goal
@@ -377,7 +379,8 @@ struct PassContext {
 
 // The clip the features saw (30 Hz); the rules and the IK work on it.
 // ExtractClipFeatures analyses a clip already at about 30 Hz in place
-// (same frame count) and resamples any other; do the same.
+// (same frame count) and resamples any other; do the same. Its track is
+// made once the keyframes are chosen (PrepareRuleTracks).
 Status PrepareClip30(PassContext* p) {
   const ClipFeatures& features = p->input.features;
   p->clip30 = &p->clip;
@@ -390,9 +393,17 @@ Status PrepareClip30(PassContext* p) {
     return InternalError("stylize: the 30 Hz clip has " + std::to_string(p->clip30->num_frames()) +
                          " frames, the analysis " + std::to_string(features.analysed_frames));
   }
-  CIRCUMPLEX_ASSIGN_OR_RETURN(p->track, BuildBodyTrack(*p->clip30, features.map, features.body));
-  CIRCUMPLEX_ASSIGN_OR_RETURN(p->rule_body,
-                              MeasureRuleBody(*p->clip30, features.map, features.body, p->track));
+  return Status::Ok();
+}
+
+// The track the rules read of the keyframes' windows, and the rule body.
+Status PrepareRuleTracks(PassContext* p) {
+  std::vector<int> window_begins(p->keyframes.size());
+  for (size_t k = 0; k < p->keyframes.size(); ++k) window_begins[k] = p->keyframes[k].window;
+  const ClipFeatures& features = p->input.features;
+  CIRCUMPLEX_ASSIGN_OR_RETURN(p->tracks,
+                              RuleTracks::Create(*p->clip30, features.map, features.body,
+                                                 std::move(window_begins), p->window_frames));
   return Status::Ok();
 }
 
@@ -420,9 +431,10 @@ Status ChooseTargets(PassContext* p) {
   const Model& model = p->model;
   const ClipFeatures& features = p->input.features;
   const ClipPrediction& prediction = p->input.prediction;
-  p->window_frames = std::min(kWindowFrames, p->track.num_frames);
-  p->keyframes = ChooseKeyframes(p->track.num_frames, p->options.keyframe_stride,
-                                 features.windows.num_windows(), p->window_frames);
+  const int frames = p->clip30->num_frames();
+  p->window_frames = std::min(kWindowFrames, frames);
+  p->keyframes = ChooseKeyframes(frames, p->options.keyframe_stride, features.windows.num_windows(),
+                                 p->window_frames);
   // The analysis kept the features of these keyframes' windows only.
   const bool kept = p->input.keyframe_stride == p->options.keyframe_stride &&
                     p->input.keyframes.size() == p->keyframes.size() &&
@@ -601,18 +613,20 @@ Status SolveRules(PassContext* p, StylizeDiagnostics* diag) {
     const bool same_cluster = k > 0 && prediction.windows[p->keyframes[k].window].cluster ==
                                            prediction.windows[p->keyframes[k - 1].window].cluster;
     targets(static_cast<int>(k), &target);
+    CIRCUMPLEX_ASSIGN_OR_RETURN(const BodyTrack* track,
+                                p->tracks->ForKeyframe(static_cast<int>(k)));
     CIRCUMPLEX_ASSIGN_OR_RETURN(
         KeyframeCoefficients c,
-        SolveSpatialRules(p->track, p->rule_body, p->model.normalization, target, rule_options,
-                          same_cluster ? &coefficients.back() : nullptr, &stats));
+        SolveSpatialRules(*track, p->tracks->rule_body(), p->model.normalization, target,
+                          rule_options, same_cluster ? &coefficients.back() : nullptr, &stats));
     coefficients.push_back(c);
   }
   SmoothCoefficients(options.coefficient_smoothing_keyframes,
                      Span<KeyframeCoefficients>(coefficients));
   CIRCUMPLEX_ASSIGN_OR_RETURN(
-      diag->tempo,
-      SolveTempoRule(p->track, p->rule_body, Span<const KeyframeCoefficients>(coefficients),
-                     targets, p->model.normalization, rule_options, &stats));
+      diag->tempo, SolveTempoRule(p->tracks->Source(), p->tracks->rule_body(),
+                                  Span<const KeyframeCoefficients>(coefficients), targets,
+                                  p->model.normalization, rule_options, &stats));
   RecordRuleDiagnostics(stats, coefficients, diag);
   return Status::Ok();
 }
@@ -624,20 +638,23 @@ constexpr IkEffector kGoalEffectors[4] = {IkEffector::kPelvis, IkEffector::kHead
                                           IkEffector::kLeftHand, IkEffector::kRightHand};
 
 // The move of each goal part the rules' edited frame makes at every edited
-// keyframe (unedited ones get none): the track, a third of the decoded
-// clip, goes once these are taken, before the IK.
-void MeasureGoalMoves(PassContext* p) {
+// keyframe (unedited ones get none): the track goes once these are taken,
+// before the IK.
+Status MeasureGoalMoves(PassContext* p) {
   p->goal_moves.assign(p->keyframes.size(), {});
   for (size_t k = 0; k < p->keyframes.size(); ++k) {
     if (p->coefficients[k].IsIdentity()) continue;
     const int frame = p->keyframes[k].frame;
+    CIRCUMPLEX_ASSIGN_OR_RETURN(const BodyTrack* track,
+                                p->tracks->ForKeyframe(static_cast<int>(k)));
     const std::array<Eigen::Vector3d, kNumBodyParts> edited =
-        EditFrame(p->track, p->rule_body, frame, p->coefficients[k]);
+        EditFrame(*track, p->tracks->rule_body(), frame, p->coefficients[k]);
     for (int g = 0; g < 4; ++g) {
       p->goal_moves[k][g] =
-          edited[static_cast<int>(kGoalParts[g])] - p->track.at(frame, kGoalParts[g]);
+          edited[static_cast<int>(kGoalParts[g])] - track->at(frame, kGoalParts[g]);
     }
   }
+  return Status::Ok();
 }
 
 // The IK goals of edited keyframe k: the pelvis, head and hands moved as
@@ -878,7 +895,6 @@ Status InterpolateAndLockFeet(PassContext& p, StylizeResult* result, PassRecipe*
   room_frames = std::max(room_frames, output_frames);
   std::optional<FootContacts> held;
   if (diag.edited_keyframes > 0) {
-    const Span<const KeyframeDelta> deltas(p.deltas);
     std::optional<FootWorld> input_feet;
     // What LockFeet reads of an input that the edit will overwrite, on every
     // frame (which ones it holds is known only once the edit is made).
@@ -890,7 +906,8 @@ Status InterpolateAndLockFeet(PassContext& p, StylizeResult* result, PassRecipe*
       }
     }
     CIRCUMPLEX_RETURN_IF_ERROR(TakeInput(p, consumable, room_frames, &result->clip));
-    CIRCUMPLEX_RETURN_IF_ERROR(ApplyKeyframeDeltasInPlace(deltas, interpolation, &result->clip));
+    CIRCUMPLEX_RETURN_IF_ERROR(ApplyKeyframeDeltasInPlace(Span<const KeyframeDelta>(p.deltas),
+                                                          interpolation, &result->clip));
     if (p.options.pin_feet) {
       CIRCUMPLEX_ASSIGN_OR_RETURN(held, FeetToHold(p, diag.tempo, *input_feet, result->clip));
       input_feet.reset();
@@ -1003,6 +1020,7 @@ Result<StylizeResult> StylizePass(const Model& model, const RcmFunctions& rcm, c
   //--- Targets: keyframes and their desired features (timed as analysis).
   CIRCUMPLEX_RETURN_IF_ERROR(PrepareClip30(&p));
   CIRCUMPLEX_RETURN_IF_ERROR(ChooseTargets(&p));
+  CIRCUMPLEX_RETURN_IF_ERROR(PrepareRuleTracks(&p));
   // The output clip is made by InterpolateAndLockFeet; until then an empty
   // one (no frames) holds its place, so the input is not copied needlessly.
   CIRCUMPLEX_ASSIGN_OR_RETURN(Clip no_frames,
@@ -1028,8 +1046,8 @@ Result<StylizeResult> StylizePass(const Model& model, const RcmFunctions& rcm, c
 
   //--- Full-body IK on the edited keyframes.
   progress(StylizeStage::kIk, kStageStart[2]);
-  MeasureGoalMoves(&p);
-  p.track = BodyTrack();
+  CIRCUMPLEX_RETURN_IF_ERROR(MeasureGoalMoves(&p));
+  p.tracks.reset();
   CIRCUMPLEX_RETURN_IF_ERROR(SolveKeyframeIk(&p, &result.diagnostics));
   ReleaseRuleState(&p);
   const Clock::time_point iked = Clock::now();
