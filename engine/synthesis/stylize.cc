@@ -10,6 +10,7 @@
 #include <utility>
 #include <vector>
 
+#include "engine/common/allocator_tuning.h"
 #include "engine/common/stop_token.h"
 #include "engine/features/body_track.h"
 #include "engine/features/features.h"
@@ -48,6 +49,19 @@ Status CheckCoefficientRange(const std::string& min_name, const std::string& max
                              const Interval<double>& range, const Interval<double>& limits) {
   CIRCUMPLEX_RETURN_IF_ERROR(CheckIn(min_name, range.min, {limits.min, 1.0}));
   return CheckIn(max_name, range.max, {1.0, limits.max});
+}
+
+// A clip of more frames than this at 30 Hz (2.3 minutes) is a long edit:
+// each of its stages frees tens of MiB of small buffers (every keyframe's
+// changes, problems and analysis rows), which the heap keeps resident, in
+// holes between live blocks, until the server's idle trimmer runs. A long
+// edit returns them to the kernel (ReleaseFreeMemory) where its next stage
+// allocates the most; a short one keeps them for the next call, as the
+// allocator tuning intends (allocator_tuning.h).
+constexpr int kLongEditFrames = 4096;
+
+void ReleaseFreedMemoryOfLongEdit(int frames_30hz) {
+  if (frames_30hz > kLongEditFrames) ReleaseFreeMemory();
 }
 
 void Progress(const StylizeControl& control, StylizeStage stage, double fraction) {
@@ -908,6 +922,12 @@ Status InterpolateAndLockFeet(PassContext& p, StylizeResult* result, PassRecipe*
     CIRCUMPLEX_RETURN_IF_ERROR(TakeInput(p, consumable, room_frames, &result->clip));
     CIRCUMPLEX_RETURN_IF_ERROR(ApplyKeyframeDeltasInPlace(Span<const KeyframeDelta>(p.deltas),
                                                           interpolation, &result->clip));
+    // Applied, the keyframes' changes (a quarter of the decoded clip) go
+    // before the feet are held, unless the recipe keeps them.
+    if (recipe == nullptr) {
+      p.deltas = std::vector<KeyframeDelta>();
+      ReleaseFreedMemoryOfLongEdit(p.input.features.analysed_frames);
+    }
     if (p.options.pin_feet) {
       CIRCUMPLEX_ASSIGN_OR_RETURN(held, FeetToHold(p, diag.tempo, *input_feet, result->clip));
       input_feet.reset();
@@ -1073,6 +1093,7 @@ Result<StylizeResult> StylizePass(const Model& model, const RcmFunctions& rcm, c
   }
 
   //--- Validation: the output analysed like any clip.
+  ReleaseFreedMemoryOfLongEdit(input.features.analysed_frames);
   CIRCUMPLEX_RETURN_IF_ERROR(control.stop.Check("stylize"));
   progress(StylizeStage::kValidation, kStageStart[4]);
   CIRCUMPLEX_RETURN_IF_ERROR(ValidateOutput(p, &result, output, handover.next_pass_possible));
@@ -1395,6 +1416,7 @@ Status RunPasses(const Model& model, const RcmFunctions& rcm, const Clip& clip,
     // Nothing else of the loop is read again: free it before the remake.
     previous_owned.reset();
     last_output.reset();
+    ReleaseFreedMemoryOfLongEdit(input_analysis->features.analysed_frames);
     CIRCUMPLEX_ASSIGN_OR_RETURN(loop->best->clip, RemakeOutput(clip, *first_recipe));
   }
   return Status::Ok();
