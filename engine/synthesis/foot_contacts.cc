@@ -237,7 +237,24 @@ void MarkFootFloorViolations(Span<const Eigen::Vector3d> input_world,
                              Span<const Eigen::Vector3d> output_world, int joints,
                              const HumanoidMap& map, const BodyMetrics& body,
                              FootContacts* contacts) {
+  const std::vector<double> bounds = FootFloorBounds(input_world, body);
+  MarkFootFloorViolations(Span<const double>(bounds), output_world, joints, map, body, contacts);
+}
+
+std::vector<double> FootFloorBounds(Span<const Eigen::Vector3d> input_world,
+                                    const BodyMetrics& body) {
   const double slack = kFloorSlackBody * body.height_units;
+  std::vector<double> bounds(input_world.size());
+  for (size_t i = 0; i < input_world.size(); ++i) {
+    bounds[i] = std::min(body.HeightAboveFloor(input_world[i]), 0.0) - slack;
+  }
+  return bounds;
+}
+
+void MarkFootFloorViolations(Span<const double> floor_bounds,
+                             Span<const Eigen::Vector3d> output_world, int joints,
+                             const HumanoidMap& map, const BodyMetrics& body,
+                             FootContacts* contacts) {
   const BodyPart left[2] = {BodyPart::kLeftFoot, BodyPart::kLeftToe};
   const BodyPart right[2] = {BodyPart::kRightFoot, BodyPart::kRightToe};
   auto violates = [&](int f, const BodyPart(&parts)[2]) {
@@ -245,8 +262,7 @@ void MarkFootFloorViolations(Span<const Eigen::Vector3d> input_world,
       const int j = map[part];
       if (j < 0) continue;
       const size_t i = static_cast<size_t>(f) * joints + j;
-      const double out = body.HeightAboveFloor(output_world[i]);
-      if (out < std::min(body.HeightAboveFloor(input_world[i]), 0.0) - slack) return true;
+      if (body.HeightAboveFloor(output_world[i]) < floor_bounds[i]) return true;
     }
     return false;
   };

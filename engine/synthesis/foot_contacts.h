@@ -102,6 +102,18 @@ void MarkFootFloorViolations(Span<const Eigen::Vector3d> input_world,
                              const HumanoidMap& map, const BodyMetrics& body,
                              FootContacts* contacts);
 
+// What MarkFootFloorViolations reads of `input_world`: on each frame, how
+// low each foot joint of an output may go before its foot is held there
+// (one value per position, in its layout). An edit that
+// overwrites its input takes these, not the input's positions, first.
+std::vector<double> FootFloorBounds(Span<const Eigen::Vector3d> input_world,
+                                    const BodyMetrics& body);
+// MarkFootFloorViolations with the input as FootFloorBounds gave it.
+void MarkFootFloorViolations(Span<const double> floor_bounds,
+                             Span<const Eigen::Vector3d> output_world, int joints,
+                             const HumanoidMap& map, const BodyMetrics& body,
+                             FootContacts* contacts);
+
 }  // namespace circumplex
 
 #endif  // CIRCUMPLEX_ENGINE_SYNTHESIS_FOOT_CONTACTS_H_

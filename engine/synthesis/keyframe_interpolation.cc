@@ -1,10 +1,14 @@
 #include "engine/synthesis/keyframe_interpolation.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <limits>
 #include <string>
+#include <vector>
 
 #include "engine/motion/forward_kinematics.h"
+#include "engine/synthesis/compact_deltas.h"
 #include "engine/synthesis/joint_limits.h"
 #include "engine/synthesis/two_bone_ik.h"
 
@@ -72,16 +76,21 @@ Result<Clip> ApplyKeyframeDeltas(const Clip& clip, Span<const KeyframeDelta> key
   return out;
 }
 
-Status ApplyKeyframeDeltasInPlace(Span<const KeyframeDelta> keyframes,
-                                  DeltaInterpolation interpolation, Clip* edited) {
+namespace {
+
+// ApplyKeyframeDeltasInPlace over `num_keys` changes, keyframe k's
+// at(k): every keyframe in order, then up to four neighbouring ones at a
+// time (a reference stays valid while three other keyframes are asked).
+template <typename At>
+Status ApplyDeltasInPlace(size_t num_keys, At& at, DeltaInterpolation interpolation, Clip* edited) {
   if (edited == nullptr) return InvalidArgumentError("keyframe interpolation: no clip");
   Clip& out = *edited;
   const Clip& clip = *edited;
-  if (keyframes.empty()) return InvalidArgumentError("keyframe interpolation: no keyframes");
+  if (num_keys == 0) return InvalidArgumentError("keyframe interpolation: no keyframes");
   const int n = clip.num_joints();
   const int slots = clip.skeleton().num_translated_joints();
-  for (size_t k = 0; k < keyframes.size(); ++k) {
-    const KeyframeDelta& d = keyframes[k];
+  for (size_t k = 0; k < num_keys; ++k) {
+    const KeyframeDelta& d = at(k);
     if (static_cast<int>(d.rotation.size()) != n ||
         static_cast<int>(d.translation.size()) != slots) {
       return InvalidArgumentError(
@@ -89,7 +98,7 @@ Status ApplyKeyframeDeltasInPlace(Span<const KeyframeDelta> keyframes,
           " rotations and " + std::to_string(d.translation.size()) +
           " translations, the skeleton " + std::to_string(n) + " and " + std::to_string(slots));
     }
-    if (!std::isfinite(d.time_s) || (k > 0 && !(d.time_s > keyframes[k - 1].time_s))) {
+    if (!std::isfinite(d.time_s) || (k > 0 && !(d.time_s > at(k - 1).time_s))) {
       return InvalidArgumentError("keyframe times must be finite and increasing (keyframe " +
                                   std::to_string(k) + ")");
     }
@@ -102,44 +111,40 @@ Status ApplyKeyframeDeltasInPlace(Span<const KeyframeDelta> keyframes,
   }
 
   // Joints and slots that some keyframe changes; the others are copied.
+  std::vector<char> joint_changed(n, 0), slot_changed(slots, 0);
+  for (size_t k = 0; k < num_keys; ++k) {
+    const KeyframeDelta& d = at(k);
+    for (int j = 0; j < n; ++j) joint_changed[j] |= IsIdentityRotation(d.rotation[j]) ? 0 : 1;
+    for (int s = 0; s < slots; ++s) slot_changed[s] |= d.translation[s].isZero(0.0) ? 0 : 1;
+  }
   std::vector<int> joints, changed_slots;
   for (int j = 0; j < n; ++j) {
-    for (const KeyframeDelta& d : keyframes) {
-      if (!IsIdentityRotation(d.rotation[j])) {
-        joints.push_back(j);
-        break;
-      }
-    }
+    if (joint_changed[j]) joints.push_back(j);
   }
   for (int s = 0; s < slots; ++s) {
-    for (const KeyframeDelta& d : keyframes) {
-      if (!d.translation[s].isZero(0.0)) {
-        changed_slots.push_back(s);
-        break;
-      }
-    }
+    if (slot_changed[s]) changed_slots.push_back(s);
   }
 
   if (joints.empty() && changed_slots.empty()) return Status::Ok();
-  const size_t num_keys = keyframes.size();
   // Rotation vectors of the changes (cubic only), [joint index * keys + k].
   std::vector<Eigen::Vector3d> logs;
   if (interpolation == DeltaInterpolation::kCubic) {
     logs.resize(joints.size() * num_keys);
-    for (size_t i = 0; i < joints.size(); ++i) {
-      for (size_t k = 0; k < num_keys; ++k) {
-        logs[i * num_keys + k] = RotationVector(keyframes[k].rotation[joints[i]]);
+    for (size_t k = 0; k < num_keys; ++k) {
+      const KeyframeDelta& d = at(k);
+      for (size_t i = 0; i < joints.size(); ++i) {
+        logs[i * num_keys + k] = RotationVector(d.rotation[joints[i]]);
       }
     }
   }
   const double dt = clip.frame_time_s();
-  size_t k = 0;  // keyframes[k].time_s <= t < keyframes[k + 1].time_s
+  size_t k = 0;  // at(k).time_s <= t < at(k + 1).time_s
   for (int f = 0; f < clip.num_frames(); ++f) {
     const double t = f * dt;
-    while (k + 1 < num_keys && keyframes[k + 1].time_s <= t) ++k;
-    const KeyframeDelta& a = keyframes[k];
+    while (k + 1 < num_keys && at(k + 1).time_s <= t) ++k;
+    const KeyframeDelta& a = at(k);
     const bool hold = t <= a.time_s || k + 1 == num_keys;
-    const KeyframeDelta& b = hold ? a : keyframes[k + 1];
+    const KeyframeDelta& b = hold ? a : at(k + 1);
     const double span = hold ? 1.0 : b.time_s - a.time_s;
     const double alpha = hold ? 0.0 : (t - a.time_s) / span;
     if (interpolation == DeltaInterpolation::kSlerp || hold) {
@@ -160,7 +165,9 @@ Status ApplyKeyframeDeltasInPlace(Span<const KeyframeDelta> keyframes,
     const double h00 = 2 * a3 - 3 * a2 + 1, h10 = a3 - 2 * a2 + alpha;
     const double h01 = -2 * a3 + 3 * a2, h11 = a3 - a2;
     const size_t prev = k > 0 ? k - 1 : k, next = k + 2 < num_keys ? k + 2 : k + 1;
-    const double t_prev = keyframes[prev].time_s, t_next = keyframes[next].time_s;
+    const KeyframeDelta& d_prev = at(prev);
+    const KeyframeDelta& d_next = at(next);
+    const double t_prev = d_prev.time_s, t_next = d_next.time_s;
     auto spline = [&](const Eigen::Vector3d& p_prev, const Eigen::Vector3d& p0,
                       const Eigen::Vector3d& p1, const Eigen::Vector3d& p_next) {
       const Eigen::Vector3d m0 = (p1 - p_prev) / (b.time_s - t_prev);
@@ -176,11 +183,49 @@ Status ApplyKeyframeDeltasInPlace(Span<const KeyframeDelta> keyframes,
       q = (q * Eigen::Quaterniond(Eigen::AngleAxisd(angle, v / angle))).normalized();
     }
     for (int s : changed_slots) {
-      out.mutable_translation(f, s) += spline(keyframes[prev].translation[s], a.translation[s],
-                                              b.translation[s], keyframes[next].translation[s]);
+      out.mutable_translation(f, s) +=
+          spline(d_prev.translation[s], a.translation[s], b.translation[s], d_next.translation[s]);
     }
   }
   return Status::Ok();
+}
+
+// Keyframe changes held compactly, expanded four at a time as
+// ApplyDeltasInPlace reads them: a keyframe, the next and, for the cubic,
+// one either side of them (never two of them in one slot).
+class ExpandedKeyframes {
+ public:
+  explicit ExpandedKeyframes(const CompactKeyframeDeltas& keyframes) : keyframes_(keyframes) {}
+  const KeyframeDelta& operator()(size_t k) {
+    Slot& slot = slots_[k % slots_.size()];
+    if (slot.keyframe != k) {
+      keyframes_.ExpandKeyframe(static_cast<int>(k), &slot.delta);
+      slot.keyframe = k;
+    }
+    return slot.delta;
+  }
+
+ private:
+  struct Slot {
+    size_t keyframe = std::numeric_limits<size_t>::max();
+    KeyframeDelta delta;
+  };
+  const CompactKeyframeDeltas& keyframes_;
+  std::array<Slot, 4> slots_;
+};
+
+}  // namespace
+
+Status ApplyKeyframeDeltasInPlace(Span<const KeyframeDelta> keyframes,
+                                  DeltaInterpolation interpolation, Clip* edited) {
+  const auto at = [&keyframes](size_t k) -> const KeyframeDelta& { return keyframes[k]; };
+  return ApplyDeltasInPlace(keyframes.size(), at, interpolation, edited);
+}
+
+Status ApplyKeyframeDeltasInPlace(const CompactKeyframeDeltas& keyframes,
+                                  DeltaInterpolation interpolation, Clip* edited) {
+  ExpandedKeyframes at(keyframes);
+  return ApplyDeltasInPlace(static_cast<size_t>(keyframes.size()), at, interpolation, edited);
 }
 
 Result<FootPins> MeasureFootPins(const Clip& input, const IkRig& rig, const FootContacts* planted) {

@@ -82,6 +82,10 @@ Result<Clip> ApplyKeyframeDeltas(const Clip& clip, Span<const KeyframeDelta> key
 // needs, without a second clip alive. Errors as above, before any change.
 Status ApplyKeyframeDeltasInPlace(Span<const KeyframeDelta> keyframes,
                                   DeltaInterpolation interpolation, Clip* clip);
+class CompactKeyframeDeltas;  // compact_deltas.h
+// The same from changes held compactly, to the bit.
+Status ApplyKeyframeDeltasInPlace(const CompactKeyframeDeltas& keyframes,
+                                  DeltaInterpolation interpolation, Clip* clip);
 
 // For every frame of `edited` on which `contacts` (detected on `input`,
 // same skeleton, rate and frame count) marks a foot planted, turns that

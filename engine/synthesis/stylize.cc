@@ -10,7 +10,6 @@
 #include <utility>
 #include <vector>
 
-#include "engine/common/allocator_tuning.h"
 #include "engine/common/stop_token.h"
 #include "engine/features/body_track.h"
 #include "engine/features/features.h"
@@ -21,6 +20,7 @@
 #include "engine/motion/forward_kinematics.h"
 #include "engine/motion/resample.h"
 #include "engine/motion/rotation.h"
+#include "engine/synthesis/compact_deltas.h"
 #include "engine/synthesis/foot_contacts.h"
 #include "engine/synthesis/ik.h"
 #include "engine/synthesis/joint_limits.h"
@@ -49,19 +49,6 @@ Status CheckCoefficientRange(const std::string& min_name, const std::string& max
                              const Interval<double>& range, const Interval<double>& limits) {
   CIRCUMPLEX_RETURN_IF_ERROR(CheckIn(min_name, range.min, {limits.min, 1.0}));
   return CheckIn(max_name, range.max, {1.0, limits.max});
-}
-
-// A clip of more frames than this at 30 Hz (2.3 minutes) is a long edit:
-// each of its stages frees tens of MiB of small buffers (every keyframe's
-// changes, problems and analysis rows), which the heap keeps resident, in
-// holes between live blocks, until the server's idle trimmer runs. A long
-// edit returns them to the kernel (ReleaseFreeMemory) where its next stage
-// allocates the most; a short one keeps them for the next call, as the
-// allocator tuning intends (allocator_tuning.h).
-constexpr int kLongEditFrames = 4096;
-
-void ReleaseFreedMemoryOfLongEdit(int frames_30hz) {
-  if (frames_30hz > kLongEditFrames) ReleaseFreeMemory();
 }
 
 void Progress(const StylizeControl& control, StylizeStage stage, double fraction) {
@@ -223,10 +210,13 @@ namespace {
 // released once these are taken from them: an edit holds up to three
 // analyses at once (its input's, the pass's input's, the validation's).
 struct Analysis {
-  ClipFeatures features;  // without windows.values; clusters assigned, no poses
+  ClipFeatures features;  // without windows.values, poses or clusters
+  // Without its windows where the caller needs no timeline (they are a
+  // vector of 32 bytes a window): a pass reads their clusters only.
   ClipPrediction prediction;
-  Eigen::VectorXd feature_mean;  // the windows' mean features, normalised
-  MotionCues cues;               // their motion cues (MotionCuesOfMean)
+  std::vector<int> window_clusters;  // each window's pose cluster
+  Eigen::VectorXd feature_mean;      // the windows' mean features, normalised
+  MotionCues cues;                   // their motion cues (MotionCuesOfMean)
   // The mean normalised features of the windows in each pose cluster (by
   // their predicted cluster; zero for a cluster without windows): the
   // `mean_row` of ExemplarShift. Empty unless the model's predictor is the
@@ -292,6 +282,7 @@ Result<Analysis> Analyse(const Model& model, const Clip& clip,
     a.probe.emplace(std::move(probe));
   }
   a.features.windows.values = Eigen::MatrixXd();
+  a.window_clusters = std::move(a.features.window_clusters);
   a.features.window_clusters = std::vector<int>();
   a.features.assigned_by = nullptr;
   return a;
@@ -388,7 +379,7 @@ struct PassContext {
   std::vector<std::array<Eigen::Vector3d, 4>> goal_moves;
   // SolveKeyframeIk: the rig (LockFeet uses it too) and each keyframe's change.
   std::optional<IkRig> rig;
-  std::vector<KeyframeDelta> deltas;
+  CompactKeyframeDeltas deltas;
 };
 
 // The clip the features saw (30 Hz); the rules and the IK work on it.
@@ -444,7 +435,6 @@ Eigen::VectorXd KeyframeShift(const PassContext& p, int cluster, const AffectPoi
 Status ChooseTargets(PassContext* p) {
   const Model& model = p->model;
   const ClipFeatures& features = p->input.features;
-  const ClipPrediction& prediction = p->input.prediction;
   const int frames = p->clip30->num_frames();
   p->window_frames = std::min(kWindowFrames, frames);
   p->keyframes = ChooseKeyframes(frames, p->options.keyframe_stride, features.windows.num_windows(),
@@ -469,7 +459,7 @@ Status ChooseTargets(PassContext* p) {
     p->keyframe_targets[k] = curve.empty()
                                  ? p->options.target
                                  : curve.At(p->keyframes[k].frame * p->clip30->frame_time_s());
-    const int cluster = prediction.windows[p->keyframes[k].window].cluster;
+    const int cluster = p->input.window_clusters[p->keyframes[k].window];
     if (curve.empty() && !p->cluster_shifts[cluster]) {
       p->cluster_shifts[cluster] = KeyframeShift(*p, cluster, p->options.target);
     }
@@ -483,7 +473,7 @@ Status ChooseTargets(PassContext* p) {
 // bit, so the pass never holds every keyframe's.
 void MakeRuleKeyframe(const PassContext& p, int k, RuleKeyframe* t) {
   const int w = p.keyframes[k].window;
-  const int cluster = p.input.prediction.windows[w].cluster;
+  const int cluster = p.input.window_clusters[w];
   std::optional<Eigen::VectorXd> own;
   if (p.cluster_shifts.empty()) own = KeyframeShift(p, cluster, p.keyframe_targets[k]);
   const Eigen::VectorXd& shift = own ? *own : *p.cluster_shifts[cluster];
@@ -606,7 +596,6 @@ Result<std::vector<FeatureChange>> ExplainReadFeatures(const FeatureProbe& probe
 // then g4 (the tempo, into diag->tempo) over all of them.
 Status SolveRules(PassContext* p, StylizeDiagnostics* diag) {
   const StylizeOptions& options = p->options;
-  const ClipPrediction& prediction = p->input.prediction;
   RuleSolveOptions rule_options;
   rule_options.bounds = {options.pelvis_range, options.torso_range, options.hand_range,
                          options.tempo_range};
@@ -624,8 +613,8 @@ Status SolveRules(PassContext* p, StylizeDiagnostics* diag) {
     CIRCUMPLEX_RETURN_IF_ERROR(p->control.stop.Check("stylize"));
     p->progress(StylizeStage::kRules,
                 kStageStart[1] + (kStageStart[2] - kStageStart[1]) * k / p->keyframes.size());
-    const bool same_cluster = k > 0 && prediction.windows[p->keyframes[k].window].cluster ==
-                                           prediction.windows[p->keyframes[k - 1].window].cluster;
+    const bool same_cluster = k > 0 && p->input.window_clusters[p->keyframes[k].window] ==
+                                           p->input.window_clusters[p->keyframes[k - 1].window];
     targets(static_cast<int>(k), &target);
     CIRCUMPLEX_ASSIGN_OR_RETURN(const BodyTrack* track,
                                 p->tracks->ForKeyframe(static_cast<int>(k)));
@@ -691,7 +680,7 @@ IkTargets KeyframeGoals(const PassContext& p, int k, std::vector<Eigen::Vector3d
 }
 
 // Full-body IK on the edited keyframes (warm-started from the previous
-// keyframe when it was edited too): one KeyframeDelta per keyframe, the
+// keyframe when it was edited too): one change per keyframe (compactly), the
 // identity where the coefficients are.
 Status SolveKeyframeIk(PassContext* p, StylizeDiagnostics* diag) {
   const Clip& clip30 = *p->clip30;
@@ -702,13 +691,14 @@ Status SolveKeyframeIk(PassContext* p, StylizeDiagnostics* diag) {
   const int slots = clip30.skeleton().num_translated_joints();
   std::vector<Eigen::Vector3d> world(clip30.num_joints());
   std::vector<Eigen::Vector3d> edited_translations(slots);
-  p->deltas.reserve(p->keyframes.size());
+  p->deltas.Reserve(static_cast<int>(p->keyframes.size()), clip30.num_joints(), slots);
   std::optional<IkSolution> previous;
   for (size_t k = 0; k < p->keyframes.size(); ++k) {
     const int frame = p->keyframes[k].frame;
     const double time_s = frame * clip30.frame_time_s();
     if (p->coefficients[k].IsIdentity()) {
-      p->deltas.push_back(KeyframeDelta::Identity(clip30.skeleton(), time_s));
+      CIRCUMPLEX_RETURN_IF_ERROR(
+          p->deltas.Append(KeyframeDelta::Identity(clip30.skeleton(), time_s)));
       previous.reset();
       continue;
     }
@@ -730,9 +720,9 @@ Status SolveKeyframeIk(PassContext* p, StylizeDiagnostics* diag) {
       edited_translations[clip30.skeleton().translation_slot(solution.translation_joint)] =
           solution.local_translation;
     }
-    p->deltas.push_back(DeltaFromPoses(clip30, frame,
-                                       Span<const Eigen::Quaterniond>(solution.local_rotations),
-                                       Span<const Eigen::Vector3d>(edited_translations), time_s));
+    CIRCUMPLEX_RETURN_IF_ERROR(p->deltas.Append(
+        DeltaFromPoses(clip30, frame, Span<const Eigen::Quaterniond>(solution.local_rotations),
+                       Span<const Eigen::Vector3d>(edited_translations), time_s)));
     previous = std::move(solution);
   }
   return Status::Ok();
@@ -798,36 +788,49 @@ FootWorld FootWorldPositions(WarpedReference& reference, const HumanoidMap& map)
                      });
 }
 
-// The input frames on which LockFeet holds each foot of `edited` (the
-// interpolated output, at the input's tempo; the pass plays it at `tempo`),
-// given the input's foot positions (FootWorldPositions of p.clip, taken
-// before an edit in place overwrites it).
-Result<FootContacts> FeetToHold(const PassContext& p, double tempo, const FootWorld& input_world,
-                                const Clip& edited) {
+// What FeetToHold reads of the pass's input, taken before an edit in
+// place overwrites it: the contacts the input shows, and how low its feet
+// may go in the output (FootFloorBounds), a third of its foot positions.
+struct InputFeet {
+  FootContacts contacts;
+  std::vector<double> floor_bounds;
+};
+
+// The input's feet for a pass that plays the edit at `tempo`. Contacts as
+// the input shows them and as it plays at the new tempo: slowed down, a
+// foot that barely moved counts as planted in the output's time (speeds
+// scale by c4), so it is held there too. A held foot follows the input's
+// own path, so holding more frames never adds sliding.
+Result<InputFeet> MeasureInputFeet(const PassContext& p, double tempo) {
   const Clip& clip = p.clip;
   const ClipFeatures& features = p.input.features;
-  // Contacts as the input shows them and as it plays at the new tempo:
-  // slowed down, a foot that barely moved counts as planted in the
-  // output's time (speeds scale by c4), so it is held there too. A held
-  // foot follows the input's own path, so holding more frames never
-  // adds sliding.
+  const FootWorld world = FootWorldPositions(clip, features.map);
+  InputFeet out;
   CIRCUMPLEX_ASSIGN_OR_RETURN(
-      FootContacts contacts,
-      DetectFootContacts(input_world.span(), input_world.joints, input_world.map, features.body,
-                         clip.frame_time_s()));
+      out.contacts, DetectFootContacts(world.span(), world.joints, world.map, features.body,
+                                       clip.frame_time_s()));
   if (tempo != 1.0) {
-    CIRCUMPLEX_ASSIGN_OR_RETURN(
-        const FootContacts at_tempo,
-        DetectFootContacts(input_world.span(), input_world.joints, input_world.map, features.body,
-                           clip.frame_time_s() / tempo));
-    for (int f = 0; f < contacts.num_frames(); ++f) {
-      contacts.left[f] |= at_tempo.left[f];
-      contacts.right[f] |= at_tempo.right[f];
+    CIRCUMPLEX_ASSIGN_OR_RETURN(const FootContacts at_tempo,
+                                DetectFootContacts(world.span(), world.joints, world.map,
+                                                   features.body, clip.frame_time_s() / tempo));
+    for (int f = 0; f < out.contacts.num_frames(); ++f) {
+      out.contacts.left[f] |= at_tempo.left[f];
+      out.contacts.right[f] |= at_tempo.right[f];
     }
   }
+  out.floor_bounds = FootFloorBounds(world.span(), features.body);
+  return out;
+}
+
+// The input frames on which LockFeet holds each foot of `edited` (the
+// interpolated output, at the input's tempo): the input's contacts, and
+// where the edit takes a foot into the floor.
+FootContacts FeetToHold(const PassContext& p, InputFeet input, const Clip& edited) {
+  const ClipFeatures& features = p.input.features;
+  FootContacts contacts = std::move(input.contacts);
   const FootWorld edited_world = FootWorldPositions(edited, features.map);
-  MarkFootFloorViolations(input_world.span(), edited_world.span(), input_world.joints,
-                          input_world.map, features.body, &contacts);
+  MarkFootFloorViolations(Span<const double>(input.floor_bounds), edited_world.span(),
+                          edited_world.joints, edited_world.map, features.body, &contacts);
   // One frame more on either side of each contact: a foot's speed on
   // the first and last contact frames is a central difference that
   // reaches the frames beside them, and short stances (a dash) are
@@ -841,7 +844,7 @@ Result<FootContacts> FeetToHold(const PassContext& p, double tempo, const FootWo
 // solved: enough to remake the output, bit for bit, from the same input
 // (RemakeOutput) instead of holding it (RunPasses).
 struct PassRecipe {
-  std::vector<KeyframeDelta> deltas;
+  CompactKeyframeDeltas deltas;
   DeltaInterpolation interpolation = DeltaInterpolation::kSlerp;
   std::optional<FootContacts> contacts;  // the feet LockFeet held, when it ran
   std::optional<IkRig> rig;
@@ -865,8 +868,8 @@ Result<Clip> RemakeOutput(const Clip& input, const PassRecipe& recipe) {
   CIRCUMPLEX_ASSIGN_OR_RETURN(const int frames, FramesAtTempo(input, recipe.tempo));
   Clip out = input.CopyWithRoom(frames);
   if (recipe.edited_keyframes > 0) {
-    CIRCUMPLEX_RETURN_IF_ERROR(ApplyKeyframeDeltasInPlace(Span<const KeyframeDelta>(recipe.deltas),
-                                                          recipe.interpolation, &out));
+    CIRCUMPLEX_RETURN_IF_ERROR(
+        ApplyKeyframeDeltasInPlace(recipe.deltas, recipe.interpolation, &out));
     if (recipe.contacts) {
       CIRCUMPLEX_RETURN_IF_ERROR(LockFeet(input, *recipe.contacts, *recipe.rig, &out));
     }
@@ -909,27 +912,24 @@ Status InterpolateAndLockFeet(PassContext& p, StylizeResult* result, PassRecipe*
   room_frames = std::max(room_frames, output_frames);
   std::optional<FootContacts> held;
   if (diag.edited_keyframes > 0) {
-    std::optional<FootWorld> input_feet;
+    std::optional<InputFeet> input_feet;
     // What LockFeet reads of an input that the edit will overwrite, on every
     // frame (which ones it holds is known only once the edit is made).
     std::optional<FootPins> pins;
     if (p.options.pin_feet) {
-      input_feet.emplace(FootWorldPositions(p.clip, p.input.features.map));
+      CIRCUMPLEX_ASSIGN_OR_RETURN(input_feet, MeasureInputFeet(p, diag.tempo));
       if (consumable != nullptr) {
         CIRCUMPLEX_ASSIGN_OR_RETURN(pins, MeasureFootPins(p.clip, *p.rig));
       }
     }
     CIRCUMPLEX_RETURN_IF_ERROR(TakeInput(p, consumable, room_frames, &result->clip));
-    CIRCUMPLEX_RETURN_IF_ERROR(ApplyKeyframeDeltasInPlace(Span<const KeyframeDelta>(p.deltas),
-                                                          interpolation, &result->clip));
-    // Applied, the keyframes' changes (a quarter of the decoded clip) go
-    // before the feet are held, unless the recipe keeps them.
-    if (recipe == nullptr) {
-      p.deltas = std::vector<KeyframeDelta>();
-      ReleaseFreedMemoryOfLongEdit(p.input.features.analysed_frames);
-    }
+    CIRCUMPLEX_RETURN_IF_ERROR(ApplyKeyframeDeltasInPlace(p.deltas, interpolation, &result->clip));
+    // Applied, the keyframes' changes go before the feet are held, unless
+    // the recipe keeps them.
+    if (recipe != nullptr) recipe->deltas = std::move(p.deltas);
+    p.deltas = CompactKeyframeDeltas();
     if (p.options.pin_feet) {
-      CIRCUMPLEX_ASSIGN_OR_RETURN(held, FeetToHold(p, diag.tempo, *input_feet, result->clip));
+      held = FeetToHold(p, std::move(*input_feet), result->clip);
       input_feet.reset();
       diag.planted_left_frames = held->CountLeft();
       diag.planted_right_frames = held->CountRight();
@@ -941,17 +941,16 @@ Status InterpolateAndLockFeet(PassContext& p, StylizeResult* result, PassRecipe*
     // Unedited keyframes leave the input as it is, to be warped.
     CIRCUMPLEX_RETURN_IF_ERROR(TakeInput(p, consumable, room_frames, &result->clip));
   }
-  // The keyframes' changes go before the warp, unless the recipe keeps them
-  // to remake an edited output (an unedited one is remade from the tempo
-  // alone, RemakeOutput).
-  if (recipe == nullptr || diag.edited_keyframes == 0) p.deltas = std::vector<KeyframeDelta>();
+  // An unedited output is remade from the tempo alone (RemakeOutput).
+  p.deltas = CompactKeyframeDeltas();
   if (diag.tempo != 1.0) {
     CIRCUMPLEX_ASSIGN_OR_RETURN(const TimeWarp warp, TimeWarp::Uniform(diag.tempo));
     CIRCUMPLEX_RETURN_IF_ERROR(ApplyTimeWarpInPlace(warp, &result->clip));
   }
   result->output_duration_s = result->clip.duration_s();
   if (recipe != nullptr) {
-    recipe->deltas = std::move(p.deltas);
+    // A discarded try's changes go (its redo edits no keyframe).
+    if (diag.edited_keyframes == 0) recipe->deltas = CompactKeyframeDeltas();
     recipe->interpolation = interpolation;
     recipe->contacts = std::move(held);
     recipe->rig = std::move(p.rig);
@@ -976,7 +975,7 @@ void ReleaseRuleState(PassContext* p) {
 // Once the output clip is made, the keyframes' IK changes are not read
 // again: they go before validation analyses the output, when the pass holds
 // the most. The rules' coefficients stay for the report.
-void ReleaseEditState(PassContext* p) { p->deltas = std::vector<KeyframeDelta>(); }
+void ReleaseEditState(PassContext* p) { p->deltas = CompactKeyframeDeltas(); }
 
 // Validation: the output analysed like any clip, into *output and
 // result->achieved. The output's keyframe rows are kept for a next pass
@@ -986,7 +985,7 @@ Status ValidateOutput(const PassContext& p, StylizeResult* result, Analysis* out
   CIRCUMPLEX_ASSIGN_OR_RETURN(*output, Analyse(p.model, result->clip, p.extraction,
                                                next_pass_possible ? p.options.keyframe_stride : 0));
   result->achieved = output->prediction.point;
-  result->achieved_timeline = output->prediction.windows;
+  result->achieved_timeline = std::move(output->prediction.windows);
   return Status::Ok();
 }
 
@@ -1007,8 +1006,8 @@ struct PassHandover {
   // The pass's input itself, which the loop no longer needs: edited in
   // place (InterpolateAndLockFeet).
   Clip* consumable_input = nullptr;
-  // The loop's own analysis of the pass's input (the same object as the
-  // pass's `input`): its keyframe rows go once the rules have read them.
+  // The pass's `input` again, writable, when nothing after the pass reads
+  // its keyframe rows: they go once the rules have read them.
   Analysis* owned_input = nullptr;
   // False on the loop's last pass: no later pass reads the output's
   // keyframe rows, so its analysis keeps none.
@@ -1093,7 +1092,6 @@ Result<StylizeResult> StylizePass(const Model& model, const RcmFunctions& rcm, c
   }
 
   //--- Validation: the output analysed like any clip.
-  ReleaseFreedMemoryOfLongEdit(input.features.analysed_frames);
   CIRCUMPLEX_RETURN_IF_ERROR(control.stop.Check("stylize"));
   progress(StylizeStage::kValidation, kStageStart[4]);
   CIRCUMPLEX_RETURN_IF_ERROR(ValidateOutput(p, &result, output, handover.next_pass_possible));
@@ -1350,6 +1348,9 @@ Status RunPasses(const Model& model, const RcmFunctions& rcm, const Clip& clip,
       redo.recipe = handover.recipe;
       redo.next_pass_possible = handover.next_pass_possible;
       redo.room_frames = room_frames;
+      // No pass reads the caller's keyframe rows after the redo's rules
+      // (RestoreKeyframeRows makes them again for another loop).
+      redo.owned_input = input_analysis;
       CIRCUMPLEX_ASSIGN_OR_RETURN(
           r, StylizePass(model, rcm, pass_input, *analysis, TempoOnly(pass_options), extraction,
                          control, PassProgress{control, pass, options.max_passes},
@@ -1357,7 +1358,6 @@ Status RunPasses(const Model& model, const RcmFunctions& rcm, const Clip& clip,
       Accumulate(r.timings, &loop->timings);
       ++loop->passes;
       ++loop->rejected;
-      DropKeyframeRows(input_analysis);
     }
     const double distance = Distance(r.achieved, options.target);
     // A pass that changed nothing would be repeated exactly: stop.
@@ -1416,7 +1416,6 @@ Status RunPasses(const Model& model, const RcmFunctions& rcm, const Clip& clip,
     // Nothing else of the loop is read again: free it before the remake.
     previous_owned.reset();
     last_output.reset();
-    ReleaseFreedMemoryOfLongEdit(input_analysis->features.analysed_frames);
     CIRCUMPLEX_ASSIGN_OR_RETURN(loop->best->clip, RemakeOutput(clip, *first_recipe));
   }
   return Status::Ok();
@@ -1449,6 +1448,8 @@ Result<StylizeResult> Stylize(const Model& model, const Clip& clip, const Styliz
   extraction.window_stride = 1;
   CIRCUMPLEX_ASSIGN_OR_RETURN(Analysis analysis, Analyse(model, clip, extraction,
                                                          options.keyframe_stride, WithProbe::kYes));
+  // What the user gets is the output's timeline, not the input's.
+  analysis.prediction.windows = std::vector<WindowPrediction>();
   CIRCUMPLEX_ASSIGN_OR_RETURN(const RcmFunctions rcm, RcmFunctions::Fit(model));
   const double analysis_s = Seconds(start, Clock::now());
   const AffectPoint input_point = analysis.prediction.point;

@@ -3,11 +3,14 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
+#include <utility>
 #include <vector>
 
 #include "engine/motion/bvh.h"
 #include "engine/motion/forward_kinematics.h"
 #include "engine/motion/humanoid.h"
+#include "engine/synthesis/compact_deltas.h"
 #include "engine/synthesis/foot_contacts.h"
 #include "tests/support/test_data.h"
 
@@ -221,7 +224,48 @@ TEST(KeyframeInterpolationTest, LockFeetRestoresPlantedFeet) {
   FootPins short_pins = *pins;
   short_pins.num_frames -= 1;
   EXPECT_FALSE(LockFeet(short_pins, *contacts, *rig, &in_place).ok());
-  EXPECT_FALSE(ApplyKeyframeDeltasInPlace({}, DeltaInterpolation::kCubic, &in_place).ok());
+  EXPECT_FALSE(
+      ApplyKeyframeDeltasInPlace(Span<const KeyframeDelta>(), DeltaInterpolation::kCubic, &in_place)
+          .ok());
+  EXPECT_FALSE(
+      ApplyKeyframeDeltasInPlace(CompactKeyframeDeltas(), DeltaInterpolation::kCubic, &in_place)
+          .ok());
+}
+
+// Changes held compactly (compact_deltas.h) are read a few keyframes at a
+// time: the same frames as from the whole vector, bit for bit, whatever
+// the interpolation, over more keyframes than are kept expanded at once.
+TEST(KeyframeInterpolationTest, CompactChangesGiveTheSameFrames) {
+  const Clip clip = TwoJointClip(200);
+  std::vector<KeyframeDelta> keys;
+  for (int k = 0; k < 40; ++k) {
+    // Every third keyframe an identity, others turning the child or moving
+    // the root, as the IK leaves them.
+    keys.push_back(k % 3 == 0 ? KeyframeDelta::Identity(clip.skeleton(), k * 5 / 30.0)
+                              : Delta(clip, k * 5 / 30.0, 0.01 * (k % 7), k % 2 ? 0.02 * k : 0.0));
+  }
+  const Result<CompactKeyframeDeltas> compact =
+      CompactKeyframeDeltas::From(Span<const KeyframeDelta>(keys));
+  ASSERT_TRUE(compact.ok());
+  for (DeltaInterpolation mode : {DeltaInterpolation::kSlerp, DeltaInterpolation::kCubic}) {
+    Clip from_vector = clip.Copy();
+    Clip from_compact = clip.Copy();
+    ASSERT_TRUE(ApplyKeyframeDeltasInPlace(keys, mode, &from_vector).ok());
+    ASSERT_TRUE(ApplyKeyframeDeltasInPlace(*compact, mode, &from_compact).ok());
+    EXPECT_EQ(
+        0, std::memcmp(from_vector.local_rotations().data(), from_compact.local_rotations().data(),
+                       from_vector.local_rotations().size() * sizeof(Eigen::Quaterniond)));
+    EXPECT_EQ(0, std::memcmp(from_vector.translations().data(), from_compact.translations().data(),
+                             from_vector.translations().size() * sizeof(Eigen::Vector3d)));
+    EXPECT_NE(from_compact.local_rotation(100, 1).coeffs(), clip.local_rotation(100, 1).coeffs());
+  }
+  // Refused as the vector is: times that do not increase.
+  std::swap(keys[10].time_s, keys[11].time_s);
+  const Result<CompactKeyframeDeltas> unordered =
+      CompactKeyframeDeltas::From(Span<const KeyframeDelta>(keys));
+  ASSERT_TRUE(unordered.ok());
+  Clip refused = clip.Copy();
+  EXPECT_FALSE(ApplyKeyframeDeltasInPlace(*unordered, DeltaInterpolation::kSlerp, &refused).ok());
 }
 
 }  // namespace
