@@ -21,15 +21,16 @@
 //
 // What an edit holds at its peak. The analyses of a clip longer than one
 // span never hold its world positions or its whole body track: each span's
-// track is made by forward kinematics (Analyze: 0.28x in all). A later pass
-// edits its input in place, each pass warps its output in place (made with
-// room for the slowest tempo the edit allows), the rules make each
-// keyframe's problem when they need it, the tempo rule holds three sums per
-// order, and the warped input that later passes are judged against is made
-// frame by frame. What remains: both edits peak in their second pass's
-// rules, which hold its input (the first pass's output, 1.17x or 1.25x),
-// its whole body track (0.45x), the keyframe rows of its input's analysis
-// (0.18x) and the first pass's keyframe changes (kept to remake it, 0.23x).
+// track is made by forward kinematics (Analyze: 0.28x in all), and so are
+// the rules' tracks of a clip of more than 1,024 keyframes (RuleTracks). A
+// later pass edits its input in place, each pass warps its output in place
+// (made with room for the slowest tempo the edit allows), the keyframes'
+// changes are held compactly from the IK on, and the warped input that
+// later passes are judged against is made frame by frame. Both edits now
+// peak in their second pass while it changes its input in place (1.17x or
+// 1.25x): that pass's changes and the first pass's (kept to remake it,
+// 0.1x each), the input's feet (pins for LockFeet and floor bounds, 0.2x)
+// and the analyses' small per-window and per-keyframe vectors.
 #include <benchmark/benchmark.h>
 #include <malloc.h>
 
