@@ -196,4 +196,21 @@ void ComputeSideAxes(BodyTrack* track) {
   track->side_axes = axes.Finish();
 }
 
+Status ForEachTrackFrame(const Clip& clip, const HumanoidMap& map, const BodyMetrics& body,
+                         const std::function<Status(int f, Span<const Eigen::Vector3d> world,
+                                                    const Eigen::Vector3d* parts)>& frame) {
+  CIRCUMPLEX_ASSIGN_OR_RETURN(const TrackFrameConverter convert,
+                              TrackFrameConverter::Make(clip, map, body));
+  const size_t joints = static_cast<size_t>(clip.num_joints());
+  std::vector<Eigen::Vector3d> world(joints);
+  std::vector<Eigen::Quaterniond> rotations(joints);
+  Eigen::Vector3d parts[kNumBodyParts];
+  for (int f = 0; f < clip.num_frames(); ++f) {
+    ComputeFramePose(clip, f, Span<Eigen::Vector3d>(world), Span<Eigen::Quaterniond>(rotations));
+    convert.Convert(world.data(), parts);
+    CIRCUMPLEX_RETURN_IF_ERROR(frame(f, Span<const Eigen::Vector3d>(world), parts));
+  }
+  return Status::Ok();
+}
+
 }  // namespace circumplex

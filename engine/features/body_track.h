@@ -14,6 +14,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <functional>
 #include <vector>
 
 #include "engine/common/span.h"
@@ -113,6 +114,16 @@ class TrackFrameConverter {
   int ax_ = 0, ay_ = 0;
   double inv_height_ = 0.0;
 };
+
+// Every frame of `clip` in order, by forward kinematics one frame at a
+// time: frame(f, world, parts) with the frame's world positions
+// (num_joints) and its parts in track coordinates (kNumBodyParts,
+// TrackFrameConverter's), for callers that take what they need of a long
+// clip frame by frame rather than holding its track. Stops at frame's first
+// error. Errors as TrackFrameConverter::Make's.
+Status ForEachTrackFrame(const Clip& clip, const HumanoidMap& map, const BodyMetrics& body,
+                         const std::function<Status(int f, Span<const Eigen::Vector3d> world,
+                                                    const Eigen::Vector3d* parts)>& frame);
 
 // The track of frames [first, first + count) of the clip only (first_frame
 // = first, num_frames the clip's), by forward kinematics of those frames:

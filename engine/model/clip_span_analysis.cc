@@ -6,7 +6,6 @@
 #include <utility>
 
 #include "engine/features/body_track.h"
-#include "engine/motion/forward_kinematics.h"
 #include "engine/motion/humanoid.h"
 
 namespace circumplex::clip_analysis_internal {
@@ -21,8 +20,6 @@ Result<std::vector<Eigen::Vector2d>> PosesAndSideAxes(const Clip& analysed,
                                                       const std::vector<int>& centers,
                                                       ClipFeatures* out) {
   const int n = analysed.num_frames();
-  CIRCUMPLEX_ASSIGN_OR_RETURN(const TrackFrameConverter convert,
-                              TrackFrameConverter::Make(analysed, out->map, out->body));
   if (options.assign_clusters != nullptr) {
     out->assigned_by = options.assign_clusters;
     out->window_clusters.reserve(centers.size());
@@ -32,39 +29,34 @@ Result<std::vector<Eigen::Vector2d>> PosesAndSideAxes(const Clip& analysed,
   const int stride = options.pose_stride;
   if (stride > 0) out->sampled_poses.reserve((static_cast<size_t>(n) + stride - 1) / stride);
 
-  const size_t joints = static_cast<size_t>(analysed.num_joints());
-  std::vector<Eigen::Vector3d> world(joints);
-  std::vector<Eigen::Quaterniond> rotations(joints);
-  Eigen::Vector3d parts[kNumBodyParts];
   SideAxesBuilder axes(n);
   // The short path makes every centre's pose before any sampled one, so a
   // sampled pose's error waits for the centres, which report theirs first.
   Status sampled_error;
   size_t next_center = 0;
-  for (int f = 0; f < n; ++f) {
-    ComputeFramePose(analysed, f, Span<Eigen::Vector3d>(world),
-                     Span<Eigen::Quaterniond>(rotations));
-    convert.Convert(world.data(), parts);
-    axes.Add(parts);
-    const Span<const Eigen::Vector3d> frame(world);
-    for (; next_center < centers.size() && centers[next_center] == f; ++next_center) {
-      CIRCUMPLEX_ASSIGN_OR_RETURN(PoseDescriptor pose,
-                                  ComputePoseDescriptor(frame, out->map, out->body));
-      if (out->assigned_by != nullptr) {
-        out->window_clusters.push_back(AssignCluster(*out->assigned_by, pose));
-      } else {
-        out->window_poses.push_back(pose);
-      }
-    }
-    if (stride > 0 && f % stride == 0 && sampled_error.ok()) {
-      Result<PoseDescriptor> pose = ComputePoseDescriptor(frame, out->map, out->body);
-      if (pose.ok()) {
-        out->sampled_poses.push_back(std::move(pose).value());
-      } else {
-        sampled_error = pose.status().WithContext("frame " + std::to_string(f));
-      }
-    }
-  }
+  CIRCUMPLEX_RETURN_IF_ERROR(ForEachTrackFrame(
+      analysed, out->map, out->body,
+      [&](int f, Span<const Eigen::Vector3d> frame, const Eigen::Vector3d* parts) -> Status {
+        axes.Add(parts);
+        for (; next_center < centers.size() && centers[next_center] == f; ++next_center) {
+          CIRCUMPLEX_ASSIGN_OR_RETURN(PoseDescriptor pose,
+                                      ComputePoseDescriptor(frame, out->map, out->body));
+          if (out->assigned_by != nullptr) {
+            out->window_clusters.push_back(AssignCluster(*out->assigned_by, pose));
+          } else {
+            out->window_poses.push_back(pose);
+          }
+        }
+        if (stride > 0 && f % stride == 0 && sampled_error.ok()) {
+          Result<PoseDescriptor> pose = ComputePoseDescriptor(frame, out->map, out->body);
+          if (pose.ok()) {
+            out->sampled_poses.push_back(std::move(pose).value());
+          } else {
+            sampled_error = pose.status().WithContext("frame " + std::to_string(f));
+          }
+        }
+        return Status::Ok();
+      }));
   if (next_center != centers.size()) return InternalError("window centre frames out of order");
   CIRCUMPLEX_RETURN_IF_ERROR(sampled_error);
   return axes.Finish();

@@ -6,7 +6,6 @@
 
 #include "engine/common/span.h"
 #include "engine/features/window_evaluator.h"
-#include "engine/motion/forward_kinematics.h"
 
 namespace circumplex {
 
@@ -39,20 +38,14 @@ Result<RuleTracks> RuleTracks::Create(const Clip& clip30, const HumanoidMap& map
     return out;
   }
   // One pass for what depends on every frame: the side axes and the body.
-  CIRCUMPLEX_ASSIGN_OR_RETURN(const TrackFrameConverter convert,
-                              TrackFrameConverter::Make(clip30, map, body));
-  const size_t joints = static_cast<size_t>(clip30.num_joints());
-  std::vector<Eigen::Vector3d> world(joints);
-  std::vector<Eigen::Quaterniond> rotations(joints);
-  Eigen::Vector3d parts[kNumBodyParts];
   SideAxesBuilder axes(n);
   RuleBodyMeter meter;
-  for (int f = 0; f < n; ++f) {
-    ComputeFramePose(clip30, f, Span<Eigen::Vector3d>(world), Span<Eigen::Quaterniond>(rotations));
-    convert.Convert(world.data(), parts);
-    axes.Add(parts);
-    meter.Add(parts);
-  }
+  CIRCUMPLEX_RETURN_IF_ERROR(ForEachTrackFrame(
+      clip30, map, body, [&](int, Span<const Eigen::Vector3d>, const Eigen::Vector3d* parts) {
+        axes.Add(parts);
+        meter.Add(parts);
+        return Status::Ok();
+      }));
   out.side_axes_ = axes.Finish();
   CIRCUMPLEX_ASSIGN_OR_RETURN(out.rule_body_, meter.Finish(clip30, map, body));
   const std::vector<int> all = AllFeatureColumns();

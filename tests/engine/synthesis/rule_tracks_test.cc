@@ -10,6 +10,7 @@
 #include "engine/features/window_evaluator.h"
 #include "engine/model/clip_analysis.h"
 #include "engine/motion/bvh.h"
+#include "tests/engine/synthesis/real_walk.h"
 #include "tests/support/test_data.h"
 
 namespace circumplex {
@@ -25,13 +26,7 @@ class RuleTracksTest : public ::testing::Test {
  protected:
   void SetUp() override {
     if (!testing::HaveData()) GTEST_SKIP() << "no shared data at " << testing::DataDir();
-    Result<Clip> clip =
-        LoadBvhClip(testing::DataDir() + "/bandai-namco-1/bvh/dataset-1_walk_normal_001.bvh");
-    ASSERT_TRUE(clip.ok()) << clip.status().ToString();
-    clip_ = std::make_unique<Clip>(std::move(clip).value());
-    Result<ClipFeatures> features = ExtractClipFeatures(*clip_);
-    ASSERT_TRUE(features.ok()) << features.status().ToString();
-    features_ = std::make_unique<ClipFeatures>(std::move(features).value());
+    ASSERT_NO_FATAL_FAILURE(testing::LoadRealWalk(&clip_, &features_));
     const int n = clip_->num_frames();
     const int windows = features_->windows.num_windows();
     for (int f = 0; f < n; f += 5) {

@@ -14,6 +14,7 @@
 #include "engine/motion/bvh.h"
 #include "engine/synthesis/costs/rule_tempo_cost.h"
 #include "engine/synthesis/costs/rule_window_cost.h"
+#include "tests/engine/synthesis/real_walk.h"
 #include "tests/support/test_data.h"
 
 namespace circumplex {
@@ -206,13 +207,7 @@ class RulesRealDataTest : public ::testing::Test {
  protected:
   void SetUp() override {
     if (!testing::HaveData()) GTEST_SKIP() << "no shared data at " << testing::DataDir();
-    Result<Clip> clip =
-        LoadBvhClip(testing::DataDir() + "/bandai-namco-1/bvh/dataset-1_walk_normal_001.bvh");
-    ASSERT_TRUE(clip.ok()) << clip.status().ToString();
-    clip_ = std::make_unique<Clip>(std::move(clip).value());
-    Result<ClipFeatures> features = ExtractClipFeatures(*clip_);
-    ASSERT_TRUE(features.ok());
-    features_ = std::make_unique<ClipFeatures>(std::move(features).value());
+    ASSERT_NO_FATAL_FAILURE(testing::LoadRealWalk(&clip_, &features_));
     Result<BodyTrack> track = BuildBodyTrack(*clip_, features_->map, features_->body);
     ASSERT_TRUE(track.ok());
     track_ = std::make_unique<BodyTrack>(std::move(track).value());
