@@ -941,7 +941,8 @@ Status InterpolateAndLockFeet(PassContext& p, StylizeResult* result, PassRecipe*
     // Unedited keyframes leave the input as it is, to be warped.
     CIRCUMPLEX_RETURN_IF_ERROR(TakeInput(p, consumable, room_frames, &result->clip));
   }
-  // An unedited output is remade from the tempo alone (RemakeOutput).
+  // Unedited keyframes' changes (identities) go before the warp; an
+  // unedited output is remade from the tempo alone (RemakeOutput).
   p.deltas = CompactKeyframeDeltas();
   if (diag.tempo != 1.0) {
     CIRCUMPLEX_ASSIGN_OR_RETURN(const TimeWarp warp, TimeWarp::Uniform(diag.tempo));
@@ -949,8 +950,6 @@ Status InterpolateAndLockFeet(PassContext& p, StylizeResult* result, PassRecipe*
   }
   result->output_duration_s = result->clip.duration_s();
   if (recipe != nullptr) {
-    // A discarded try's changes go (its redo edits no keyframe).
-    if (diag.edited_keyframes == 0) recipe->deltas = CompactKeyframeDeltas();
     recipe->interpolation = interpolation;
     recipe->contacts = std::move(held);
     recipe->rig = std::move(p.rig);
@@ -971,11 +970,6 @@ void ReleaseRuleState(PassContext* p) {
     p->resampled.reset();
   }
 }
-
-// Once the output clip is made, the keyframes' IK changes are not read
-// again: they go before validation analyses the output, when the pass holds
-// the most. The rules' coefficients stay for the report.
-void ReleaseEditState(PassContext* p) { p->deltas = CompactKeyframeDeltas(); }
 
 // Validation: the output analysed like any clip, into *output and
 // result->achieved. The output's keyframe rows are kept for a next pass
@@ -1077,7 +1071,6 @@ Result<StylizeResult> StylizePass(const Model& model, const RcmFunctions& rcm, c
   progress(StylizeStage::kInterpolation, kStageStart[3]);
   CIRCUMPLEX_RETURN_IF_ERROR(InterpolateAndLockFeet(
       p, &result, handover.recipe, handover.consumable_input, handover.room_frames));
-  ReleaseEditState(&p);
   // The input is not read again: a caller that can remake it frees it
   // before validation, the pass's largest transient.
   if (handover.input_done) handover.input_done();
@@ -1344,8 +1337,9 @@ Status RunPasses(const Model& model, const RcmFunctions& rcm, const Clip& clip,
       // large as the input, or larger when slowed).
       CIRCUMPLEX_ASSIGN_OR_RETURN(
           r.clip, Clip::Create(r.clip.skeleton(), r.clip.frame_time_s(), 0, {}, {}));
+      // The redo starts its own recipe: the try's changes go with it.
       PassHandover redo;
-      redo.recipe = handover.recipe;
+      redo.recipe = handover.recipe != nullptr ? &first_recipe.emplace() : nullptr;
       redo.next_pass_possible = handover.next_pass_possible;
       redo.room_frames = room_frames;
       // No pass reads the caller's keyframe rows after the redo's rules
